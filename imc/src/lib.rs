@@ -1,0 +1,1 @@
+//! IMC codec (placeholder until the IMC issue lands).

@@ -1,0 +1,15 @@
+//! The contract between a Kelpie vehicle and the shore: Zenoh key expressions and the JSON
+//! messages published or queried on them.
+//!
+//! This crate knows nothing of Zenoh sessions, HTTP or the vehicle's internals. Every message is
+//! a JSON object carrying `"schema"` (the version of this contract) and `"kind"` (which message it
+//! is), so a decoder can reject foreign or out-of-date JSON with a clear error while tolerating
+//! unknown extra fields added by newer senders.
+
+pub mod codec;
+pub mod geo;
+pub mod keys;
+pub mod messages;
+
+pub use codec::{decode, encode, DecodeError, Message, SCHEMA_VERSION};
+pub use messages::*;

@@ -1,0 +1,1 @@
+//! Behaviour-tree engine and the Kelpie inspection tree.

@@ -1,0 +1,36 @@
+//! `vehicle-agent`: Kelpie's on-board stack as a command-line program.
+
+use clap::{Parser, Subcommand};
+use vehicle_agent::{control, perception, sim};
+
+#[derive(Debug, Parser)]
+#[command(name = "vehicle-agent", version, about = "Kelpie's on-board autonomy stack")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one vehicle in real time on simulated hardware, talking Zenoh to the shore.
+    Run(vehicle_agent::link::RunArgs),
+    /// Simulator tools.
+    #[command(subcommand)]
+    Sim(sim::cli::SimCommand),
+    /// Sidescan perception on recorded data.
+    #[command(subcommand)]
+    Sss(perception::cli::SssCommand),
+    /// Guidance and control tools.
+    #[command(subcommand)]
+    Control(control::cli::ControlCommand),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run(args) => vehicle_agent::link::run(args),
+        Command::Sim(cmd) => cmd.run(),
+        Command::Sss(cmd) => cmd.run(),
+        Command::Control(cmd) => cmd.run(),
+    }
+}

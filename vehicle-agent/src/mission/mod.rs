@@ -1,0 +1,1 @@
+//! Plans, the inspection mission and operator commands.

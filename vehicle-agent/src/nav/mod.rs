@@ -1,0 +1,1 @@
+//! Navigation: EKF dead reckoning from IMU, compass, DVL, depth and surface GPS.

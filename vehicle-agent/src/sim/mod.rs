@@ -1,0 +1,2 @@
+//! The simulated world (farm, sea, vehicle dynamics, sensors, sonar, faults); implements `Hardware`.
+pub mod cli;
