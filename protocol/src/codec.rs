@@ -26,7 +26,10 @@ pub enum DecodeError {
     #[error("missing field \"kind\"")]
     MissingKind,
     #[error("wrong message kind: expected \"{expected}\", found \"{found}\"")]
-    WrongKind { expected: &'static str, found: String },
+    WrongKind {
+        expected: &'static str,
+        found: String,
+    },
     #[error("invalid {kind} message: {reason}")]
     Invalid { kind: &'static str, reason: String },
 }
@@ -44,7 +47,8 @@ pub fn encode<M: Message>(message: &M) -> Vec<u8> {
 
 /// Decode JSON bytes as message `M`, checking its schema version and kind.
 pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, DecodeError> {
-    let value: Value = serde_json::from_slice(bytes).map_err(|e| DecodeError::Json(e.to_string()))?;
+    let value: Value =
+        serde_json::from_slice(bytes).map_err(|e| DecodeError::Json(e.to_string()))?;
     decode_value(value)
 }
 
@@ -56,13 +60,25 @@ pub fn decode_value<M: Message>(value: Value) -> Result<M, DecodeError> {
     let schema = map.get("schema").ok_or(DecodeError::MissingSchema)?;
     let found = schema.as_u64().ok_or(DecodeError::MissingSchema)?;
     if found != u64::from(SCHEMA_VERSION) {
-        return Err(DecodeError::SchemaVersion { expected: SCHEMA_VERSION, found });
+        return Err(DecodeError::SchemaVersion {
+            expected: SCHEMA_VERSION,
+            found,
+        });
     }
-    let kind = map.get("kind").and_then(Value::as_str).ok_or(DecodeError::MissingKind)?;
+    let kind = map
+        .get("kind")
+        .and_then(Value::as_str)
+        .ok_or(DecodeError::MissingKind)?;
     if kind != M::KIND {
-        return Err(DecodeError::WrongKind { expected: M::KIND, found: kind.to_string() });
+        return Err(DecodeError::WrongKind {
+            expected: M::KIND,
+            found: kind.to_string(),
+        });
     }
-    serde_json::from_value(value).map_err(|e| DecodeError::Invalid { kind: M::KIND, reason: e.to_string() })
+    serde_json::from_value(value).map_err(|e| DecodeError::Invalid {
+        kind: M::KIND,
+        reason: e.to_string(),
+    })
 }
 
 fn json_type(value: &Value) -> &'static str {

@@ -36,13 +36,19 @@ impl LocalFrame {
     /// Local (north, east) metres of a WGS-84 position in degrees.
     pub fn to_local(&self, lat: f64, lon: f64) -> (f64, f64) {
         let (rn, re) = self.radii_m();
-        ((lat - self.lat).to_radians() * rn, (lon - self.lon).to_radians() * re)
+        (
+            (lat - self.lat).to_radians() * rn,
+            (lon - self.lon).to_radians() * re,
+        )
     }
 
     /// WGS-84 (lat, lon) degrees of a local (north, east) position in metres.
     pub fn to_geo(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let (rn, re) = self.radii_m();
-        (self.lat + (north_m / rn).to_degrees(), self.lon + (east_m / re).to_degrees())
+        (
+            self.lat + (north_m / rn).to_degrees(),
+            self.lon + (east_m / re).to_degrees(),
+        )
     }
 }
 

@@ -32,7 +32,10 @@ pub fn validate_vehicle_id(id: &str) -> Result<(), VehicleIdError> {
     if id.len() > MAX_VEHICLE_ID_LEN {
         return Err(VehicleIdError::TooLong);
     }
-    if !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+    if !id
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
         return Err(VehicleIdError::BadCharacter(id.to_string()));
     }
     Ok(())
@@ -116,7 +119,10 @@ mod tests {
         for bad in ["", "a/b", "*", "a**", "x$", "a b"] {
             assert!(vehicle_key(bad, Topic::Cmd).is_err(), "{bad:?} accepted");
         }
-        assert_eq!(vehicle_key(&"a".repeat(65), Topic::Cmd), Err(VehicleIdError::TooLong));
+        assert_eq!(
+            vehicle_key(&"a".repeat(65), Topic::Cmd),
+            Err(VehicleIdError::TooLong)
+        );
     }
 
     #[test]

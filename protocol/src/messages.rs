@@ -76,7 +76,11 @@ pub enum PlanPoint {
     /// Leg `leg` of a waypoint plan (from waypoint `leg` to `leg + 1`; 0 is the transit to the first).
     Waypoint { leg: usize, along_m: f64 },
     /// A farm line being inspected on one side.
-    Line { line: usize, side: Side, along_m: f64 },
+    Line {
+        line: usize,
+        side: Side,
+        along_m: f64,
+    },
     /// A named phase of the inspection that is not a line (transit, circling, return).
     Phase { name: String },
 }
@@ -431,11 +435,22 @@ mod tests {
             hash: Some("ab".into()),
             state: MissionState::Paused,
             progress: 0.5,
-            current: Some(PlanPoint::Line { line: 1, side: Side::Port, along_m: 12.5 }),
-            paused_at: Some(PlanPoint::Waypoint { leg: 2, along_m: 1.0 }),
+            current: Some(PlanPoint::Line {
+                line: 1,
+                side: Side::Port,
+                along_m: 12.5,
+            }),
+            paused_at: Some(PlanPoint::Waypoint {
+                leg: 2,
+                along_m: 1.0,
+            }),
         };
         assert_eq!(decode::<MissionStatus>(&encode(&s)), Ok(s));
-        let c = Command { command: CommandKind::Pause, issued_by: "op".into(), request_id: "r1".into() };
+        let c = Command {
+            command: CommandKind::Pause,
+            issued_by: "op".into(),
+            request_id: "r1".into(),
+        };
         assert_eq!(decode::<Command>(&encode(&c)), Ok(c));
         let a = CommandAck {
             vehicle_id: "a".into(),
@@ -446,7 +461,11 @@ mod tests {
             mode: VehicleMode::Idle,
         };
         assert_eq!(decode::<CommandAck>(&encode(&a)), Ok(a));
-        let m = MissionPut { plan: plan(), issued_by: "op".into(), request_id: "r2".into() };
+        let m = MissionPut {
+            plan: plan(),
+            issued_by: "op".into(),
+            request_id: "r2".into(),
+        };
         assert_eq!(decode::<MissionPut>(&encode(&m)), Ok(m));
         let e = VehicleEvent {
             vehicle_id: "a".into(),
@@ -473,7 +492,11 @@ mod tests {
         let bt = BtSnapshot {
             vehicle_id: "a".into(),
             time_unix_s: 0.0,
-            nodes: vec![BtNode { name: "Root".into(), depth: 0, status: NodeStatus::Running }],
+            nodes: vec![BtNode {
+                name: "Root".into(),
+                depth: 0,
+                status: NodeStatus::Running,
+            }],
         };
         assert_eq!(decode::<BtSnapshot>(&encode(&bt)), Ok(bt));
     }
@@ -487,7 +510,8 @@ mod tests {
 
     #[test]
     fn unknown_extra_fields_are_tolerated() {
-        let mut value: serde_json::Value = serde_json::from_slice(&encode(&telemetry())).expect("json");
+        let mut value: serde_json::Value =
+            serde_json::from_slice(&encode(&telemetry())).expect("json");
         value["added_by_a_newer_vehicle"] = serde_json::json!({"x": 1});
         let bytes = serde_json::to_vec(&value).expect("json");
         assert_eq!(decode::<Telemetry>(&bytes), Ok(telemetry()));
@@ -495,26 +519,64 @@ mod tests {
 
     #[test]
     fn bad_or_foreign_json_is_rejected_with_the_reason() {
-        assert!(matches!(decode::<Telemetry>(b"{not json"), Err(DecodeError::Json(_))));
-        assert_eq!(decode::<Telemetry>(b"[1,2]"), Err(DecodeError::NotAnObject("an array")));
-        assert_eq!(decode::<Telemetry>(br#"{"lat": 1}"#), Err(DecodeError::MissingSchema));
+        assert!(matches!(
+            decode::<Telemetry>(b"{not json"),
+            Err(DecodeError::Json(_))
+        ));
+        assert_eq!(
+            decode::<Telemetry>(b"[1,2]"),
+            Err(DecodeError::NotAnObject("an array"))
+        );
+        assert_eq!(
+            decode::<Telemetry>(br#"{"lat": 1}"#),
+            Err(DecodeError::MissingSchema)
+        );
         assert_eq!(
             decode::<Telemetry>(br#"{"schema": 99, "kind": "telemetry"}"#),
-            Err(DecodeError::SchemaVersion { expected: 1, found: 99 })
+            Err(DecodeError::SchemaVersion {
+                expected: 1,
+                found: 99
+            })
         );
-        let ack = encode(&Command { command: CommandKind::Stop, issued_by: "x".into(), request_id: "1".into() });
+        let ack = encode(&Command {
+            command: CommandKind::Stop,
+            issued_by: "x".into(),
+            request_id: "1".into(),
+        });
         assert_eq!(
             decode::<Telemetry>(&ack),
-            Err(DecodeError::WrongKind { expected: "telemetry", found: "command".into() })
+            Err(DecodeError::WrongKind {
+                expected: "telemetry",
+                found: "command".into()
+            })
         );
-        let err = decode::<Telemetry>(br#"{"schema": 1, "kind": "telemetry", "lat": "north"}"#).unwrap_err();
-        assert!(matches!(err, DecodeError::Invalid { kind: "telemetry", .. }), "{err}");
-        assert!(err.to_string().contains("invalid telemetry message"), "{err}");
+        let err = decode::<Telemetry>(br#"{"schema": 1, "kind": "telemetry", "lat": "north"}"#)
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                DecodeError::Invalid {
+                    kind: "telemetry",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(
+            err.to_string().contains("invalid telemetry message"),
+            "{err}"
+        );
     }
 
     #[test]
     fn command_names_parse() {
-        for c in [CommandKind::Start, CommandKind::Stop, CommandKind::Pause, CommandKind::Resume, CommandKind::Abort] {
+        for c in [
+            CommandKind::Start,
+            CommandKind::Stop,
+            CommandKind::Pause,
+            CommandKind::Resume,
+            CommandKind::Abort,
+        ] {
             assert_eq!(CommandKind::from_name(c.name()), Some(c));
         }
         assert_eq!(CommandKind::from_name("explode"), None);

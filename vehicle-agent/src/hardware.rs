@@ -165,11 +165,21 @@ pub struct ActuatorCommand {
 
 impl ActuatorCommand {
     /// Everything off and buoyant: what emergency surfacing commands.
-    pub const SURFACE: ActuatorCommand =
-        ActuatorCommand { rpm: 0.0, thrust_yaw_rad: 0.0, thrust_pitch_rad: 0.0, vbs_fraction: 0.0, sonar_on: false };
+    pub const SURFACE: ActuatorCommand = ActuatorCommand {
+        rpm: 0.0,
+        thrust_yaw_rad: 0.0,
+        thrust_pitch_rad: 0.0,
+        vbs_fraction: 0.0,
+        sonar_on: false,
+    };
     /// Propeller off, neutral buoyancy.
-    pub const IDLE: ActuatorCommand =
-        ActuatorCommand { rpm: 0.0, thrust_yaw_rad: 0.0, thrust_pitch_rad: 0.0, vbs_fraction: 0.5, sonar_on: false };
+    pub const IDLE: ActuatorCommand = ActuatorCommand {
+        rpm: 0.0,
+        thrust_yaw_rad: 0.0,
+        thrust_pitch_rad: 0.0,
+        vbs_fraction: 0.5,
+        sonar_on: false,
+    };
 }
 
 /// A vehicle's hardware as the autonomy sees it.

@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use vehicle_agent::{control, perception, sim};
 
 #[derive(Debug, Parser)]
-#[command(name = "vehicle-agent", version, about = "Kelpie's on-board autonomy stack")]
+#[command(
+    name = "vehicle-agent",
+    version,
+    about = "Kelpie's on-board autonomy stack"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

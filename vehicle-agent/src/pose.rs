@@ -35,7 +35,9 @@ impl PoseEstimate {
 
     /// One-sigma horizontal position uncertainty (square root of the mean of the two variances).
     pub fn position_std_m(&self) -> f64 {
-        (0.5 * (self.cov_ne_m2[0][0] + self.cov_ne_m2[1][1])).max(0.0).sqrt()
+        (0.5 * (self.cov_ne_m2[0][0] + self.cov_ne_m2[1][1]))
+            .max(0.0)
+            .sqrt()
     }
 }
 

@@ -1,0 +1,345 @@
+//! The fleet registry: every vehicle ever seen, whether its liveliness token is present, and its
+//! state merged from what it publishes. Vehicles are discovered, never configured.
+//!
+//! `Fleet` is plain state behind a mutex; `watch` is the shell that feeds it from Zenoh and fans
+//! changes out to WebSocket clients.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use anyhow::anyhow;
+use protocol::keys::{parse_vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
+use protocol::{decode, FarmMap, MissionStatus, Telemetry, VehicleEvent, VehicleMode};
+use serde::Serialize;
+use tokio::sync::broadcast;
+use zenoh::sample::SampleKind;
+use zenoh::Session;
+
+/// Points of each vehicle's track kept for the browser.
+const TRACK_POINTS: usize = 600;
+/// Minimum distance between kept track points, m.
+const TRACK_SPACING_M: f64 = 1.0;
+/// Messages buffered for each WebSocket client before it is made to skip.
+const FANOUT_CAPACITY: usize = 1024;
+
+/// What the shore knows of one vehicle.
+#[derive(Debug, Clone, Default)]
+pub struct VehicleRecord {
+    pub online: bool,
+    pub last_seen_unix_s: Option<f64>,
+    pub telemetry: Option<Telemetry>,
+    pub mission: Option<MissionStatus>,
+    pub map: Option<FarmMap>,
+    /// Recent positions, (lat, lon), oldest first.
+    pub track: VecDeque<[f64; 2]>,
+}
+
+/// A vehicle as the HTTP API shows it.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct VehicleView {
+    pub id: String,
+    pub online: bool,
+    pub last_seen_unix_s: Option<f64>,
+    pub lat: Option<f64>,
+    pub lon: Option<f64>,
+    pub depth_m: Option<f64>,
+    pub altitude_m: Option<f64>,
+    pub heading_deg: Option<f64>,
+    pub speed_mps: Option<f64>,
+    pub position_std_m: Option<f64>,
+    pub battery_fraction: Option<f64>,
+    pub mode: VehicleMode,
+    pub bt_tip: Option<String>,
+    pub mission: Option<MissionStatus>,
+}
+
+/// A change pushed to WebSocket clients, as JSON text.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum FleetUpdate {
+    Vehicle { vehicle: VehicleView },
+    Map { map: FarmMap },
+    Event { event: VehicleEvent },
+}
+
+/// The registry of all vehicles.
+pub struct Fleet {
+    vehicles: Mutex<BTreeMap<String, VehicleRecord>>,
+    updates: broadcast::Sender<Arc<str>>,
+}
+
+impl Default for Fleet {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Fleet {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self {
+            vehicles: Mutex::new(BTreeMap::new()),
+            updates: broadcast::channel(FANOUT_CAPACITY).0,
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, BTreeMap<String, VehicleRecord>> {
+        // A panic while holding the lock cannot leave a record half-written in a way that matters
+        // more than losing the whole registry, so keep serving.
+        self.vehicles
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Receive every change from now on.
+    pub fn subscribe(&self) -> broadcast::Receiver<Arc<str>> {
+        self.updates.subscribe()
+    }
+
+    fn publish(&self, update: &FleetUpdate) {
+        if let Ok(text) = serde_json::to_string(update) {
+            let _ = self.updates.send(text.into());
+        }
+    }
+
+    /// Every vehicle, sorted by id.
+    pub fn views(&self) -> Vec<VehicleView> {
+        self.lock().iter().map(|(id, r)| view(id, r)).collect()
+    }
+
+    /// One vehicle.
+    pub fn view(&self, id: &str) -> Option<VehicleView> {
+        self.lock().get(id).map(|r| view(id, r))
+    }
+
+    /// Whether the registry has ever seen `id`.
+    pub fn knows(&self, id: &str) -> bool {
+        self.lock().contains_key(id)
+    }
+
+    /// Whether `id` is online now.
+    pub fn is_online(&self, id: &str) -> bool {
+        self.lock().get(id).is_some_and(|r| r.online)
+    }
+
+    /// The vehicle's latest farm map.
+    pub fn map(&self, id: &str) -> Option<FarmMap> {
+        self.lock().get(id).and_then(|r| r.map.clone())
+    }
+
+    /// Every vehicle's track, (lat, lon) points oldest first.
+    pub fn tracks(&self) -> BTreeMap<String, Vec<[f64; 2]>> {
+        self.lock()
+            .iter()
+            .map(|(id, r)| (id.clone(), r.track.iter().copied().collect()))
+            .collect()
+    }
+
+    /// The liveliness token of `id` appeared (`true`) or went away.
+    pub fn set_online(&self, id: &str, online: bool) {
+        let view = {
+            let mut vehicles = self.lock();
+            let record = vehicles.entry(id.to_string()).or_default();
+            record.online = online;
+            record.last_seen_unix_s = Some(unix_now_s());
+            view(id, record)
+        };
+        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+    }
+
+    /// Merge a telemetry message.
+    pub fn apply_telemetry(&self, id: &str, telemetry: Telemetry) {
+        let view = {
+            let mut vehicles = self.lock();
+            let record = vehicles.entry(id.to_string()).or_default();
+            record.last_seen_unix_s = Some(unix_now_s());
+            let point = [telemetry.lat, telemetry.lon];
+            let far_enough = record
+                .track
+                .back()
+                .is_none_or(|last| approx_distance_m(*last, point) >= TRACK_SPACING_M);
+            if far_enough {
+                record.track.push_back(point);
+                if record.track.len() > TRACK_POINTS {
+                    record.track.pop_front();
+                }
+            }
+            record.telemetry = Some(telemetry);
+            view(id, record)
+        };
+        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+    }
+
+    /// Merge a mission status.
+    pub fn apply_mission(&self, id: &str, status: MissionStatus) {
+        let view = {
+            let mut vehicles = self.lock();
+            let record = vehicles.entry(id.to_string()).or_default();
+            record.last_seen_unix_s = Some(unix_now_s());
+            record.mission = Some(status);
+            view(id, record)
+        };
+        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+    }
+
+    /// Merge a farm map.
+    pub fn apply_map(&self, id: &str, map: FarmMap) {
+        self.lock().entry(id.to_string()).or_default().map = Some(map.clone());
+        self.publish(&FleetUpdate::Map { map });
+    }
+
+    /// Pass a vehicle event on to clients.
+    pub fn apply_event(&self, event: VehicleEvent) {
+        self.publish(&FleetUpdate::Event { event });
+    }
+}
+
+fn view(id: &str, record: &VehicleRecord) -> VehicleView {
+    let t = record.telemetry.as_ref();
+    VehicleView {
+        id: id.to_string(),
+        online: record.online,
+        last_seen_unix_s: record.last_seen_unix_s,
+        lat: t.map(|t| t.lat),
+        lon: t.map(|t| t.lon),
+        depth_m: t.map(|t| t.depth_m),
+        altitude_m: t.and_then(|t| t.altitude_m),
+        heading_deg: t.map(|t| t.heading_deg),
+        speed_mps: t.map(|t| t.speed_mps),
+        position_std_m: t.map(|t| t.position_std_m),
+        battery_fraction: t.map(|t| t.battery_fraction),
+        mode: t.map(|t| t.mode).unwrap_or_default(),
+        bt_tip: t.and_then(|t| t.bt_tip.clone()),
+        mission: record.mission.clone(),
+    }
+}
+
+fn approx_distance_m(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let frame = protocol::geo::LocalFrame::new(a[0], a[1]);
+    let (n, e) = frame.to_local(b[0], b[1]);
+    n.hypot(e)
+}
+
+fn unix_now_s() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+/// Feed `fleet` from the Zenoh session: liveliness tokens for presence, and every vehicle topic.
+pub async fn watch(
+    session: Session,
+    fleet: Arc<Fleet>,
+) -> anyhow::Result<tokio::task::JoinHandle<()>> {
+    let alive = session
+        .liveliness()
+        .declare_subscriber(ALIVE_ALL)
+        .history(true)
+        .await
+        .map_err(|e| anyhow!("subscribing to liveliness: {e}"))?;
+    let data = session
+        .declare_subscriber(VEHICLE_ALL)
+        .await
+        .map_err(|e| anyhow!("subscribing to vehicles: {e}"))?;
+    Ok(tokio::spawn(async move {
+        loop {
+            tokio::select! {
+                sample = alive.recv_async() => {
+                    let Ok(sample) = sample else { break };
+                    if let Some((id, Topic::Alive)) = parse_vehicle_key(sample.key_expr().as_str()) {
+                        fleet.set_online(id, sample.kind() == SampleKind::Put);
+                    }
+                }
+                sample = data.recv_async() => {
+                    let Ok(sample) = sample else { break };
+                    let Some((id, topic)) = parse_vehicle_key(sample.key_expr().as_str()) else { continue };
+                    let bytes = sample.payload().to_bytes();
+                    if let Err(e) = apply(&fleet, id, topic, &bytes) {
+                        tracing::warn!(vehicle = id, "dropped a message on {}: {e}", topic.suffix());
+                    }
+                }
+            }
+        }
+    }))
+}
+
+fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), protocol::DecodeError> {
+    match topic {
+        Topic::Telemetry => {
+            let t: Telemetry = decode(bytes)?;
+            if t.vehicle_id == id {
+                fleet.apply_telemetry(id, t);
+            }
+        }
+        Topic::MissionStatus => fleet.apply_mission(id, decode(bytes)?),
+        Topic::Map => fleet.apply_map(id, decode(bytes)?),
+        Topic::Events => fleet.apply_event(decode(bytes)?),
+        _ => {}
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn telemetry(id: &str, lat: f64) -> Telemetry {
+        Telemetry {
+            vehicle_id: id.into(),
+            time_unix_s: 0.0,
+            lat,
+            lon: 11.0,
+            north_m: 0.0,
+            east_m: 0.0,
+            depth_m: 2.0,
+            altitude_m: None,
+            heading_deg: 45.0,
+            pitch_deg: 0.0,
+            speed_mps: 1.0,
+            position_std_m: 0.1,
+            mode: VehicleMode::Executing,
+            battery_fraction: 0.8,
+            bt_tip: None,
+        }
+    }
+
+    #[test]
+    fn vehicles_are_discovered_and_go_offline() {
+        let fleet = Fleet::new();
+        fleet.set_online("b", true);
+        fleet.set_online("a", true);
+        fleet.apply_telemetry("a", telemetry("a", 58.0));
+        let views = fleet.views();
+        assert_eq!(
+            views.iter().map(|v| v.id.as_str()).collect::<Vec<_>>(),
+            ["a", "b"]
+        );
+        assert_eq!(views[0].lat, Some(58.0));
+        assert_eq!(views[0].mode, VehicleMode::Executing);
+        assert_eq!(views[1].lat, None);
+        fleet.set_online("a", false);
+        let a = fleet.view("a").expect("known");
+        assert!(!a.online);
+        assert_eq!(a.lat, Some(58.0), "last known state is kept while offline");
+    }
+
+    #[test]
+    fn track_keeps_spaced_points_and_is_bounded() {
+        let fleet = Fleet::new();
+        for i in 0..(TRACK_POINTS * 2) {
+            fleet.apply_telemetry("a", telemetry("a", 58.0 + i as f64 * 1e-4));
+            fleet.apply_telemetry("a", telemetry("a", 58.0 + i as f64 * 1e-4));
+        }
+        assert_eq!(fleet.tracks()["a"].len(), TRACK_POINTS);
+    }
+
+    #[test]
+    fn garbage_on_a_vehicle_topic_is_an_error_not_a_change() {
+        let fleet = Fleet::new();
+        assert!(apply(&fleet, "a", Topic::Telemetry, b"{\"schema\":1}").is_err());
+        assert!(apply(&fleet, "a", Topic::Telemetry, b"\xff\xfe").is_err());
+        assert!(!fleet.knows("a"));
+    }
+}

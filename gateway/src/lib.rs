@@ -1,0 +1,102 @@
+//! Kelpie's shore gateway as a library, so that tests and benchmarks can start it in-process.
+//!
+//! The shell (`run`) owns the Zenoh router session, the HTTP server and the simulated vehicles;
+//! the fleet registry (`fleet`) is plain state updated from decoded messages.
+
+pub mod auth;
+pub mod fleet;
+pub mod http;
+pub mod router;
+pub mod simulated;
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{anyhow, Context};
+use tokio::sync::watch;
+
+/// Command-line arguments of `gateway`.
+#[derive(Debug, Clone, clap::Parser)]
+#[command(name = "gateway", version, about = "Kelpie's shore station")]
+pub struct Args {
+    /// Address of the HTTP server (API, WebSocket and the browser map).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub http: SocketAddr,
+    /// Zenoh endpoint the router listens on; vehicles connect here.
+    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+    pub zenoh_listen: String,
+    /// Zenoh endpoints of other routers (another gateway) to connect to.
+    #[arg(long)]
+    pub zenoh_connect: Vec<String>,
+    /// Directory for the gateway's state (token, database).
+    #[arg(long, default_value = "data")]
+    pub data_dir: PathBuf,
+    /// Bearer token required by every request that changes anything (else KELPIE_TOKEN, else
+    /// generated once and kept in the data directory).
+    #[arg(long, env = "KELPIE_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Start this many simulated vehicles, each with its own Zenoh session to this router.
+    #[arg(long, default_value_t = 0)]
+    pub sim: usize,
+    /// Directory of the browser map (`web/` of the repository).
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../web"))]
+    pub web_dir: PathBuf,
+    /// Name of this gateway in the audit trail.
+    #[arg(long, default_value = "shore")]
+    pub name: String,
+}
+
+/// Run the gateway until Ctrl-C.
+pub async fn run(args: Args) -> anyhow::Result<()> {
+    std::fs::create_dir_all(&args.data_dir)
+        .with_context(|| format!("creating the data directory {}", args.data_dir.display()))?;
+    let token = auth::load_or_create_token(args.token.clone(), &args.data_dir)?;
+    let session = zenoh::open(router::router_config(
+        &args.zenoh_listen,
+        &args.zenoh_connect,
+    )?)
+    .await
+    .map_err(|e| anyhow!("starting the Zenoh router on {}: {e}", args.zenoh_listen))?;
+    let fleet = Arc::new(fleet::Fleet::new());
+    let watcher = fleet::watch(session.clone(), fleet.clone()).await?;
+
+    let (stop_tx, stop_rx) = watch::channel(false);
+    let vehicles = simulated::start(args.sim, &args.zenoh_listen, stop_rx.clone()).await?;
+
+    let state = http::AppState {
+        fleet: fleet.clone(),
+        session: session.clone(),
+        token: Arc::new(token.value.clone()),
+        gateway_name: Arc::new(args.name.clone()),
+    };
+    let app = http::router(state, &args.web_dir);
+    let listener = tokio::net::TcpListener::bind(args.http)
+        .await
+        .with_context(|| format!("binding the HTTP server to {}", args.http))?;
+    let local = listener.local_addr()?;
+    println!("Kelpie shore station: open http://{local}/ in a browser");
+    if token.generated {
+        println!(
+            "Operator token (kept in {}): {}",
+            token.path.display(),
+            token.value
+        );
+    }
+    let mut shutdown = stop_rx.clone();
+    let server = axum::serve(listener, app).with_graceful_shutdown(async move {
+        let _ = shutdown.wait_for(|stop| *stop).await;
+    });
+    let signal = tokio::spawn(async move {
+        let _ = tokio::signal::ctrl_c().await;
+        let _ = stop_tx.send(true);
+    });
+    server.await.context("HTTP server")?;
+    signal.abort();
+    for vehicle in vehicles {
+        let _ = vehicle.await;
+    }
+    watcher.abort();
+    let _ = session.close().await;
+    Ok(())
+}

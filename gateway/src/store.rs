@@ -1,0 +1,372 @@
+//! The gateway's durable state in SQLite: every accepted mission revision, the operator audit
+//! trail, downsampled vehicle tracks and the farm map of each visit.
+//!
+//! WAL journal so a kill -9 loses at most the transaction in flight; schema migrations keyed on
+//! `PRAGMA user_version`, applied in order at open.
+
+use std::path::Path;
+use std::sync::{Mutex, MutexGuard};
+
+use rusqlite::{params, Connection, OptionalExtension};
+use serde::Serialize;
+
+/// File name of the database in the data directory.
+pub const DB_FILE: &str = "kelpie.sqlite";
+
+/// Schema migrations, applied in order; the index + 1 is the `user_version` after each.
+const MIGRATIONS: &[&str] = &[
+    // 1: audit trail, missions, tracks, farm maps.
+    "CREATE TABLE audit (
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        time_unix_s REAL NOT NULL,
+        gateway TEXT NOT NULL,
+        who TEXT NOT NULL,
+        vehicle_id TEXT NOT NULL,
+        action TEXT NOT NULL,
+        request TEXT NOT NULL,
+        outcome TEXT NOT NULL,
+        answer TEXT,
+        effect TEXT
+     );
+     CREATE INDEX audit_vehicle ON audit(vehicle_id, id);
+     CREATE TABLE missions (
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        vehicle_id TEXT NOT NULL,
+        plan_id TEXT NOT NULL,
+        revision INTEGER NOT NULL,
+        hash TEXT NOT NULL,
+        plan TEXT NOT NULL,
+        accepted_unix_s REAL NOT NULL,
+        issued_by TEXT NOT NULL
+     );
+     CREATE INDEX missions_vehicle ON missions(vehicle_id, id);
+     CREATE TABLE tracks (
+        vehicle_id TEXT NOT NULL,
+        time_unix_s REAL NOT NULL,
+        lat REAL NOT NULL,
+        lon REAL NOT NULL,
+        depth_m REAL NOT NULL
+     );
+     CREATE INDEX tracks_vehicle ON tracks(vehicle_id, time_unix_s);
+     CREATE TABLE farm_maps (
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        vehicle_id TEXT NOT NULL,
+        plan_id TEXT,
+        revision INTEGER,
+        time_unix_s REAL NOT NULL,
+        map TEXT NOT NULL
+     );
+     CREATE UNIQUE INDEX farm_maps_visit ON farm_maps(vehicle_id, plan_id, revision);",
+];
+
+/// Why the store failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("database: {0}")]
+    Sqlite(#[from] rusqlite::Error),
+    #[error("the database's schema version {found} is newer than this gateway's {known}")]
+    NewerSchema { found: i64, known: usize },
+}
+
+/// One entry of the audit trail.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct AuditEntry {
+    pub id: i64,
+    pub time_unix_s: f64,
+    /// The gateway the request came through.
+    pub gateway: String,
+    pub who: String,
+    pub vehicle_id: String,
+    /// `command:pause`, `mission:put`, ...
+    pub action: String,
+    /// The request as sent (JSON).
+    pub request: serde_json::Value,
+    /// `accepted`, `rejected`, `invalid`, `unauthorized`, `timeout`, `offline`, `unknown_vehicle`.
+    pub outcome: String,
+    /// The vehicle's answer (JSON), when it answered.
+    pub answer: Option<serde_json::Value>,
+    /// What changed as a result, in words.
+    pub effect: Option<String>,
+}
+
+/// A new audit entry, before it has an id.
+#[derive(Debug, Clone)]
+pub struct NewAudit<'a> {
+    pub time_unix_s: f64,
+    pub gateway: &'a str,
+    pub who: &'a str,
+    pub vehicle_id: &'a str,
+    pub action: &'a str,
+    pub request: &'a serde_json::Value,
+    pub outcome: &'a str,
+    pub answer: Option<&'a serde_json::Value>,
+    pub effect: Option<&'a str>,
+}
+
+/// An accepted mission revision.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MissionRecord {
+    pub vehicle_id: String,
+    pub plan_id: String,
+    pub revision: i64,
+    pub hash: String,
+    pub plan: serde_json::Value,
+    pub accepted_unix_s: f64,
+    pub issued_by: String,
+}
+
+/// The database, behind a mutex (SQLite serialises writers anyway; every call is short).
+pub struct Store {
+    conn: Mutex<Connection>,
+}
+
+impl Store {
+    /// Open (creating and migrating) the database at `path`.
+    pub fn open(path: &Path) -> Result<Self, StoreError> {
+        let conn = Connection::open(path)?;
+        conn.pragma_update(None, "journal_mode", "WAL")?;
+        conn.pragma_update(None, "synchronous", "NORMAL")?;
+        conn.busy_timeout(std::time::Duration::from_secs(5))?;
+        migrate(&conn)?;
+        Ok(Self { conn: Mutex::new(conn) })
+    }
+
+    /// An in-memory store, for tests.
+    pub fn in_memory() -> Result<Self, StoreError> {
+        let conn = Connection::open_in_memory()?;
+        migrate(&conn)?;
+        Ok(Self { conn: Mutex::new(conn) })
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Connection> {
+        self.conn.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Append to the audit trail; returns the entry's id.
+    pub fn audit(&self, entry: &NewAudit<'_>) -> Result<i64, StoreError> {
+        let conn = self.lock();
+        conn.execute(
+            "INSERT INTO audit (time_unix_s, gateway, who, vehicle_id, action, request, outcome, answer, effect)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+            params![
+                entry.time_unix_s,
+                entry.gateway,
+                entry.who,
+                entry.vehicle_id,
+                entry.action,
+                entry.request.to_string(),
+                entry.outcome,
+                entry.answer.map(|a| a.to_string()),
+                entry.effect,
+            ],
+        )?;
+        Ok(conn.last_insert_rowid())
+    }
+
+    /// The audit trail, oldest first, optionally of one vehicle, after id `after`, at most `limit`.
+    pub fn audit_trail(&self, vehicle: Option<&str>, after: i64, limit: usize) -> Result<Vec<AuditEntry>, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare(
+            "SELECT id, time_unix_s, gateway, who, vehicle_id, action, request, outcome, answer, effect
+             FROM audit WHERE id > ?1 AND (?2 IS NULL OR vehicle_id = ?2) ORDER BY id LIMIT ?3",
+        )?;
+        let rows = stmt.query_map(params![after, vehicle, limit as i64], |row| {
+            let request: String = row.get(6)?;
+            let answer: Option<String> = row.get(8)?;
+            Ok(AuditEntry {
+                id: row.get(0)?,
+                time_unix_s: row.get(1)?,
+                gateway: row.get(2)?,
+                who: row.get(3)?,
+                vehicle_id: row.get(4)?,
+                action: row.get(5)?,
+                request: serde_json::from_str(&request).unwrap_or(serde_json::Value::String(request)),
+                outcome: row.get(7)?,
+                answer: answer.map(|a| serde_json::from_str(&a).unwrap_or(serde_json::Value::String(a))),
+                effect: row.get(9)?,
+            })
+        })?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Record an accepted mission revision.
+    pub fn record_mission(&self, m: &MissionRecord) -> Result<(), StoreError> {
+        self.lock().execute(
+            "INSERT INTO missions (vehicle_id, plan_id, revision, hash, plan, accepted_unix_s, issued_by)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            params![m.vehicle_id, m.plan_id, m.revision, m.hash, m.plan.to_string(), m.accepted_unix_s, m.issued_by],
+        )?;
+        Ok(())
+    }
+
+    /// Every accepted mission revision of `vehicle` (all vehicles when `None`), oldest first.
+    pub fn missions(&self, vehicle: Option<&str>) -> Result<Vec<MissionRecord>, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare(
+            "SELECT vehicle_id, plan_id, revision, hash, plan, accepted_unix_s, issued_by FROM missions
+             WHERE (?1 IS NULL OR vehicle_id = ?1) ORDER BY id",
+        )?;
+        let rows = stmt.query_map(params![vehicle], |row| {
+            let plan: String = row.get(4)?;
+            Ok(MissionRecord {
+                vehicle_id: row.get(0)?,
+                plan_id: row.get(1)?,
+                revision: row.get(2)?,
+                hash: row.get(3)?,
+                plan: serde_json::from_str(&plan).unwrap_or(serde_json::Value::String(plan)),
+                accepted_unix_s: row.get(5)?,
+                issued_by: row.get(6)?,
+            })
+        })?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Append a track point (the caller downsamples).
+    pub fn record_track_point(&self, vehicle: &str, t: f64, lat: f64, lon: f64, depth_m: f64) -> Result<(), StoreError> {
+        self.lock().execute(
+            "INSERT INTO tracks (vehicle_id, time_unix_s, lat, lon, depth_m) VALUES (?1, ?2, ?3, ?4, ?5)",
+            params![vehicle, t, lat, lon, depth_m],
+        )?;
+        Ok(())
+    }
+
+    /// The stored track of `vehicle` since `since_unix_s`, oldest first, as (t, lat, lon, depth).
+    pub fn track(&self, vehicle: &str, since_unix_s: f64) -> Result<Vec<[f64; 4]>, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare(
+            "SELECT time_unix_s, lat, lon, depth_m FROM tracks WHERE vehicle_id = ?1 AND time_unix_s >= ?2
+             ORDER BY time_unix_s",
+        )?;
+        let rows = stmt.query_map(params![vehicle, since_unix_s], |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?]))?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Keep the latest farm map of a visit (one visit = one plan revision on one vehicle).
+    pub fn record_farm_map(
+        &self,
+        vehicle: &str,
+        plan_id: Option<&str>,
+        revision: Option<i64>,
+        t: f64,
+        map: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        self.lock().execute(
+            "INSERT INTO farm_maps (vehicle_id, plan_id, revision, time_unix_s, map) VALUES (?1, ?2, ?3, ?4, ?5)
+             ON CONFLICT(vehicle_id, plan_id, revision) DO UPDATE SET time_unix_s = excluded.time_unix_s, map = excluded.map",
+            params![vehicle, plan_id, revision, t, map.to_string()],
+        )?;
+        Ok(())
+    }
+
+    /// The farm maps of every visit of `vehicle`, oldest first, as (plan id, revision, time, map).
+    pub fn farm_maps(&self, vehicle: &str) -> Result<Vec<(Option<String>, Option<i64>, f64, serde_json::Value)>, StoreError> {
+        let conn = self.lock();
+        let mut stmt =
+            conn.prepare("SELECT plan_id, revision, time_unix_s, map FROM farm_maps WHERE vehicle_id = ?1 ORDER BY id")?;
+        let rows = stmt.query_map(params![vehicle], |r| {
+            let map: String = r.get(3)?;
+            Ok((r.get(0)?, r.get(1)?, r.get(2)?, serde_json::from_str(&map).unwrap_or(serde_json::Value::Null)))
+        })?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Ids of every vehicle the store has heard of.
+    pub fn known_vehicles(&self) -> Result<Vec<String>, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare(
+            "SELECT vehicle_id FROM missions UNION SELECT vehicle_id FROM tracks UNION SELECT vehicle_id FROM audit
+             ORDER BY 1",
+        )?;
+        let rows = stmt.query_map([], |r| r.get(0))?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+}
+
+fn migrate(conn: &Connection) -> Result<(), StoreError> {
+    let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+    if version as usize > MIGRATIONS.len() {
+        return Err(StoreError::NewerSchema { found: version, known: MIGRATIONS.len() });
+    }
+    for (index, sql) in MIGRATIONS.iter().enumerate().skip(version as usize) {
+        let tx = conn.unchecked_transaction()?;
+        tx.execute_batch(sql)?;
+        tx.pragma_update(None, "user_version", (index + 1) as i64)?;
+        tx.commit()?;
+    }
+    let _: Option<i64> = conn.query_row("SELECT 1", [], |r| r.get(0)).optional()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn entry<'a>(vehicle: &'a str, request: &'a serde_json::Value) -> NewAudit<'a> {
+        NewAudit {
+            time_unix_s: 1.0,
+            gateway: "shore",
+            who: "operator",
+            vehicle_id: vehicle,
+            action: "command:pause",
+            request,
+            outcome: "accepted",
+            answer: None,
+            effect: Some("paused"),
+        }
+    }
+
+    #[test]
+    fn audit_trail_is_kept_in_order_and_filtered_by_vehicle() {
+        let store = Store::in_memory().expect("store");
+        let req = json!({"command": "pause"});
+        store.audit(&entry("a", &req)).expect("audit");
+        store.audit(&entry("b", &req)).expect("audit");
+        store.audit(&entry("a", &req)).expect("audit");
+        let all = store.audit_trail(None, 0, 100).expect("trail");
+        assert_eq!(all.iter().map(|e| e.vehicle_id.as_str()).collect::<Vec<_>>(), ["a", "b", "a"]);
+        assert_eq!(all[0].request, req);
+        assert_eq!(store.audit_trail(Some("a"), 0, 100).expect("trail").len(), 2);
+        assert_eq!(store.audit_trail(None, all[1].id, 100).expect("trail").len(), 1);
+    }
+
+    #[test]
+    fn database_survives_reopening_and_is_not_migrated_twice() {
+        let dir = std::env::temp_dir().join(format!("kelpie-store-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join(DB_FILE);
+        {
+            let store = Store::open(&path).expect("open");
+            store
+                .record_mission(&MissionRecord {
+                    vehicle_id: "a".into(),
+                    plan_id: "p".into(),
+                    revision: 1,
+                    hash: "h".into(),
+                    plan: json!({"plan_id": "p"}),
+                    accepted_unix_s: 2.0,
+                    issued_by: "op".into(),
+                })
+                .expect("mission");
+            store.record_track_point("a", 1.0, 58.0, 11.0, 2.0).expect("track");
+            store.record_farm_map("a", Some("p"), Some(1), 3.0, &json!({"buoys": []})).expect("map");
+            store.record_farm_map("a", Some("p"), Some(1), 4.0, &json!({"buoys": [1]})).expect("map");
+        }
+        let store = Store::open(&path).expect("reopen");
+        assert_eq!(store.missions(Some("a")).expect("missions").len(), 1);
+        assert_eq!(store.track("a", 0.0).expect("track"), vec![[1.0, 58.0, 11.0, 2.0]]);
+        let maps = store.farm_maps("a").expect("maps");
+        assert_eq!(maps.len(), 1, "one map per visit");
+        assert_eq!(maps[0].3, json!({"buoys": [1]}));
+        assert_eq!(store.known_vehicles().expect("known"), vec!["a".to_string()]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_newer_schema_is_refused_rather_than_corrupted() {
+        let conn = Connection::open_in_memory().expect("db");
+        conn.pragma_update(None, "user_version", 99).expect("pragma");
+        assert!(matches!(migrate(&conn), Err(StoreError::NewerSchema { found: 99, .. })));
+    }
+}

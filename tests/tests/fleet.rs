@@ -1,0 +1,201 @@
+//! The walking skeleton end to end: a gateway and two `vehicle-agent run` processes on loopback.
+
+use std::time::Duration;
+
+use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard};
+use serde_json::Value;
+
+struct Fleet {
+    http_port: u16,
+    zenoh_endpoint: String,
+    _gateway: ChildGuard,
+    _data: TempDir,
+}
+
+struct TempDir(std::path::PathBuf);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn start_gateway() -> Fleet {
+    let http_port = free_port();
+    let zenoh_endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let data =
+        std::env::temp_dir().join(format!("kelpie-fleet-{}-{http_port}", std::process::id()));
+    let args = [
+        "--http".to_string(),
+        format!("127.0.0.1:{http_port}"),
+        "--zenoh-listen".into(),
+        zenoh_endpoint.clone(),
+        "--data-dir".into(),
+        data.display().to_string(),
+        "--token".into(),
+        "test-token".into(),
+    ];
+    let gateway = ChildGuard::spawn("gateway", binary("gateway"), &args);
+    let up = wait_for(Duration::from_secs(20), || {
+        http(http_port, "GET", "/api/vehicles", None, None).ok()
+    });
+    assert!(up.is_some(), "the gateway's HTTP API did not come up");
+    Fleet {
+        http_port,
+        zenoh_endpoint,
+        _gateway: gateway,
+        _data: TempDir(data),
+    }
+}
+
+fn start_vehicle(fleet: &Fleet, id: &str, seed: u64) -> ChildGuard {
+    let args = [
+        "run".to_string(),
+        "--id".into(),
+        id.into(),
+        "--connect".into(),
+        fleet.zenoh_endpoint.clone(),
+        "--seed".into(),
+        seed.to_string(),
+    ];
+    ChildGuard::spawn(id, binary("vehicle-agent"), &args)
+}
+
+fn vehicles(port: u16) -> Vec<Value> {
+    http(port, "GET", "/api/vehicles", None, None)
+        .ok()
+        .and_then(|r| r.json().as_array().cloned())
+        .unwrap_or_default()
+}
+
+fn vehicle(port: u16, id: &str) -> Option<Value> {
+    vehicles(port).into_iter().find(|v| v["id"] == id)
+}
+
+#[test]
+fn two_vehicles_appear_move_and_go_offline_when_killed() {
+    let fleet = start_gateway();
+    let _alpha = start_vehicle(&fleet, "alpha", 1);
+    let mut bravo = start_vehicle(&fleet, "bravo", 2);
+
+    let both_online = wait_for(Duration::from_secs(10), || {
+        let list = vehicles(fleet.http_port);
+        let online = |id: &str| {
+            list.iter()
+                .any(|v| v["id"] == id && v["online"] == true && v["lat"].is_f64())
+        };
+        (online("alpha") && online("bravo")).then_some(list)
+    });
+    let first = both_online.expect("both vehicles online with positions within 10 s");
+    for v in &first {
+        for field in [
+            "id",
+            "online",
+            "lat",
+            "lon",
+            "depth_m",
+            "heading_deg",
+            "mode",
+        ] {
+            assert!(v.get(field).is_some(), "{field} missing in {v}");
+        }
+    }
+
+    for id in ["alpha", "bravo"] {
+        let start = vehicle(fleet.http_port, id).expect("listed");
+        let moved = wait_for(Duration::from_secs(10), || {
+            let now = vehicle(fleet.http_port, id)?;
+            (now["lat"] != start["lat"] || now["lon"] != start["lon"]).then_some(())
+        });
+        assert!(moved.is_some(), "{id} did not move: {start}");
+    }
+
+    bravo.kill();
+    let offline = wait_for(Duration::from_secs(5), || {
+        let v = vehicle(fleet.http_port, "bravo")?;
+        (v["online"] == false).then_some(v)
+    });
+    assert!(
+        offline.is_some(),
+        "bravo still online 5 s after it was killed"
+    );
+    assert_eq!(
+        vehicle(fleet.http_port, "alpha").expect("alpha listed")["online"],
+        true
+    );
+}
+
+#[test]
+fn commands_need_the_token_and_are_acknowledged_by_the_vehicle() {
+    let fleet = start_gateway();
+    let _vehicle = start_vehicle(&fleet, "charlie", 3);
+    let online = wait_for(Duration::from_secs(10), || {
+        (vehicle(fleet.http_port, "charlie")?["online"] == true).then_some(())
+    });
+    assert!(online.is_some(), "charlie online");
+
+    let body = r#"{"command": "pause"}"#;
+    let refused = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/charlie/commands",
+        Some("wrong"),
+        Some(body),
+    )
+    .expect("http");
+    assert_eq!(refused.status, 401, "{}", refused.body);
+    assert!(refused.json()["error"]
+        .as_str()
+        .is_some_and(|e| e.contains("token")));
+
+    let ack = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/charlie/commands",
+        Some("test-token"),
+        Some(body),
+    )
+    .expect("http");
+    assert_eq!(ack.status, 200, "{}", ack.body);
+    let ack = ack.json();
+    assert_eq!(ack["accepted"], true, "{ack}");
+    assert_eq!(ack["mode"], "paused");
+    let paused = wait_for(Duration::from_secs(2), || {
+        (vehicle(fleet.http_port, "charlie")?["mode"] == "paused").then_some(())
+    });
+    assert!(paused.is_some(), "mode paused within 2 s");
+
+    let unknown = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/nobody/commands",
+        Some("test-token"),
+        Some(body),
+    )
+    .expect("http");
+    assert_eq!(unknown.status, 404, "{}", unknown.body);
+    let bad = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/charlie/commands",
+        Some("test-token"),
+        Some("{oops"),
+    )
+    .expect("http");
+    assert_eq!(bad.status, 400, "{}", bad.body);
+    let wrong = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/charlie/commands",
+        Some("test-token"),
+        Some(r#"{"command":"fly"}"#),
+    )
+    .expect("http");
+    assert_eq!(wrong.status, 422, "{}", wrong.body);
+    assert_eq!(
+        http(fleet.http_port, "GET", "/api/vehicles/nobody", None, None)
+            .expect("http")
+            .status,
+        404
+    );
+}
