@@ -80,6 +80,12 @@ impl Gen {
         Header::generate(self, 0)
     }
 
+    /// A packet of any known message type.
+    pub fn packet(&mut self) -> Packet {
+        let header = self.header();
+        Packet { header, message: self.message() }
+    }
+
     /// A packet of message type `id`, if known.
     pub fn packet_of(&mut self, id: u16) -> Option<Packet> {
         let header = self.header();
