@@ -26,7 +26,11 @@ pub enum DecodeError {
     TrailingBytes { packet_len: usize, count: usize },
     /// The header's size field disagrees with what the payload's fields use.
     #[error("{message}: header says {declared} payload bytes, its fields use {used}")]
-    SizeMismatch { message: &'static str, declared: usize, used: usize },
+    SizeMismatch {
+        message: &'static str,
+        declared: usize,
+        used: usize,
+    },
     /// A field inside the payload could not be read; `path` says which
     /// (e.g. `PlanDB.arg > PlanSpecification.maneuvers[2] > PlanManeuver.data`).
     #[error("{path}: {kind}")]
@@ -47,7 +51,10 @@ pub enum FieldError {
     UnknownInner { id: u16 },
     /// An inline or listed message is known but not of the type the field requires.
     #[error("inner message {found} where the field requires {expected}")]
-    WrongInner { expected: &'static str, found: &'static str },
+    WrongInner {
+        expected: &'static str,
+        found: &'static str,
+    },
     /// A plaintext field is not valid UTF-8 (IMC says ASCII; this codec accepts UTF-8, which keeps
     /// every accepted packet byte-for-byte re-encodable, and rejects the rest).
     #[error("text is not valid UTF-8")]
@@ -60,13 +67,19 @@ pub enum FieldError {
 impl DecodeError {
     /// A field error with no path yet; callers up the stack add theirs with [`Self::in_field`].
     pub(crate) fn field(kind: FieldError) -> Self {
-        DecodeError::Field { path: String::new(), kind }
+        DecodeError::Field {
+            path: String::new(),
+            kind,
+        }
     }
 
     /// Prefixes `message.field` to the path of a field error (other errors pass through).
     pub(crate) fn in_field(self, message: &str, field: &str) -> Self {
         match self {
-            DecodeError::Field { path, kind } => DecodeError::Field { path: join_path(message, field, &path), kind },
+            DecodeError::Field { path, kind } => DecodeError::Field {
+                path: join_path(message, field, &path),
+                kind,
+            },
             other => other,
         }
     }
@@ -74,7 +87,10 @@ impl DecodeError {
     /// Prefixes a list index `[i]` to the path of a field error.
     pub(crate) fn at_index(self, index: usize) -> Self {
         match self {
-            DecodeError::Field { path, kind } => DecodeError::Field { path: join_index(index, &path), kind },
+            DecodeError::Field { path, kind } => DecodeError::Field {
+                path: join_index(index, &path),
+                kind,
+            },
             other => other,
         }
     }
@@ -98,10 +114,14 @@ impl EncodeError {
     /// Prefixes `message.field` to the path of a field error.
     pub(crate) fn in_field(self, message: &str, field: &str) -> Self {
         match self {
-            EncodeError::FieldTooLong { path, length } => {
-                EncodeError::FieldTooLong { path: join_path(message, field, &path), length }
-            }
-            EncodeError::TooDeep { path, max } => EncodeError::TooDeep { path: join_path(message, field, &path), max },
+            EncodeError::FieldTooLong { path, length } => EncodeError::FieldTooLong {
+                path: join_path(message, field, &path),
+                length,
+            },
+            EncodeError::TooDeep { path, max } => EncodeError::TooDeep {
+                path: join_path(message, field, &path),
+                max,
+            },
             other => other,
         }
     }
@@ -109,10 +129,14 @@ impl EncodeError {
     /// Prefixes a list index `[i]` to the path of a field error.
     pub(crate) fn at_index(self, index: usize) -> Self {
         match self {
-            EncodeError::FieldTooLong { path, length } => {
-                EncodeError::FieldTooLong { path: join_index(index, &path), length }
-            }
-            EncodeError::TooDeep { path, max } => EncodeError::TooDeep { path: join_index(index, &path), max },
+            EncodeError::FieldTooLong { path, length } => EncodeError::FieldTooLong {
+                path: join_index(index, &path),
+                length,
+            },
+            EncodeError::TooDeep { path, max } => EncodeError::TooDeep {
+                path: join_index(index, &path),
+                max,
+            },
             other => other,
         }
     }

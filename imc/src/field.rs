@@ -112,7 +112,9 @@ impl Field for Vec<u8> {
 pub(crate) fn nested_depth_for_decode(depth: usize) -> Result<usize, DecodeError> {
     let inner = depth + 1;
     if inner > MAX_NESTING_DEPTH {
-        Err(DecodeError::field(FieldError::TooDeep { max: MAX_NESTING_DEPTH }))
+        Err(DecodeError::field(FieldError::TooDeep {
+            max: MAX_NESTING_DEPTH,
+        }))
     } else {
         Ok(inner)
     }
@@ -121,7 +123,10 @@ pub(crate) fn nested_depth_for_decode(depth: usize) -> Result<usize, DecodeError
 pub(crate) fn nested_depth_for_encode(depth: usize) -> Result<usize, EncodeError> {
     let inner = depth + 1;
     if inner > MAX_NESTING_DEPTH {
-        Err(EncodeError::TooDeep { path: String::new(), max: MAX_NESTING_DEPTH })
+        Err(EncodeError::TooDeep {
+            path: String::new(),
+            max: MAX_NESTING_DEPTH,
+        })
     } else {
         Ok(inner)
     }
@@ -140,13 +145,19 @@ fn read_count(r: &mut Reader<'_>) -> Result<usize, DecodeError> {
     let count = usize::from(r.u16()?);
     let remaining = r.remaining();
     if count.saturating_mul(2) > remaining {
-        return Err(DecodeError::field(FieldError::LengthPrefix { length: count, remaining }));
+        return Err(DecodeError::field(FieldError::LengthPrefix {
+            length: count,
+            remaining,
+        }));
     }
     Ok(count)
 }
 
 fn write_count(w: &mut Writer, count: usize) -> Result<(), EncodeError> {
-    let n = u16::try_from(count).map_err(|_| EncodeError::FieldTooLong { path: String::new(), length: count })?;
+    let n = u16::try_from(count).map_err(|_| EncodeError::FieldTooLong {
+        path: String::new(),
+        length: count,
+    })?;
     w.u16(n);
     Ok(())
 }
@@ -194,7 +205,10 @@ impl Field for Vec<Message> {
         if count > 0 {
             let inner = nested_depth_for_decode(depth)?;
             for i in 0..count {
-                let item = r.u16().and_then(|id| read_inner(id, r, inner)).map_err(|e| e.at_index(i))?;
+                let item = r
+                    .u16()
+                    .and_then(|id| read_inner(id, r, inner))
+                    .map_err(|e| e.at_index(i))?;
                 list.push(item);
             }
         }
@@ -239,14 +253,21 @@ fn read_typed<T: MessageType + Fields>(r: &mut Reader<'_>, depth: usize) -> Resu
         return T::read_fields(r, depth);
     }
     Err(DecodeError::field(match Message::name_of(id) {
-        Some(found) => FieldError::WrongInner { expected: T::NAME, found },
+        Some(found) => FieldError::WrongInner {
+            expected: T::NAME,
+            found,
+        },
         None => FieldError::UnknownInner { id },
     }))
 }
 
 /// The view of one concrete message.
 pub(crate) fn view_of<T: MessageType + Fields>(m: &T) -> MessageView<'_> {
-    MessageView { id: T::ID, name: T::NAME, fields: m.field_values() }
+    MessageView {
+        id: T::ID,
+        name: T::NAME,
+        fields: m.field_values(),
+    }
 }
 
 /// The IMC name of a field from its Rust identifier (`r#type` is IMC's `type`).

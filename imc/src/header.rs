@@ -47,7 +47,13 @@ pub struct Header {
 impl Default for Header {
     /// Timestamp 0, from and to nobody in particular (null addresses, unknown entities).
     fn default() -> Self {
-        Header { timestamp: 0.0, src: ADDRESS_NULL, src_ent: ENTITY_UNKNOWN, dst: ADDRESS_NULL, dst_ent: ENTITY_UNKNOWN }
+        Header {
+            timestamp: 0.0,
+            src: ADDRESS_NULL,
+            src_ent: ENTITY_UNKNOWN,
+            dst: ADDRESS_NULL,
+            dst_ent: ENTITY_UNKNOWN,
+        }
     }
 }
 
@@ -75,12 +81,19 @@ impl WireHeader {
 /// Reads the 20-byte header at the start of `bytes` (the rest of the buffer is not looked at).
 pub fn decode_header(bytes: &[u8]) -> Result<WireHeader, DecodeError> {
     if bytes.len() < HEADER_LEN {
-        return Err(DecodeError::Truncated { needed: HEADER_LEN, available: bytes.len() });
+        return Err(DecodeError::Truncated {
+            needed: HEADER_LEN,
+            available: bytes.len(),
+        });
     }
     let byte_order = match u16::from_le_bytes([bytes[0], bytes[1]]) {
         SYNC => ByteOrder::Little,
         SYNC_SWAPPED => ByteOrder::Big,
-        _ => return Err(DecodeError::BadSync { found: u16::from_be_bytes([bytes[0], bytes[1]]) }),
+        _ => {
+            return Err(DecodeError::BadSync {
+                found: u16::from_be_bytes([bytes[0], bytes[1]]),
+            })
+        }
     };
     let mut r = Reader::new(&bytes[2..HEADER_LEN], byte_order);
     // The slice is exactly 18 bytes, so these reads cannot run short; errors still propagate.
@@ -91,7 +104,18 @@ pub fn decode_header(bytes: &[u8]) -> Result<WireHeader, DecodeError> {
     let src_ent = r.u8()?;
     let dst = r.u16()?;
     let dst_ent = r.u8()?;
-    Ok(WireHeader { byte_order, mgid, size, header: Header { timestamp, src, src_ent, dst, dst_ent } })
+    Ok(WireHeader {
+        byte_order,
+        mgid,
+        size,
+        header: Header {
+            timestamp,
+            src,
+            src_ent,
+            dst,
+            dst_ent,
+        },
+    })
 }
 
 /// Writes a header with the given id and payload size.

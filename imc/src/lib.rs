@@ -25,14 +25,15 @@ pub use crate::crc16::crc16;
 pub use crate::error::{DecodeError, EncodeError, FieldError};
 pub use crate::field::{FieldValue, MessageView, MAX_NESTING_DEPTH, NULL_MESSAGE_ID};
 pub use crate::header::{
-    decode_header, Header, WireHeader, ADDRESS_ANNOUNCE, ADDRESS_BROADCAST, ADDRESS_NULL, ENTITY_SYSTEM,
-    ENTITY_UNKNOWN, FOOTER_LEN, HEADER_LEN, MAX_PACKET_LEN, MAX_PAYLOAD_LEN, SYNC, SYNC_SWAPPED,
+    decode_header, Header, WireHeader, ADDRESS_ANNOUNCE, ADDRESS_BROADCAST, ADDRESS_NULL,
+    ENTITY_SYSTEM, ENTITY_UNKNOWN, FOOTER_LEN, HEADER_LEN, MAX_PACKET_LEN, MAX_PAYLOAD_LEN, SYNC,
+    SYNC_SWAPPED,
 };
 pub use crate::lsf::{LsfError, LsfReader, LsfWriter};
 pub use crate::md5::{plan_db_md5, plan_db_state, plan_info, plan_md5};
 pub use crate::messages::*;
 pub use crate::packet::{
-    decode, decode_payload, decode_prefix, encode, encode_with_order, packet_len, payload_bytes, split_packets,
-    Packet, Packets,
+    decode, decode_payload, decode_prefix, encode, encode_with_order, packet_len, payload_bytes,
+    split_packets, Packet, Packets,
 };
 pub use crate::wire::ByteOrder;

@@ -36,15 +36,26 @@ impl<W: Write> LsfWriter<W> {
     /// Starts a log over `inner`, writing LoggingControl{STARTED, name} with `header` first.
     pub fn start(inner: W, header: crate::Header, name: &str) -> Result<Self, LsfError> {
         let mut w = LsfWriter { inner, offset: 0 };
-        let started = LoggingControl { op: LoggingOp::STARTED, name: name.to_owned() };
+        let started = LoggingControl {
+            op: LoggingOp::STARTED,
+            name: name.to_owned(),
+        };
         w.write(&Packet::new(header, started))?;
         Ok(w)
     }
 
     /// Appends one packet.
     pub fn write(&mut self, packet: &Packet) -> Result<(), LsfError> {
-        let bytes = encode(packet).map_err(|error| LsfError::Encode { offset: self.offset, error })?;
-        self.inner.write_all(&bytes).map_err(|source| LsfError::Io { offset: self.offset, source })?;
+        let bytes = encode(packet).map_err(|error| LsfError::Encode {
+            offset: self.offset,
+            error,
+        })?;
+        self.inner
+            .write_all(&bytes)
+            .map_err(|source| LsfError::Io {
+                offset: self.offset,
+                source,
+            })?;
         self.offset += bytes.len() as u64;
         Ok(())
     }
@@ -56,7 +67,10 @@ impl<W: Write> LsfWriter<W> {
 
     /// Flushes and returns the inner writer.
     pub fn into_inner(mut self) -> Result<W, LsfError> {
-        self.inner.flush().map_err(|source| LsfError::Io { offset: self.offset, source })?;
+        self.inner.flush().map_err(|source| LsfError::Io {
+            offset: self.offset,
+            source,
+        })?;
         Ok(self.inner)
     }
 }
@@ -70,7 +84,9 @@ impl<W: Write> LsfWriter<GzEncoder<W>> {
     /// Ends the gzip stream and returns the inner writer.
     pub fn finish_gz(self) -> Result<W, LsfError> {
         let offset = self.offset;
-        self.inner.finish().map_err(|source| LsfError::Io { offset, source })
+        self.inner
+            .finish()
+            .map_err(|source| LsfError::Io { offset, source })
     }
 }
 
@@ -88,7 +104,12 @@ pub struct LsfReader<R: Read> {
 impl<R: Read> LsfReader<R> {
     /// Reads an uncompressed log (`Data.lsf`).
     pub fn new(inner: R) -> Self {
-        LsfReader { inner, offset: 0, done: false, buf: Vec::with_capacity(256) }
+        LsfReader {
+            inner,
+            offset: 0,
+            done: false,
+            buf: Vec::with_capacity(256),
+        }
     }
 
     /// Byte offset of the next record (uncompressed).
@@ -141,7 +162,10 @@ impl<R: Read> Iterator for LsfReader<R> {
             return None;
         }
         if got < HEADER_LEN {
-            let error = DecodeError::Truncated { needed: HEADER_LEN, available: got };
+            let error = DecodeError::Truncated {
+                needed: HEADER_LEN,
+                available: got,
+            };
             return self.fail(LsfError::Decode { offset, error });
         }
         let total = match decode_header(&self.buf) {
@@ -149,7 +173,10 @@ impl<R: Read> Iterator for LsfReader<R> {
             Err(error) => return self.fail(LsfError::Decode { offset, error }),
         };
         if total > MAX_PACKET_LEN {
-            return self.fail(LsfError::Decode { offset, error: DecodeError::Oversized { total } });
+            return self.fail(LsfError::Decode {
+                offset,
+                error: DecodeError::Oversized { total },
+            });
         }
         self.buf.resize(total, 0);
         let got = match read_full(&mut self.inner, &mut self.buf[HEADER_LEN..]) {
@@ -157,10 +184,17 @@ impl<R: Read> Iterator for LsfReader<R> {
             Err(source) => return self.fail(LsfError::Io { offset, source }),
         };
         if HEADER_LEN + got < total {
-            let error = DecodeError::Truncated { needed: total, available: HEADER_LEN + got };
+            let error = DecodeError::Truncated {
+                needed: total,
+                available: HEADER_LEN + got,
+            };
             return self.fail(LsfError::Decode { offset, error });
         }
         self.offset += total as u64;
-        Some(decode_prefix(&self.buf).map(|(p, _)| p).map_err(|error| LsfError::Decode { offset, error }))
+        Some(
+            decode_prefix(&self.buf)
+                .map(|(p, _)| p)
+                .map_err(|error| LsfError::Decode { offset, error }),
+        )
     }
 }

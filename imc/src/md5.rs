@@ -17,7 +17,9 @@ pub fn plan_md5(spec: &PlanSpecification) -> Result<[u8; 16], EncodeError> {
 fn plan_payload_and_md5(spec: &PlanSpecification) -> Result<(usize, [u8; 16]), EncodeError> {
     let payload = payload_bytes(&Message::PlanSpecification(spec.clone()))?;
     if payload.len() > MAX_PAYLOAD_LEN {
-        return Err(EncodeError::Oversized { total: payload.len() + crate::header::HEADER_LEN + 2 });
+        return Err(EncodeError::Oversized {
+            total: payload.len() + crate::header::HEADER_LEN + 2,
+        });
     }
     Ok((payload.len(), Md5::digest(&payload).into()))
 }
@@ -53,7 +55,12 @@ pub fn plan_db_md5(plans: &[PlanDBInformation]) -> [u8; 16] {
 }
 
 /// A PlanDBState listing `plans` in plan_id order, with count, total size and database MD5.
-pub fn plan_db_state(plans: &[PlanDBInformation], change_time: f64, change_sid: u16, change_sname: &str) -> PlanDBState {
+pub fn plan_db_state(
+    plans: &[PlanDBInformation],
+    change_time: f64,
+    change_sid: u16,
+    change_sname: &str,
+) -> PlanDBState {
     let mut plans_info = plans.to_vec();
     plans_info.sort_by(|a, b| a.plan_id.as_bytes().cmp(b.plan_id.as_bytes()));
     PlanDBState {

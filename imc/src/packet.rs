@@ -3,7 +3,9 @@
 
 use crate::crc16::crc16;
 use crate::error::{DecodeError, EncodeError};
-use crate::header::{decode_header, write_header, Header, WireHeader, FOOTER_LEN, HEADER_LEN, MAX_PACKET_LEN};
+use crate::header::{
+    decode_header, write_header, Header, WireHeader, FOOTER_LEN, HEADER_LEN, MAX_PACKET_LEN,
+};
 use crate::messages::Message;
 use crate::wire::{ByteOrder, Reader, Writer};
 
@@ -17,7 +19,10 @@ pub struct Packet {
 impl Packet {
     /// A packet of `message` with `header`.
     pub fn new(header: Header, message: impl Into<Message>) -> Self {
-        Packet { header, message: message.into() }
+        Packet {
+            header,
+            message: message.into(),
+        }
     }
 }
 
@@ -55,9 +60,14 @@ pub fn payload_bytes(message: &Message) -> Result<Vec<u8>, EncodeError> {
 pub fn decode_payload(id: u16, payload: &[u8], order: ByteOrder) -> Result<Message, DecodeError> {
     let size = u16::try_from(payload.len()).unwrap_or(u16::MAX);
     let mut r = Reader::new(payload, order);
-    let message = Message::read_payload(id, &mut r, 0).ok_or(DecodeError::UnknownMessage { id, size })??;
+    let message =
+        Message::read_payload(id, &mut r, 0).ok_or(DecodeError::UnknownMessage { id, size })??;
     if r.remaining() != 0 {
-        return Err(DecodeError::SizeMismatch { message: message.name(), declared: payload.len(), used: r.position() });
+        return Err(DecodeError::SizeMismatch {
+            message: message.name(),
+            declared: payload.len(),
+            used: r.position(),
+        });
     }
     Ok(message)
 }
@@ -66,7 +76,10 @@ pub fn decode_payload(id: u16, payload: &[u8], order: ByteOrder) -> Result<Messa
 pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     let (packet, used) = decode_prefix(bytes)?;
     if used != bytes.len() {
-        return Err(DecodeError::TrailingBytes { packet_len: used, count: bytes.len() - used });
+        return Err(DecodeError::TrailingBytes {
+            packet_len: used,
+            count: bytes.len() - used,
+        });
     }
     Ok(packet)
 }
@@ -91,7 +104,10 @@ pub fn decode_prefix(bytes: &[u8]) -> Result<(Packet, usize), DecodeError> {
     let head = decode_header(bytes)?;
     let total = checked_len(&head)?;
     if bytes.len() < total {
-        return Err(DecodeError::Truncated { needed: total, available: bytes.len() });
+        return Err(DecodeError::Truncated {
+            needed: total,
+            available: bytes.len(),
+        });
     }
     let body_end = total - FOOTER_LEN;
     let expected = crc16(&bytes[..body_end]);
@@ -104,7 +120,13 @@ pub fn decode_prefix(bytes: &[u8]) -> Result<(Packet, usize), DecodeError> {
         return Err(DecodeError::BadCrc { expected, found });
     }
     let message = decode_payload(head.mgid, &bytes[HEADER_LEN..body_end], head.byte_order)?;
-    Ok((Packet { header: head.header, message }, total))
+    Ok((
+        Packet {
+            header: head.header,
+            message,
+        },
+        total,
+    ))
 }
 
 /// Packets back to back in one buffer, in order. See [`split_packets`].
@@ -119,7 +141,11 @@ pub struct Packets<'a> {
 /// is well framed but cannot be decoded (unknown id, bad CRC, bad field) is yielded as an error and
 /// skipped; a framing error (bad sync, truncated, oversized) is yielded once and ends the walk.
 pub fn split_packets(bytes: &[u8]) -> Packets<'_> {
-    Packets { bytes, offset: 0, done: false }
+    Packets {
+        bytes,
+        offset: 0,
+        done: false,
+    }
 }
 
 impl Packets<'_> {
@@ -145,7 +171,13 @@ impl Iterator for Packets<'_> {
             }
             Ok(total) => {
                 self.done = true;
-                Some((at, Err(DecodeError::Truncated { needed: total, available: rest.len() })))
+                Some((
+                    at,
+                    Err(DecodeError::Truncated {
+                        needed: total,
+                        available: rest.len(),
+                    }),
+                ))
             }
             Err(e) => {
                 self.done = true;

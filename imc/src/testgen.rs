@@ -33,7 +33,9 @@ pub trait Generate: Sized {
 impl Gen {
     /// A generator with a fixed seed (same seed, same values).
     pub fn new(seed: u64) -> Self {
-        Gen { rng: ChaCha8Rng::seed_from_u64(seed) }
+        Gen {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
     }
 
     /// True with probability `p`.
@@ -67,7 +69,8 @@ impl Gen {
     /// A message of any known type.
     pub fn message(&mut self) -> Message {
         let id = self.pick(Message::KNOWN_IDS).unwrap_or(150);
-        self.message_of(id).unwrap_or(Message::Heartbeat(crate::Heartbeat {}))
+        self.message_of(id)
+            .unwrap_or(Message::Heartbeat(crate::Heartbeat {}))
     }
 
     /// A message of type `id`, if the codec knows it.
@@ -83,13 +86,19 @@ impl Gen {
     /// A packet of any known message type.
     pub fn packet(&mut self) -> Packet {
         let header = self.header();
-        Packet { header, message: self.message() }
+        Packet {
+            header,
+            message: self.message(),
+        }
     }
 
     /// A packet of message type `id`, if known.
     pub fn packet_of(&mut self, id: u16) -> Option<Packet> {
         let header = self.header();
-        Some(Packet { header, message: self.message_of(id)? })
+        Some(Packet {
+            header,
+            message: self.message_of(id)?,
+        })
     }
 
     fn list_len(&mut self, depth: usize) -> usize {
@@ -152,7 +161,9 @@ impl Generate for f32 {
 }
 
 /// Characters for generated text: mostly ASCII as IMC intends, with some multi-byte UTF-8.
-const TEXT_CHARS: &[char] = &['a', 'Z', '0', ' ', ';', '=', '/', ':', '_', '-', '.', 'é', 'ø', '海', '~'];
+const TEXT_CHARS: &[char] = &[
+    'a', 'Z', '0', ' ', ';', '=', '/', ':', '_', '-', '.', 'é', 'ø', '海', '~',
+];
 
 impl Generate for String {
     fn generate(g: &mut Gen, _depth: usize) -> Self {

@@ -22,7 +22,11 @@ pub(crate) struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     pub(crate) fn new(bytes: &'a [u8], order: ByteOrder) -> Self {
-        Reader { bytes, pos: 0, order }
+        Reader {
+            bytes,
+            pos: 0,
+            order,
+        }
     }
 
     /// Bytes consumed so far.
@@ -39,7 +43,10 @@ impl<'a> Reader<'a> {
     pub(crate) fn take(&mut self, n: usize) -> Result<&'a [u8], DecodeError> {
         let available = self.remaining();
         if n > available {
-            return Err(DecodeError::field(FieldError::Truncated { needed: n, available }));
+            return Err(DecodeError::field(FieldError::Truncated {
+                needed: n,
+                available,
+            }));
         }
         let slice = &self.bytes[self.pos..self.pos + n];
         self.pos += n;
@@ -93,7 +100,10 @@ impl<'a> Reader<'a> {
         let length = usize::from(self.u16()?);
         let remaining = self.remaining();
         if length > remaining {
-            return Err(DecodeError::field(FieldError::LengthPrefix { length, remaining }));
+            return Err(DecodeError::field(FieldError::LengthPrefix {
+                length,
+                remaining,
+            }));
         }
         self.take(length)
     }
@@ -107,11 +117,17 @@ pub(crate) struct Writer {
 
 impl Writer {
     pub(crate) fn new(order: ByteOrder) -> Self {
-        Writer { bytes: Vec::new(), order }
+        Writer {
+            bytes: Vec::new(),
+            order,
+        }
     }
 
     pub(crate) fn with_capacity(order: ByteOrder, capacity: usize) -> Self {
-        Writer { bytes: Vec::with_capacity(capacity), order }
+        Writer {
+            bytes: Vec::with_capacity(capacity),
+            order,
+        }
     }
 
     pub(crate) fn into_bytes(self) -> Vec<u8> {
@@ -172,8 +188,10 @@ impl Writer {
 
     /// A u16 length prefix and the bytes; too long for the prefix is an error naming no path yet.
     pub(crate) fn prefixed_bytes(&mut self, v: &[u8]) -> Result<(), EncodeError> {
-        let length = u16::try_from(v.len())
-            .map_err(|_| EncodeError::FieldTooLong { path: String::new(), length: v.len() })?;
+        let length = u16::try_from(v.len()).map_err(|_| EncodeError::FieldTooLong {
+            path: String::new(),
+            length: v.len(),
+        })?;
         self.u16(length);
         self.bytes.extend_from_slice(v);
         Ok(())

@@ -20,7 +20,11 @@ const SEEDS_PER_TYPE: u64 = 12;
 fn python() -> PathBuf {
     if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
         let p = PathBuf::from(p);
-        assert!(p.exists(), "KELPIE_PYTHON={} does not exist: the Python peers are missing", p.display());
+        assert!(
+            p.exists(),
+            "KELPIE_PYTHON={} does not exist: the Python peers are missing",
+            p.display()
+        );
         return p;
     }
     let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
@@ -46,7 +50,9 @@ fn peer(args: &[&str], input: Option<&Value>) -> Value {
     {
         let mut stdin = child.stdin.take().expect("peer stdin");
         if let Some(v) = input {
-            stdin.write_all(v.to_string().as_bytes()).expect("write to the imcpy peer");
+            stdin
+                .write_all(v.to_string().as_bytes())
+                .expect("write to the imcpy peer");
         }
     }
     let out = child.wait_with_output().expect("run the imcpy peer");
@@ -64,7 +70,10 @@ fn hex(bytes: &[u8]) -> String {
 }
 
 fn unhex(s: &str) -> Vec<u8> {
-    (0..s.len()).step_by(2).map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap()).collect()
+    (0..s.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap())
+        .collect()
 }
 
 /// Rust's typed description of a message, for the peer to rebuild it with imcpy.
@@ -83,7 +92,9 @@ fn describe(view: &MessageView) -> Value {
                 FieldValue::Text(s) => json!({ "text": s }),
                 FieldValue::Raw(b) => json!({ "raw": hex(b) }),
                 FieldValue::Message(m) => json!({ "msg": m.as_ref().map(describe) }),
-                FieldValue::List(l) => json!({ "list": l.iter().map(describe).collect::<Vec<_>>() }),
+                FieldValue::List(l) => {
+                    json!({ "list": l.iter().map(describe).collect::<Vec<_>>() })
+                }
             };
             json!([name, tv])
         })
@@ -99,7 +110,9 @@ fn describe_header(h: &Header) -> Value {
 }
 
 fn float_matches(expected: f64, dumped: &Value) -> bool {
-    let Some(h) = dumped.get("float").and_then(Value::as_str) else { return false };
+    let Some(h) = dumped.get("float").and_then(Value::as_str) else {
+        return false;
+    };
     let bits = u64::from_str_radix(h, 16).unwrap_or(0);
     let got = f64::from_bits(bits);
     if expected.is_nan() {
@@ -113,13 +126,25 @@ fn float_matches(expected: f64, dumped: &Value) -> bool {
 /// U+FFFD (its bindings read plaintext as ASCII; DUNE itself keeps the bytes, and imcpy writes str
 /// as UTF-8, which the byte-for-byte comparison of its serialization checks).
 fn imcpy_text(s: &str) -> String {
-    s.bytes().map(|b| if b.is_ascii() { char::from(b) } else { char::REPLACEMENT_CHARACTER }).collect()
+    s.bytes()
+        .map(|b| {
+            if b.is_ascii() {
+                char::from(b)
+            } else {
+                char::REPLACEMENT_CHARACTER
+            }
+        })
+        .collect()
 }
 
 /// Compares imcpy's dump of a message with Rust's view of it; pushes one line per difference.
 fn compare(view: &MessageView, dump: &Value, path: &str, diffs: &mut Vec<String>) {
     if dump.get("id").and_then(Value::as_u64) != Some(u64::from(view.id)) {
-        diffs.push(format!("{path}: imcpy read {:?}, Rust sent {}", dump.get("name"), view.name));
+        diffs.push(format!(
+            "{path}: imcpy read {:?}, Rust sent {}",
+            dump.get("name"),
+            view.name
+        ));
         return;
     }
     let Some(fields) = dump.get("fields").and_then(Value::as_object) else {
@@ -132,7 +157,9 @@ fn compare(view: &MessageView, dump: &Value, path: &str, diffs: &mut Vec<String>
     let mut sorted = rust_names.clone();
     sorted.sort_unstable();
     if sorted != py_names {
-        diffs.push(format!("{path}: field names differ: Rust {rust_names:?}, imcpy {py_names:?}"));
+        diffs.push(format!(
+            "{path}: field names differ: Rust {rust_names:?}, imcpy {py_names:?}"
+        ));
         return;
     }
     for (name, v) in &view.fields {
@@ -180,13 +207,21 @@ fn compare_read(packet: &Packet, read: &Value, what: &str, diffs: &mut Vec<Strin
         && h["dst"] == packet.header.dst
         && h["dst_ent"] == packet.header.dst_ent;
     if !ts_ok || !addr_ok {
-        diffs.push(format!("{what}: header differs: Rust {:?}, imcpy {h}", packet.header));
+        diffs.push(format!(
+            "{what}: header differs: Rust {:?}, imcpy {h}",
+            packet.header
+        ));
     }
     compare(&packet.message.view(), &read["msg"], what, diffs);
 }
 
 fn fail_on(diffs: Vec<String>) {
-    assert!(diffs.is_empty(), "{} differences, first ones:\n{}", diffs.len(), diffs[..diffs.len().min(25)].join("\n"));
+    assert!(
+        diffs.is_empty(),
+        "{} differences, first ones:\n{}",
+        diffs.len(),
+        diffs[..diffs.len().min(25)].join("\n")
+    );
 }
 
 #[test]
@@ -222,13 +257,20 @@ fn every_message_type_agrees_with_imcpy_in_both_directions() {
         compare_read(p, &r["be"], &format!("{what} BE"), &mut diffs);
         // imcpy -> Rust: imcpy's own serialization of the same message.
         let Some(built) = r.get("built").and_then(Value::as_str) else {
-            diffs.push(format!("{what}: imcpy could not build it: {}", r["build_error"]));
+            diffs.push(format!(
+                "{what}: imcpy could not build it: {}",
+                r["build_error"]
+            ));
             continue;
         };
         let built = unhex(built);
         let ours = encode(p).unwrap();
         if built != ours {
-            diffs.push(format!("{what}: imcpy bytes {} != Rust bytes {}", hex(&built), hex(&ours)));
+            diffs.push(format!(
+                "{what}: imcpy bytes {} != Rust bytes {}",
+                hex(&built),
+                hex(&ours)
+            ));
         }
         match decode(&built) {
             Ok(back) if format!("{back:?}") == format!("{p:?}") => {}
@@ -239,11 +281,18 @@ fn every_message_type_agrees_with_imcpy_in_both_directions() {
         let payload = payload_bytes(&p.message).unwrap();
         let md5 = hex(&Md5::digest(&payload));
         if r["fields_md5"] != md5.as_str() || r["fields_len"] != payload.len() {
-            diffs.push(format!("{what}: serialize_fields md5/len {} {} != Rust {md5} {}", r["fields_md5"], r["fields_len"], payload.len()));
+            diffs.push(format!(
+                "{what}: serialize_fields md5/len {} {} != Rust {md5} {}",
+                r["fields_md5"],
+                r["fields_len"],
+                payload.len()
+            ));
         }
         if let Message::PlanSpecification(spec) = &p.message {
             if r["fields_md5"] != hex(&plan_md5(spec).unwrap()).as_str() {
-                diffs.push(format!("{what}: plan_md5 differs from md5(imcpy serialize_fields())"));
+                diffs.push(format!(
+                    "{what}: plan_md5 differs from md5(imcpy serialize_fields())"
+                ));
             }
             plans_checked += 1;
         }
@@ -257,7 +306,8 @@ fn plan_database_md5_matches_imcpy() {
     let mut g = Gen::new(77);
     let specs: Vec<PlanSpecification> = (0..6)
         .map(|i| {
-            let Some(Message::PlanSpecification(mut spec)) = g.message_of(PlanSpecification::ID) else {
+            let Some(Message::PlanSpecification(mut spec)) = g.message_of(PlanSpecification::ID)
+            else {
                 unreachable!("the generator makes the type asked for")
             };
             // Unique ids, in an order that is not the sorted one.
@@ -265,10 +315,16 @@ fn plan_database_md5_matches_imcpy() {
             spec
         })
         .collect();
-    let descs: Vec<Value> = specs.iter().map(|s| describe(&Message::PlanSpecification(s.clone()).view())).collect();
+    let descs: Vec<Value> = specs
+        .iter()
+        .map(|s| describe(&Message::PlanSpecification(s.clone()).view()))
+        .collect();
     let py = peer(&["plandb"], Some(&json!({ "plans": descs })));
 
-    let infos: Vec<PlanDBInformation> = specs.iter().map(|s| plan_info(s, 1.0, 0x2001, "kelpie").unwrap()).collect();
+    let infos: Vec<PlanDBInformation> = specs
+        .iter()
+        .map(|s| plan_info(s, 1.0, 0x2001, "kelpie").unwrap())
+        .collect();
     let state = plan_db_state(&infos, 2.0, 0x2001, "kelpie");
     assert_eq!(py["db_md5"], hex(&state.md5).as_str());
     assert_eq!(state.plan_count, 6);
@@ -277,11 +333,15 @@ fn plan_database_md5_matches_imcpy() {
         assert_eq!(p["md5"], hex(&info.md5).as_str());
         assert_eq!(p["size"], info.plan_size);
     }
-    assert_eq!(state.plan_size, infos.iter().map(|i| u32::from(i.plan_size)).sum::<u32>());
+    assert_eq!(
+        state.plan_size,
+        infos.iter().map(|i| u32::from(i.plan_size)).sum::<u32>()
+    );
 }
 
 fn lsf_dir() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("imc-lsf-{}", std::process::id()));
+    let dir =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("imc-lsf-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -302,12 +362,24 @@ fn log_packets() -> Vec<Packet> {
 fn check_imcpy_reads_log(path: &Path, packets: &[Packet]) {
     let read = peer(&["lsf", path.to_str().unwrap()], None);
     let read = read.as_array().unwrap();
-    assert_eq!(read.len(), packets.len() + 1, "imcpy sees every record plus LoggingControl");
+    assert_eq!(
+        read.len(),
+        packets.len() + 1,
+        "imcpy sees every record plus LoggingControl"
+    );
     let mut diffs = Vec::new();
     assert_eq!(read[0]["msg"]["name"], "LoggingControl");
-    assert_eq!(read[0]["msg"]["fields"]["op"], 1, "the log starts with LoggingControl STARTED");
+    assert_eq!(
+        read[0]["msg"]["fields"]["op"], 1,
+        "the log starts with LoggingControl STARTED"
+    );
     for (i, (p, r)) in packets.iter().zip(&read[1..]).enumerate() {
-        compare_read(p, r, &format!("record {} ({})", i + 1, p.message.name()), &mut diffs);
+        compare_read(
+            p,
+            r,
+            &format!("record {} ({})", i + 1, p.message.name()),
+            &mut diffs,
+        );
     }
     fail_on(diffs);
 }
@@ -316,10 +388,21 @@ fn check_imcpy_reads_log(path: &Path, packets: &[Packet]) {
 fn lsf_written_by_rust_is_read_by_imcpy_packet_by_packet() {
     let dir = lsf_dir();
     let packets = log_packets();
-    let start = Header { timestamp: 1_700_000_000.0, src: 0x2001, src_ent: 0, dst: ADDRESS_NULL, dst_ent: ENTITY_UNKNOWN };
+    let start = Header {
+        timestamp: 1_700_000_000.0,
+        src: 0x2001,
+        src_ent: 0,
+        dst: ADDRESS_NULL,
+        dst_ent: ENTITY_UNKNOWN,
+    };
 
     let plain = dir.join("Data.lsf");
-    let mut w = LsfWriter::start(std::fs::File::create(&plain).unwrap(), start, "20231114/221320").unwrap();
+    let mut w = LsfWriter::start(
+        std::fs::File::create(&plain).unwrap(),
+        start,
+        "20231114/221320",
+    )
+    .unwrap();
     for p in &packets {
         w.write(p).unwrap();
     }
@@ -327,7 +410,12 @@ fn lsf_written_by_rust_is_read_by_imcpy_packet_by_packet() {
     check_imcpy_reads_log(&plain, &packets);
 
     let gz = dir.join("Data.lsf.gz");
-    let mut w = LsfWriter::start_gz(std::fs::File::create(&gz).unwrap(), start, "20231114/221320").unwrap();
+    let mut w = LsfWriter::start_gz(
+        std::fs::File::create(&gz).unwrap(),
+        start,
+        "20231114/221320",
+    )
+    .unwrap();
     for p in &packets {
         w.write(p).unwrap();
     }

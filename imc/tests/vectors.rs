@@ -5,14 +5,23 @@ use imc::*;
 
 fn hex(s: &str) -> Vec<u8> {
     let digits: String = s.chars().filter(|c| !c.is_whitespace()).collect();
-    (0..digits.len()).step_by(2).map(|i| u8::from_str_radix(&digits[i..i + 2], 16).unwrap()).collect()
+    (0..digits.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&digits[i..i + 2], 16).unwrap())
+        .collect()
 }
 
 const HEARTBEAT_LE: &str = "54fe 9600 0000 00002040fc54d941 0108 00 0140 ff 6aa3";
 const ABORT_BE: &str = "fe54 0226 0000 41dac7904be0b82b 4001 ff 0801 ff 54c3";
 
 fn heartbeat_header() -> Header {
-    Header { timestamp: 1_700_000_000.5, src: 0x0801, src_ent: 0, dst: 0x4001, dst_ent: 0xFF }
+    Header {
+        timestamp: 1_700_000_000.5,
+        src: 0x0801,
+        src_ent: 0,
+        dst: 0x4001,
+        dst_ent: 0xFF,
+    }
 }
 
 #[test]
@@ -52,7 +61,10 @@ fn big_endian_abort_decodes_with_every_field_swapped() {
 #[test]
 fn big_endian_abort_is_reproduced_by_the_big_endian_writer() {
     let packet = decode(&hex(ABORT_BE)).unwrap();
-    assert_eq!(encode_with_order(&packet, ByteOrder::Big).unwrap(), hex(ABORT_BE));
+    assert_eq!(
+        encode_with_order(&packet, ByteOrder::Big).unwrap(),
+        hex(ABORT_BE)
+    );
     // ...and re-encoded little-endian it is the same packet.
     assert_eq!(decode(&encode(&packet).unwrap()).unwrap(), packet);
 }

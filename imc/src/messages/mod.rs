@@ -3,22 +3,22 @@
 
 mod comms;
 mod entity;
-mod map;
 mod maneuvers;
+mod map;
 mod plan;
 mod sensing;
 
 pub use comms::*;
 pub use entity::*;
-pub use map::*;
 pub use maneuvers::*;
+pub use map::*;
 pub use plan::*;
 pub use sensing::*;
 
 use crate::error::{DecodeError, EncodeError, FieldError};
 use crate::field::{
-    nested_depth_for_decode, nested_depth_for_encode, view_of, Field, FieldValue, Fields, MessageView,
-    NULL_MESSAGE_ID,
+    nested_depth_for_decode, nested_depth_for_encode, view_of, Field, FieldValue, Fields,
+    MessageView, NULL_MESSAGE_ID,
 };
 use crate::wire::{Reader, Writer};
 
@@ -241,7 +241,10 @@ impl Field for Option<Maneuver> {
             StationKeeping::ID => Maneuver::StationKeeping(StationKeeping::read_fields(r, inner)?),
             other => {
                 return Err(DecodeError::field(match Message::name_of(other) {
-                    Some(found) => FieldError::WrongInner { expected: Maneuver::EXPECTED, found },
+                    Some(found) => FieldError::WrongInner {
+                        expected: Maneuver::EXPECTED,
+                        found,
+                    },
                     None => FieldError::UnknownInner { id: other },
                 }))
             }
