@@ -73,3 +73,70 @@ pub fn plan_db_state(
         plans_info,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hex(b: &[u8]) -> String {
+        b.iter().map(|x| format!("{x:02x}")).collect()
+    }
+
+    #[test]
+    fn empty_plan_hashes_its_18_zero_bytes() {
+        // md5 of 18 zero bytes (nine empty strings and lists), as imcpy computes it too.
+        let spec = PlanSpecification::default();
+        assert_eq!(
+            hex(&plan_md5(&spec).unwrap()),
+            "ff035bff2dcf972ee7dfd023455997ef"
+        );
+        assert_eq!(plan_info(&spec, 0.0, 0, "").unwrap().plan_size, 18);
+    }
+
+    #[test]
+    fn database_md5_follows_plan_id_order_not_argument_order() {
+        let a = plan_info(
+            &PlanSpecification {
+                plan_id: "a".into(),
+                ..Default::default()
+            },
+            0.0,
+            0,
+            "",
+        )
+        .unwrap();
+        let b = plan_info(
+            &PlanSpecification {
+                plan_id: "b".into(),
+                ..Default::default()
+            },
+            0.0,
+            0,
+            "",
+        )
+        .unwrap();
+        assert_eq!(
+            plan_db_md5(&[a.clone(), b.clone()]),
+            plan_db_md5(&[b.clone(), a.clone()])
+        );
+        let mut both = a.md5.clone();
+        both.extend_from_slice(&b.md5);
+        assert_eq!(
+            plan_db_md5(&[b.clone(), a.clone()]),
+            <[u8; 16]>::from(Md5::digest(&both))
+        );
+        let state = plan_db_state(&[b, a], 5.0, 1, "x");
+        assert_eq!(state.plans_info[0].plan_id, "a");
+        assert_eq!(state.plan_count, 2);
+        assert_eq!(state.plan_size, 2 * 19);
+    }
+
+    #[test]
+    fn two_empty_plans_hash_to_the_md5_of_their_md5s() {
+        let empty = plan_info(&PlanSpecification::default(), 0.0, 0, "").unwrap();
+        assert_eq!(
+            hex(&plan_db_md5(&[empty.clone(), empty])),
+            "5598cad7b2651d8a48de262c2da9d48d"
+        );
+    }
+}
