@@ -3,7 +3,8 @@
 
 /// IMC's footer checksum: CRC-16/ARC (IMC.xml calls it CRC-16-IBM, polynomial 0x8005 reflected as
 /// 0xA001, initial value 0, no final XOR). Check value for "123456789" is 0xBB3D.
-const ARC: crc::Crc<u16> = crc::Crc::<u16>::new(&crc::CRC_16_ARC);
+/// Slicing-by-16 tables: 8 KiB, several times faster than byte-at-a-time on 100-byte packets.
+const ARC: crc::Crc<u16, crc::Table<16>> = crc::Crc::<u16, crc::Table<16>>::new(&crc::CRC_16_ARC);
 
 /// CRC-16/ARC of `bytes`, as IMC computes it over header + payload.
 pub fn crc16(bytes: &[u8]) -> u16 {

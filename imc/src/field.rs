@@ -192,6 +192,9 @@ impl Field for Option<Box<Message>> {
 impl Field for Vec<Message> {
     fn put(&self, w: &mut Writer, depth: usize) -> Result<(), EncodeError> {
         write_count(w, self.len())?;
+        if self.is_empty() {
+            return Ok(());
+        }
         let inner = nested_depth_for_encode(depth)?;
         for (i, m) in self.iter().enumerate() {
             w.u16(m.id());
@@ -223,6 +226,9 @@ impl Field for Vec<Message> {
 impl<T: MessageType + Fields> Field for Vec<T> {
     fn put(&self, w: &mut Writer, depth: usize) -> Result<(), EncodeError> {
         write_count(w, self.len())?;
+        if self.is_empty() {
+            return Ok(());
+        }
         let inner = nested_depth_for_encode(depth)?;
         for (i, m) in self.iter().enumerate() {
             w.u16(T::ID);

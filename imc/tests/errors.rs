@@ -405,3 +405,23 @@ fn decode_prefix_reports_bytes_used() {
     let (_, used) = decode_prefix(&buf).unwrap();
     assert_eq!(used, 22);
 }
+
+#[test]
+fn the_deepest_accepted_nesting_encodes_and_decodes_alike() {
+    // A PlanSpecification with empty lists at the deepest level is fine both ways.
+    let mut m: Message = PlanSpecification::default().into();
+    for _ in 0..MAX_NESTING_DEPTH {
+        m = CcuEvent {
+            r#type: CcuEventType::LOG_ENTRY,
+            id: String::new(),
+            arg: Some(Box::new(m)),
+        }
+        .into();
+    }
+    let packet = Packet {
+        header: Header::default(),
+        message: m,
+    };
+    let bytes = encode(&packet).unwrap();
+    assert_eq!(decode(&bytes).unwrap(), packet);
+}
