@@ -4,6 +4,31 @@
 //!
 //! Written by hand from the wire facts in the project's `imc.md` (IMC 5.4.x); IMC.xml is used only
 //! by the tests' peers.
+//!
+//! ```
+//! use imc::*;
+//!
+//! // A console uploads a plan; the vehicle answers with its summary.
+//! let spec = PlanSpecification { plan_id: "line-3".into(), ..Default::default() };
+//! let console = Header { timestamp: 1.7e9, src: 0x4001, src_ent: 0xFF, dst: 0x2001, dst_ent: 0xFF };
+//! let set = PlanDB {
+//!     r#type: RequestType::REQUEST,
+//!     op: PlanDbOp::SET,
+//!     request_id: 7,
+//!     plan_id: "line-3".into(),
+//!     arg: Some(Box::new(spec.clone().into())),
+//!     info: String::new(),
+//! };
+//! let bytes = encode(&Packet::new(console, set))?;
+//!
+//! let packet = decode(&bytes)?;
+//! let Message::PlanDB(req) = packet.message else { unreachable!() };
+//! assert_eq!(req.op, PlanDbOp::SET);
+//! let info = plan_info(&spec, 1.7e9, 0x2001, "kelpie-1")?;
+//! let reply = PlanDB { r#type: RequestType::SUCCESS, arg: Some(Box::new(info.into())), ..req };
+//! assert!(encode(&Packet::new(Header { src: 0x2001, dst: 0x4001, ..console }, reply)).is_ok());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #[macro_use]
 mod macros;

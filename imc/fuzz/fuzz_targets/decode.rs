@@ -11,7 +11,9 @@ fn seal_crc(data: &[u8]) -> Vec<u8> {
     if let Ok(len) = imc::packet_len(&b) {
         if len <= b.len() {
             let crc = imc::crc16(&b[..len - 2]);
-            let order = imc::decode_header(&b).map(|h| h.byte_order).unwrap_or_default();
+            let order = imc::decode_header(&b)
+                .map(|h| h.byte_order)
+                .unwrap_or_default();
             let footer = match order {
                 imc::ByteOrder::Little => crc.to_le_bytes(),
                 imc::ByteOrder::Big => crc.to_be_bytes(),
@@ -34,8 +36,14 @@ fn check_round_trip(bytes: &[u8]) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&mode, rest)) = data.split_first() else { return };
-    let input = if mode & 1 == 1 { seal_crc(rest) } else { rest.to_vec() };
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let input = if mode & 1 == 1 {
+        seal_crc(rest)
+    } else {
+        rest.to_vec()
+    };
     check_round_trip(&input);
     let _ = imc::decode_header(&input);
     for _ in imc::split_packets(&input) {}
