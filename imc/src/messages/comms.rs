@@ -33,7 +33,7 @@ imc_message! {
 }
 
 imc_message! {
-    /// Free text between systems (DUNE resumes plans through "resume <plan> <maneuver>").
+    /// Free text between systems (DUNE resumes plans through `resume <plan_id> <man_id>`).
     TextMessage = 160 {
         origin: String,
         text: String,
