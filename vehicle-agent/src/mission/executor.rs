@@ -1,0 +1,256 @@
+//! The waypoint-plan executor: from the pose and the manager's current point, which leg is
+//! active, how far along it the vehicle is, when a waypoint is reached, and the progress.
+//! Pure: no state changes, no clock; it never steers (guidance and control do that).
+
+use protocol::PlanPoint;
+use thiserror::Error;
+
+use super::local::{Leg, LocalPlan, LocalPoint};
+use crate::pose::PoseEstimate;
+
+/// SAM's configured waypoint tolerance (smarc LOS guidance: 5 m default, 1.5 m in config).
+pub const SAM_WAYPOINT_TOLERANCE_M: f64 = 1.5;
+
+/// When a waypoint counts as reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArrivalTolerance {
+    /// Within this horizontal distance of the waypoint (SAM used 1.5-5 m).
+    pub horizontal_m: f64,
+    /// Also within this of the waypoint's depth, when set (SAM: 1 m). Does not apply to
+    /// passing the end of a leg, so a vehicle that cannot reach depth still moves on.
+    pub depth_m: Option<f64>,
+}
+
+impl Default for ArrivalTolerance {
+    fn default() -> Self {
+        Self {
+            horizontal_m: SAM_WAYPOINT_TOLERANCE_M,
+            depth_m: None,
+        }
+    }
+}
+
+/// The vehicle's position as the executor needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NedPosition {
+    pub north_m: f64,
+    pub east_m: f64,
+    pub depth_m: f64,
+}
+
+impl From<&PoseEstimate> for NedPosition {
+    fn from(pose: &PoseEstimate) -> Self {
+        Self {
+            north_m: pose.north_m,
+            east_m: pose.east_m,
+            depth_m: pose.depth_m,
+        }
+    }
+}
+
+/// An executor that cannot be built or a step that cannot be taken.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ExecutorError {
+    #[error("the plan has no legs")]
+    NoLegs,
+    #[error("the plan is an inspection, not a waypoint plan")]
+    NotWaypointPlan,
+    #[error("arrival tolerance {0:?} m is not a positive finite number")]
+    BadTolerance(f64),
+    #[error("current point is not a waypoint leg")]
+    NotWaypointPoint,
+    #[error("current leg {leg} is beyond the plan's {legs} legs")]
+    LegOutOfRange { leg: usize, legs: usize },
+    #[error("position is not finite")]
+    BadPosition,
+}
+
+/// What one step of the executor found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExecStep {
+    /// The leg to follow now (the next one once a waypoint is reached, the last when complete).
+    pub leg: usize,
+    /// Metres along that leg from its start, clamped to the leg (0 on the transit leg 0).
+    pub along_m: f64,
+    /// Signed distance from the leg's line, positive to starboard of its direction (0 on leg 0).
+    pub cross_track_m: f64,
+    /// Horizontal distance to the leg's waypoint.
+    pub to_go_m: f64,
+    /// The waypoint reached in this step, if any.
+    pub reached: Option<usize>,
+    /// True once the last waypoint is reached.
+    pub complete: bool,
+    /// The point to report to the manager.
+    pub point: PlanPoint,
+    /// Fraction of the plan done, 0-1, by length of the legs after the transit.
+    pub progress: f64,
+}
+
+/// Follows a waypoint plan's legs. Resuming from `PlanPoint::Waypoint { leg, .. }` continues on
+/// that leg (guidance rejoins it at [`Leg::point_at`]), never from leg 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WaypointExecutor {
+    legs: Vec<Leg>,
+    tolerance: ArrivalTolerance,
+    /// Plan length before each leg's start, over legs 1.. (leg 0's length is unknown).
+    length_before_m: Vec<f64>,
+    total_m: f64,
+}
+
+impl WaypointExecutor {
+    /// An executor for `legs` with `tolerance`.
+    pub fn new(legs: Vec<Leg>, tolerance: ArrivalTolerance) -> Result<Self, ExecutorError> {
+        if legs.is_empty() {
+            return Err(ExecutorError::NoLegs);
+        }
+        if !(tolerance.horizontal_m.is_finite() && tolerance.horizontal_m > 0.0) {
+            return Err(ExecutorError::BadTolerance(tolerance.horizontal_m));
+        }
+        if let Some(depth_m) = tolerance.depth_m.filter(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(ExecutorError::BadTolerance(depth_m));
+        }
+        let mut length_before_m = Vec::with_capacity(legs.len());
+        let mut total_m = 0.0;
+        for leg in &legs {
+            length_before_m.push(total_m);
+            total_m += leg.length_m();
+        }
+        Ok(Self {
+            legs,
+            tolerance,
+            length_before_m,
+            total_m,
+        })
+    }
+
+    /// An executor for a local waypoint plan.
+    pub fn from_plan(plan: &LocalPlan, tolerance: ArrivalTolerance) -> Result<Self, ExecutorError> {
+        let legs = plan.legs().ok_or(ExecutorError::NotWaypointPlan)?;
+        Self::new(legs.to_vec(), tolerance)
+    }
+
+    /// The legs.
+    pub fn legs(&self) -> &[Leg] {
+        &self.legs
+    }
+
+    /// The tolerance in use.
+    pub fn tolerance(&self) -> ArrivalTolerance {
+        self.tolerance
+    }
+
+    /// One step: where the vehicle at `position` is on the plan, given the manager's `current`
+    /// point. Advances at most one waypoint per step.
+    pub fn step(
+        &self,
+        position: &NedPosition,
+        current: &PlanPoint,
+    ) -> Result<ExecStep, ExecutorError> {
+        let PlanPoint::Waypoint { leg, .. } = current else {
+            return Err(ExecutorError::NotWaypointPoint);
+        };
+        let leg = *leg;
+        if leg >= self.legs.len() {
+            return Err(ExecutorError::LegOutOfRange {
+                leg,
+                legs: self.legs.len(),
+            });
+        }
+        if !(position.north_m.is_finite()
+            && position.east_m.is_finite()
+            && position.depth_m.is_finite())
+        {
+            return Err(ExecutorError::BadPosition);
+        }
+        let here = LocalPoint::new(position.north_m, position.east_m);
+        let on_leg = self.locate(leg, &here);
+        if !self.arrived(leg, &on_leg, position) {
+            return Ok(self.report(leg, on_leg, None, false));
+        }
+        if leg + 1 == self.legs.len() {
+            let at_end = OnLeg {
+                along_m: self.legs[leg].length_m(),
+                ..on_leg
+            };
+            return Ok(self.report(leg, at_end, Some(leg), true));
+        }
+        let next = self.locate(leg + 1, &here);
+        Ok(self.report(leg + 1, next, Some(leg), false))
+    }
+
+    fn locate(&self, leg: usize, here: &LocalPoint) -> OnLeg {
+        let target = &self.legs[leg];
+        let to_go_m = here.distance_m(&target.to);
+        let length_m = target.length_m();
+        match target.from {
+            Some(from) if length_m > 0.0 => {
+                let (dn, de) = (
+                    (target.to.north_m - from.north_m) / length_m,
+                    (target.to.east_m - from.east_m) / length_m,
+                );
+                let (rn, re) = (here.north_m - from.north_m, here.east_m - from.east_m);
+                let raw_along_m = rn * dn + re * de;
+                OnLeg {
+                    along_m: raw_along_m.clamp(0.0, length_m),
+                    raw_along_m,
+                    cross_track_m: -rn * de + re * dn,
+                    to_go_m,
+                }
+            }
+            _ => OnLeg {
+                along_m: 0.0,
+                raw_along_m: 0.0,
+                cross_track_m: 0.0,
+                to_go_m,
+            },
+        }
+    }
+
+    fn arrived(&self, leg: usize, on_leg: &OnLeg, position: &NedPosition) -> bool {
+        let target = &self.legs[leg];
+        let depth_ok = self
+            .tolerance
+            .depth_m
+            .is_none_or(|tol| (position.depth_m - target.depth_m).abs() <= tol);
+        let in_circle = on_leg.to_go_m <= self.tolerance.horizontal_m && depth_ok;
+        let passed_end = target.length_m() > 0.0 && on_leg.raw_along_m >= target.length_m();
+        in_circle || passed_end
+    }
+
+    fn report(
+        &self,
+        leg: usize,
+        on_leg: OnLeg,
+        reached: Option<usize>,
+        complete: bool,
+    ) -> ExecStep {
+        let progress = if complete {
+            1.0
+        } else if self.total_m > 0.0 {
+            ((self.length_before_m[leg] + on_leg.along_m) / self.total_m).clamp(0.0, 1.0)
+        } else {
+            leg as f64 / self.legs.len() as f64
+        };
+        ExecStep {
+            leg,
+            along_m: on_leg.along_m,
+            cross_track_m: on_leg.cross_track_m,
+            to_go_m: on_leg.to_go_m,
+            reached,
+            complete,
+            point: PlanPoint::Waypoint {
+                leg,
+                along_m: on_leg.along_m,
+            },
+            progress,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct OnLeg {
+    along_m: f64,
+    raw_along_m: f64,
+    cross_track_m: f64,
+    to_go_m: f64,
+}
