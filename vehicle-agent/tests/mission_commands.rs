@@ -583,3 +583,51 @@ fn wire_messages_are_answered_with_their_request_ids() {
     assert_eq!(status.state, MissionState::Running);
     assert_eq!(m.last_change_s(), 1.0);
 }
+
+#[test]
+fn plans_commands_transitions_and_emergencies_are_recorded_as_events() {
+    use protocol::Severity;
+    let mut m = manager();
+    assert!(m.put_plan(plan("p1"), "put", 1.0).accepted);
+    assert!(!m.put_plan(plan(""), "put", 1.5).accepted);
+    assert!(cmd(&mut m, CommandKind::Start).0);
+    assert!(m.raise_emergency("leak", 2.0));
+    let events = m.take_events();
+    let summary: Vec<(&str, Severity)> = events
+        .iter()
+        .map(|e| (e.category.as_str(), e.severity))
+        .collect();
+    assert_eq!(
+        summary,
+        [
+            ("mission", Severity::Info),
+            ("transition", Severity::Info),
+            ("mission", Severity::Warning),
+            ("command", Severity::Info),
+            ("transition", Severity::Info),
+            ("emergency", Severity::Critical),
+            ("transition", Severity::Info),
+        ]
+    );
+    assert_eq!(events[1].text, "mission no plan -> ready");
+    assert!(
+        events[2].text.contains("plan_id: empty"),
+        "{}",
+        events[2].text
+    );
+    assert_eq!(events[5].time_unix_s, 2.0);
+    assert!(events.iter().all(|e| e.vehicle_id == "sam-1"));
+    assert!(m.take_events().is_empty(), "taken once");
+}
+
+#[test]
+fn events_that_nobody_takes_are_bounded() {
+    let mut m = manager();
+    for _ in 0..1000 {
+        cmd(&mut m, CommandKind::Pause);
+    }
+    assert_eq!(
+        m.take_events().len(),
+        vehicle_agent::mission::MAX_PENDING_EVENTS
+    );
+}

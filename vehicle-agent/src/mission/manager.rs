@@ -5,7 +5,7 @@
 use protocol::geo::LocalFrame;
 use protocol::{
     Command, CommandAck, CommandKind, MissionPlan, MissionPut, MissionReply, MissionState,
-    MissionStatus, PlanBody, PlanPoint, Side, VehicleMode,
+    MissionStatus, PlanBody, PlanPoint, Severity, Side, VehicleEvent, VehicleMode,
 };
 use thiserror::Error;
 
@@ -15,6 +15,10 @@ use super::validate::{validate, ValidPlan};
 
 /// The phase an inspection plan starts in; the inspection mission reports its own points after.
 pub const INSPECTION_START_PHASE: &str = "transit";
+
+/// Most events kept for the shell to take; older ones are dropped so an undrained manager
+/// cannot grow without bound.
+pub const MAX_PENDING_EVENTS: usize = 256;
 
 /// What the manager validates plans against and converts them with.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,6 +77,7 @@ pub struct MissionManager {
     paused_at: Option<PlanPoint>,
     emergency: Option<String>,
     last_change_s: f64,
+    events: Vec<VehicleEvent>,
 }
 
 impl MissionManager {
@@ -89,6 +94,7 @@ impl MissionManager {
             paused_at: None,
             emergency: None,
             last_change_s: 0.0,
+            events: Vec::new(),
         }
     }
 
@@ -99,6 +105,30 @@ impl MissionManager {
 
     /// Validate `plan` and load it whole, or reject it and keep the old plan untouched.
     pub fn put_plan(&mut self, plan: MissionPlan, request_id: &str, t_s: f64) -> MissionReply {
+        let state_before = self.state;
+        let reply = self.load(plan, request_id, t_s);
+        let verdict = if reply.accepted {
+            "accepted"
+        } else {
+            "rejected"
+        };
+        let text = format!(
+            "plan {} {verdict} (revision {}): {}",
+            reply.plan_id,
+            reply.revision,
+            reply.reason.as_deref().unwrap_or("")
+        );
+        let severity = if reply.accepted {
+            Severity::Info
+        } else {
+            Severity::Warning
+        };
+        self.record(t_s, severity, "mission", text);
+        self.note_transition(state_before, t_s);
+        reply
+    }
+
+    fn load(&mut self, plan: MissionPlan, request_id: &str, t_s: f64) -> MissionReply {
         let plan_id = plan.plan_id.clone();
         if let Some(reason) = &self.emergency {
             let reason =
@@ -186,6 +216,15 @@ impl MissionManager {
             Ok(done) => (true, done),
             Err(refused) => (false, refused),
         };
+        let verdict = if accepted { "done" } else { "refused" };
+        let severity = match (kind, accepted) {
+            (CommandKind::Abort, _) => Severity::Critical,
+            (_, false) => Severity::Warning,
+            (_, true) => Severity::Info,
+        };
+        let text = format!("{} {verdict}: {reason}", kind.name());
+        self.record(t_s, severity, "command", text);
+        self.note_transition(state_before, t_s);
         CommandAck {
             vehicle_id: self.vehicle_id.clone(),
             request_id: request_id.to_string(),
@@ -308,11 +347,44 @@ impl MissionManager {
     /// aborted. True when this raised it, false when one was already latched.
     pub fn raise_emergency(&mut self, reason: &str, t_s: f64) -> bool {
         let newly = self.emergency.is_none();
-        self.latch_emergency(reason);
+        let state_before = self.state;
+        let text = self.latch_emergency(reason);
         if newly {
             self.last_change_s = t_s;
+            self.record(t_s, Severity::Critical, "emergency", text);
+            self.note_transition(state_before, t_s);
         }
         newly
+    }
+
+    /// The events since the last call (plans accepted or rejected, command outcomes, state
+    /// transitions, emergencies), oldest first, for `kelpie/v/{id}/events`.
+    pub fn take_events(&mut self) -> Vec<VehicleEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn record(&mut self, t_s: f64, severity: Severity, category: &str, text: String) {
+        if self.events.len() >= MAX_PENDING_EVENTS {
+            self.events.remove(0);
+        }
+        self.events.push(VehicleEvent {
+            vehicle_id: self.vehicle_id.clone(),
+            time_unix_s: t_s,
+            severity,
+            category: category.to_string(),
+            text,
+        });
+    }
+
+    fn note_transition(&mut self, before: MissionState, t_s: f64) {
+        if self.state != before {
+            let text = format!(
+                "mission {} -> {}",
+                state_name(before),
+                state_name(self.state)
+            );
+            self.record(t_s, Severity::Info, "transition", text);
+        }
     }
 
     /// The executor's report of where the running plan is and the fraction done (0-1). Taken
@@ -344,6 +416,7 @@ impl MissionManager {
         self.state = MissionState::Completed;
         self.progress = 1.0;
         self.last_change_s = t_s;
+        self.note_transition(MissionState::Running, t_s);
         Ok(())
     }
 

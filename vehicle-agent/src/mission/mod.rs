@@ -6,7 +6,8 @@
 //! [`MissionManager::handle_command`] and publishes the replies; each tick the behaviour tree asks
 //! [`MissionManager::is_running`], steps the [`WaypointExecutor`] with the pose and
 //! [`MissionManager::current`], and reports back with [`MissionManager::report_progress`] and
-//! [`MissionManager::complete`].
+//! [`MissionManager::complete`]; the link publishes [`MissionManager::status`] and
+//! [`MissionManager::take_events`].
 
 mod executor;
 mod limits;
@@ -23,7 +24,10 @@ pub use limits::{
     SAM_MAX_DEPTH_M, SAM_MAX_SPEED_MPS, SAM_MIN_SPEED_MPS, SAM_SENSORS,
 };
 pub use local::{FarmLine, Leg, LocalInspection, LocalPlan, LocalPoint};
-pub use manager::{describe, MissionConfig, MissionManager, ProgressError, INSPECTION_START_PHASE};
+pub use manager::{
+    describe, MissionConfig, MissionManager, ProgressError, INSPECTION_START_PHASE,
+    MAX_PENDING_EVENTS,
+};
 pub use validate::{
     validate, PlanError, PlanProblem, ValidPlan, MAX_BUOYS_PER_LINE, MAX_FARM_LINES,
     MAX_LINE_LENGTH_M, MAX_LINE_SPACING_M, MAX_PLAN_ID_CHARS, MAX_STANDOFF_M,
