@@ -17,6 +17,16 @@ pub const MAX_LINE_LENGTH_M: f64 = 2_000.0;
 pub const MAX_LINE_SPACING_M: f64 = 500.0;
 /// Most buoys on one line.
 pub const MAX_BUOYS_PER_LINE: usize = 1_000;
+/// Headings are accepted in either sense, one turn at most (-360 to 360 deg).
+pub const MAX_HEADING_DEG: f64 = 360.0;
+/// Shortest farm line: below a metre it is a buoy, not a line.
+pub const MIN_LINE_LENGTH_M: f64 = 1.0;
+/// Closest line spacing: SAM's hull (1.5 m long) could not pass between closer lines.
+pub const MIN_LINE_SPACING_M: f64 = 0.5;
+/// A line is held by a buoy at each end.
+pub const MIN_BUOYS_PER_LINE: usize = 2;
+/// Closest standoff from the rope: nearer than this the hull (0.19 m wide) risks entanglement.
+pub const MIN_STANDOFF_M: f64 = 0.5;
 /// Largest standoff from the rope: beyond this the sidescan no longer sees it reliably.
 pub const MAX_STANDOFF_M: f64 = 30.0;
 
@@ -214,15 +224,15 @@ fn check_inspection(
     check_range(
         "inspection.farm.heading_deg",
         farm.heading_deg,
-        -360.0,
-        360.0,
+        -MAX_HEADING_DEG,
+        MAX_HEADING_DEG,
         "deg",
     )?;
     check_count("inspection.farm.lines", farm.lines, 1, MAX_FARM_LINES)?;
     check_range(
         "inspection.farm.line_length_m",
         farm.line_length_m,
-        1.0,
+        MIN_LINE_LENGTH_M,
         MAX_LINE_LENGTH_M,
         "m",
     )?;
@@ -230,7 +240,7 @@ fn check_inspection(
         check_range(
             "inspection.farm.spacing_m",
             farm.spacing_m,
-            0.5,
+            MIN_LINE_SPACING_M,
             MAX_LINE_SPACING_M,
             "m",
         )?;
@@ -240,7 +250,7 @@ fn check_inspection(
     check_count(
         "inspection.farm.buoys_per_line",
         farm.buoys_per_line,
-        2,
+        MIN_BUOYS_PER_LINE,
         MAX_BUOYS_PER_LINE,
     )?;
     check_depth("inspection.farm.rope_depth_m", farm.rope_depth_m, limits)?;
@@ -249,7 +259,7 @@ fn check_inspection(
     check_range(
         "inspection.standoff_m",
         inspection.standoff_m,
-        0.5,
+        MIN_STANDOFF_M,
         MAX_STANDOFF_M,
         "m",
     )?;
