@@ -393,3 +393,33 @@ fn the_same_commands_give_the_same_run_bit_for_bit() {
     };
     assert_eq!(once(), once());
 }
+
+/// A measurement, not a check: `cargo test -p vehicle-agent --test bt_mission -- --ignored
+/// --nocapture` prints the cost of one tick (with executor step and snapshot) in the dev profile.
+#[test]
+#[ignore = "measurement; prints figures"]
+fn measure_tick_and_snapshot_cost() {
+    let mut tree = kelpie_like_tree();
+    let mut v = Vehicle::new();
+    started(&mut v, square());
+    let ticks = 200_000u32;
+    let start = std::time::Instant::now();
+    for i in 0..ticks {
+        tree.tick(&mut v, i as f64 * 0.1);
+        advance(&mut v, 0.1);
+        if v.mission.state() == MissionState::Completed {
+            assert!(v.mission.command(CommandKind::Start, "again", 0.0).accepted);
+        }
+    }
+    let tick_ns = start.elapsed().as_nanos() as f64 / f64::from(ticks);
+    let start = std::time::Instant::now();
+    let mut nodes = 0;
+    for _ in 0..ticks {
+        nodes += tree.snapshot().len();
+    }
+    let snapshot_ns = start.elapsed().as_nanos() as f64 / f64::from(ticks);
+    println!(
+        "tick {tick_ns:.0} ns, snapshot {snapshot_ns:.0} ns ({} nodes)",
+        nodes / ticks as usize
+    );
+}
