@@ -3,9 +3,9 @@
 
 use thiserror::Error;
 
-/// Slack for comparing times on the tick grid, so that 0.1 s steps summed in floating point
-/// (0.30000000000000004) still land on their slot.
-const GRID_SLACK_S: f64 = 1e-9;
+/// A tick may fall due this fraction of a period early, so that floating-point sums of steps
+/// (0.30000000000000004) and Unix-epoch times (0.24 us resolution at 1.7e9 s) never miss a slot.
+const GRID_SLACK_FRACTION: f64 = 1e-3;
 
 /// A tick rate that cannot be used.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
@@ -74,9 +74,11 @@ impl TickClock {
         if !t_s.is_finite() {
             return false;
         }
-        match self.next_due_s() {
+        match self.origin_s {
             None => true,
-            Some(due_s) => t_s + GRID_SLACK_S >= due_s,
+            Some(origin_s) => {
+                (t_s - origin_s) + self.slack_s() >= self.next_slot as f64 * self.period_s()
+            }
         }
     }
 
@@ -91,10 +93,14 @@ impl TickClock {
             self.next_slot = 1;
             return true;
         };
-        let slot = ((t_s - origin_s + GRID_SLACK_S) / self.period_s()).floor() as u64;
+        let slot = ((t_s - origin_s + self.slack_s()) / self.period_s()).floor() as u64;
         self.skipped += slot.saturating_sub(self.next_slot);
         self.next_slot = slot + 1;
         true
+    }
+
+    fn slack_s(&self) -> f64 {
+        GRID_SLACK_FRACTION * self.period_s()
     }
 
     /// How many due slots were passed over because the caller came late.
@@ -138,6 +144,17 @@ mod tests {
             t_s += 0.1;
         }
         assert_eq!(ticks, 1000);
+    }
+
+    #[test]
+    fn unix_epoch_times_tick_on_every_slot() {
+        let mut clock = TickClock::default();
+        let t0_s = 1_765_600_000.0;
+        let ticks = (0..10_000)
+            .filter(|k| clock.poll(t0_s + *k as f64 * 0.1))
+            .count();
+        assert_eq!(ticks, 10_000);
+        assert_eq!(clock.skipped(), 0);
     }
 
     #[test]
