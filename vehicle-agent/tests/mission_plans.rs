@@ -435,6 +435,7 @@ fn a_waypoint_is_reached_within_the_tolerance_and_the_next_leg_becomes_active() 
     let ex = executor(ArrivalTolerance {
         horizontal_m: 2.0,
         depth_m: None,
+        ..ArrivalTolerance::default()
     });
     let step = ex
         .step(
@@ -454,6 +455,7 @@ fn a_waypoint_is_reached_within_the_tolerance_and_the_next_leg_becomes_active() 
     let narrow = executor(ArrivalTolerance {
         horizontal_m: 1.0,
         depth_m: None,
+        ..ArrivalTolerance::default()
     });
     assert_eq!(
         narrow
@@ -471,11 +473,24 @@ fn a_waypoint_is_reached_within_the_tolerance_and_the_next_leg_becomes_active() 
 }
 
 #[test]
-fn passing_the_end_of_a_leg_counts_as_reaching_its_waypoint() {
+fn passing_the_end_of_a_leg_near_its_waypoint_counts_as_reaching_it() {
     let ex = executor(ArrivalTolerance::default());
+    let far_off_track = ex
+        .step(
+            &at(41.0, -9.0),
+            &PlanPoint::Waypoint {
+                leg: 1,
+                along_m: 30.0,
+            },
+        )
+        .expect("step");
+    assert_eq!(
+        far_off_track.reached, None,
+        "9 m off: turn back to the waypoint"
+    );
     let step = ex
         .step(
-            &at(41.0, -6.0),
+            &at(41.0, -3.0),
             &PlanPoint::Waypoint {
                 leg: 1,
                 along_m: 30.0,
@@ -491,6 +506,7 @@ fn a_depth_tolerance_holds_arrival_until_the_vehicle_is_at_depth() {
     let ex = executor(ArrivalTolerance {
         horizontal_m: 2.0,
         depth_m: Some(1.0),
+        ..ArrivalTolerance::default()
     });
     let shallow = NedPosition {
         north_m: 39.5,
@@ -613,6 +629,7 @@ fn executor_inputs_that_do_not_fit_are_errors() {
     let bad = ArrivalTolerance {
         horizontal_m: 0.0,
         depth_m: None,
+        ..ArrivalTolerance::default()
     };
     assert_eq!(
         WaypointExecutor::from_plan(&local, bad),
@@ -678,6 +695,7 @@ fn a_pause_mid_plan_then_resume_finishes_every_leg_in_order_with_rising_progress
             ArrivalTolerance {
                 horizontal_m: 1.5,
                 depth_m: None,
+                ..ArrivalTolerance::default()
             },
         )
         .expect("ex");

@@ -19,13 +19,21 @@ pub struct ArrivalTolerance {
     /// Also within this of the waypoint's depth, when set (SAM: 1 m). Does not apply to
     /// passing the end of a leg, so a vehicle that cannot reach depth still moves on.
     pub depth_m: Option<f64>,
+    /// Crossing the line through the waypoint square to the leg also counts as arrival when
+    /// within this distance of it, so a vehicle that just misses the circle does not loop back;
+    /// farther off it turns back to the waypoint.
+    pub pass_radius_m: f64,
 }
+
+/// SAM's default waypoint tolerance (5 m), used as the pass radius.
+pub const SAM_PASS_RADIUS_M: f64 = 5.0;
 
 impl Default for ArrivalTolerance {
     fn default() -> Self {
         Self {
             horizontal_m: SAM_WAYPOINT_TOLERANCE_M,
             depth_m: None,
+            pass_radius_m: SAM_PASS_RADIUS_M,
         }
     }
 }
@@ -55,7 +63,7 @@ pub enum ExecutorError {
     NoLegs,
     #[error("the plan is an inspection, not a waypoint plan")]
     NotWaypointPlan,
-    #[error("arrival tolerance {0:?} m is not a positive finite number")]
+    #[error("arrival tolerance {0:?} m is not a usable finite number")]
     BadTolerance(f64),
     #[error("current point is not a waypoint leg")]
     NotWaypointPoint,
@@ -108,6 +116,9 @@ impl WaypointExecutor {
         }
         if let Some(depth_m) = tolerance.depth_m.filter(|d| !(d.is_finite() && *d > 0.0)) {
             return Err(ExecutorError::BadTolerance(depth_m));
+        }
+        if !(tolerance.pass_radius_m.is_finite() && tolerance.pass_radius_m >= 0.0) {
+            return Err(ExecutorError::BadTolerance(tolerance.pass_radius_m));
         }
         let mut length_before_m = Vec::with_capacity(legs.len());
         let mut total_m = 0.0;
@@ -213,7 +224,9 @@ impl WaypointExecutor {
             .depth_m
             .is_none_or(|tol| (position.depth_m - target.depth_m).abs() <= tol);
         let in_circle = on_leg.to_go_m <= self.tolerance.horizontal_m && depth_ok;
-        let passed_end = target.length_m() > 0.0 && on_leg.raw_along_m >= target.length_m();
+        let passed_end = target.length_m() > 0.0
+            && on_leg.raw_along_m >= target.length_m()
+            && on_leg.to_go_m <= self.tolerance.pass_radius_m;
         in_circle || passed_end
     }
 

@@ -16,7 +16,7 @@ mod manager;
 mod validate;
 
 pub use executor::{
-    ArrivalTolerance, ExecStep, ExecutorError, NedPosition, WaypointExecutor,
+    ArrivalTolerance, ExecStep, ExecutorError, NedPosition, WaypointExecutor, SAM_PASS_RADIUS_M,
     SAM_WAYPOINT_TOLERANCE_M,
 };
 pub use limits::{
