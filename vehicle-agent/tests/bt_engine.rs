@@ -669,3 +669,16 @@ fn a_tree_can_move_into_the_shells_async_task() {
     fn assert_send<T: Send>(_: &T) {}
     assert_send(&safety_tree());
 }
+
+#[test]
+fn duplicate_names_are_reported_so_published_snapshots_stay_unambiguous() {
+    assert!(safety_tree().duplicate_names().is_empty());
+    let tree = Tree::new(Node::reactive_sequence(
+        "Root",
+        vec![
+            Recorder::forever("Work"),
+            Node::inverter("Not", Recorder::forever("Work")),
+        ],
+    ));
+    assert_eq!(tree.duplicate_names(), vec!["Work".to_string()]);
+}

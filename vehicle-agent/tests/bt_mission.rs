@@ -225,6 +225,7 @@ fn started(v: &mut Vehicle, p: MissionPlan) {
 #[test]
 fn the_tree_holds_until_start_then_flies_the_plan_to_completion() {
     let mut tree = kelpie_like_tree();
+    assert!(tree.duplicate_names().is_empty());
     let mut clock = TickClock::default();
     let mut v = Vehicle::new();
     assert!(v.mission.put_plan(square(), "put", 0.0).accepted);

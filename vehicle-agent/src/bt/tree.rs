@@ -78,6 +78,19 @@ impl<C> Tree<C> {
         found
     }
 
+    /// Names used by more than one node, sorted. Snapshot readers key nodes by name, so a
+    /// tree meant for publishing should have none (check it in a test).
+    pub fn duplicate_names(&self) -> Vec<String> {
+        let mut seen = std::collections::BTreeMap::new();
+        visit(&self.root, 0, &mut |node, _| {
+            *seen.entry(node.name.clone()).or_insert(0usize) += 1
+        });
+        seen.into_iter()
+            .filter(|(_, count)| *count > 1)
+            .map(|(name, _)| name)
+            .collect()
+    }
+
     /// Every node in depth-first order with its depth (root 0) and latest status.
     pub fn snapshot(&self) -> Vec<BtNode> {
         let mut nodes = Vec::new();
