@@ -4,7 +4,7 @@
 use anyhow::Context;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
-use vehicle_agent::skeleton::SkeletonVehicle;
+use vehicle_agent::kinematic::KinematicVehicle;
 
 /// Start `count` simulated vehicles named `sim-1` .. `sim-N` connected to `endpoint`.
 pub async fn start(
@@ -19,7 +19,7 @@ pub async fn start(
         let session = vehicle_agent::link::open_client(endpoint)
             .await
             .with_context(|| format!("vehicle {id}"))?;
-        let onboard = Box::new(SkeletonVehicle::new(&id, frame, index as u64));
+        let onboard = Box::new(KinematicVehicle::new(&id, frame, index as u64));
         let stop = stop.clone();
         handles.push(tokio::spawn(async move {
             if let Err(e) = vehicle_agent::link::serve(&session, &id, onboard, stop).await {

@@ -7,6 +7,7 @@
 pub mod bt;
 pub mod control;
 pub mod hardware;
+pub mod kinematic;
 pub mod link;
 pub mod mission;
 pub mod nav;
@@ -14,7 +15,6 @@ pub mod onboard;
 pub mod perception;
 pub mod pose;
 pub mod sim;
-pub mod skeleton;
 
 /// The local frame of a scenario's farm origin.
 ///

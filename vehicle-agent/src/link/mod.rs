@@ -20,8 +20,8 @@ use zenoh::Session;
 
 pub use zenoh_config::client_config;
 
+use crate::kinematic::KinematicVehicle;
 use crate::onboard::Onboard;
-use crate::skeleton::SkeletonVehicle;
 
 /// Arguments of `vehicle-agent run`.
 #[derive(Debug, clap::Args)]
@@ -62,7 +62,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let session = zenoh::open(client_config(&args.connect)?)
             .await
             .map_err(|e| anyhow!("opening Zenoh: {e}"))?;
-        let onboard = Box::new(SkeletonVehicle::new(&args.id, frame, args.seed));
+        let onboard = Box::new(KinematicVehicle::new(&args.id, frame, args.seed));
         let (stop_tx, stop_rx) = watch::channel(false);
         tokio::spawn(async move {
             let _ = tokio::signal::ctrl_c().await;
