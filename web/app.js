@@ -8,6 +8,7 @@ import { connectFleet } from './fleet-stream.js';
 const params = new URLSearchParams(window.location.search);
 const map = L.map('map', { zoomControl: true, maxZoom: 22 }).setView([58.2497, 11.4462], 17);
 createGridLayer(L).addTo(map);
+L.control.scale({ metric: true, imperial: false }).addTo(map);
 if (params.get('tiles')) {
   L.tileLayer(params.get('tiles'), { maxZoom: 22, maxNativeZoom: 19, opacity: 0.8 }).addTo(map);
 }

@@ -10,7 +10,7 @@
 use protocol::geo::LocalFrame;
 use protocol::{
     Command, CommandAck, FarmMap, MissionPlan, MissionPut, MissionReply, MissionState,
-    MissionStatus, PlanBody, PlanPoint, Telemetry, VehicleEvent, VehicleMode, Waypoint,
+    MissionStatus, PlanBody, Telemetry, VehicleEvent, Waypoint,
 };
 
 use crate::mission::{
@@ -252,7 +252,7 @@ impl Onboard for KinematicVehicle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use protocol::CommandKind;
+    use protocol::{CommandKind, PlanPoint, VehicleMode};
 
     fn command(kind: CommandKind) -> Command {
         Command {
