@@ -16,10 +16,14 @@ use tokio::sync::broadcast;
 use zenoh::sample::SampleKind;
 use zenoh::Session;
 
+use crate::store::Store;
+
 /// Points of each vehicle's track kept for the browser.
 const TRACK_POINTS: usize = 600;
 /// Minimum distance between kept track points, m.
 const TRACK_SPACING_M: f64 = 1.0;
+/// Period of the durable (SQLite) track, s of vehicle time.
+pub const STORED_TRACK_PERIOD_S: f64 = 5.0;
 /// Messages buffered for each WebSocket client before it is made to skip.
 const FANOUT_CAPACITY: usize = 1024;
 
@@ -33,6 +37,8 @@ pub struct VehicleRecord {
     pub map: Option<FarmMap>,
     /// Recent positions, (lat, lon), oldest first.
     pub track: VecDeque<[f64; 2]>,
+    /// Vehicle time of the last track point written to the store.
+    pub last_stored_track_s: Option<f64>,
 }
 
 /// A vehicle as the HTTP API shows it.
@@ -171,6 +177,38 @@ impl Fleet {
         self.publish(&FleetUpdate::Vehicle { vehicle: view });
     }
 
+    /// Whether a telemetry sample at vehicle time `t_s` should go to the durable track (one
+    /// point every [`STORED_TRACK_PERIOD_S`]); marks it stored when so.
+    pub fn take_track_sample(&self, id: &str, t_s: f64) -> bool {
+        let mut vehicles = self.lock();
+        let record = vehicles.entry(id.to_string()).or_default();
+        let due = record
+            .last_stored_track_s
+            .is_none_or(|last| t_s - last >= STORED_TRACK_PERIOD_S || t_s < last);
+        if due {
+            record.last_stored_track_s = Some(t_s);
+        }
+        due
+    }
+
+    /// The plan id and revision the vehicle last reported.
+    pub fn plan_of(&self, id: &str) -> (Option<String>, Option<i64>) {
+        let vehicles = self.lock();
+        let mission = vehicles.get(id).and_then(|r| r.mission.as_ref());
+        (
+            mission.and_then(|m| m.plan_id.clone()),
+            mission.map(|m| m.revision as i64),
+        )
+    }
+
+    /// Make vehicles known from an earlier run appear (offline) before they reconnect.
+    pub fn remember(&self, ids: &[String]) {
+        let mut vehicles = self.lock();
+        for id in ids {
+            vehicles.entry(id.clone()).or_default();
+        }
+    }
+
     /// Merge a mission status.
     pub fn apply_mission(&self, id: &str, status: MissionStatus) {
         let view = {
@@ -232,6 +270,7 @@ fn unix_now_s() -> f64 {
 pub async fn watch(
     session: Session,
     fleet: Arc<Fleet>,
+    store: Option<Arc<Store>>,
 ) -> anyhow::Result<tokio::task::JoinHandle<()>> {
     let alive = session
         .liveliness()
@@ -258,6 +297,10 @@ pub async fn watch(
                     let bytes = sample.payload().to_bytes();
                     if let Err(e) = apply(&fleet, id, topic, &bytes) {
                         tracing::warn!(vehicle = id, "dropped a message on {}: {e}", topic.suffix());
+                    } else if let Some(store) = &store {
+                        if let Err(e) = record(&fleet, store, id, topic, &bytes) {
+                            tracing::warn!(vehicle = id, "could not store a message: {e}");
+                        }
                     }
                 }
             }
@@ -276,6 +319,32 @@ fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), prot
         Topic::MissionStatus => fleet.apply_mission(id, decode(bytes)?),
         Topic::Map => fleet.apply_map(id, decode(bytes)?),
         Topic::Events => fleet.apply_event(decode(bytes)?),
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Write what must survive a restart: downsampled tracks and the farm map of each visit.
+fn record(
+    fleet: &Fleet,
+    store: &Store,
+    id: &str,
+    topic: Topic,
+    bytes: &[u8],
+) -> anyhow::Result<()> {
+    match topic {
+        Topic::Telemetry => {
+            let t: Telemetry = decode(bytes)?;
+            if fleet.take_track_sample(id, t.time_unix_s) {
+                store.record_track_point(id, t.time_unix_s, t.lat, t.lon, t.depth_m)?;
+            }
+        }
+        Topic::Map => {
+            let map: FarmMap = decode(bytes)?;
+            let (plan_id, revision) = fleet.plan_of(id);
+            let json = serde_json::to_value(&map)?;
+            store.record_farm_map(id, plan_id.as_deref(), revision, map.time_unix_s, &json)?;
+        }
         _ => {}
     }
     Ok(())

@@ -8,6 +8,7 @@ pub mod fleet;
 pub mod http;
 pub mod router;
 pub mod simulated;
+pub mod store;
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -58,14 +59,20 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     )?)
     .await
     .map_err(|e| anyhow!("starting the Zenoh router on {}: {e}", args.zenoh_listen))?;
+    let db_path = args.data_dir.join(store::DB_FILE);
+    let store = Arc::new(
+        store::Store::open(&db_path).with_context(|| format!("opening {}", db_path.display()))?,
+    );
     let fleet = Arc::new(fleet::Fleet::new());
-    let watcher = fleet::watch(session.clone(), fleet.clone()).await?;
+    fleet.remember(&store.known_vehicles()?);
+    let watcher = fleet::watch(session.clone(), fleet.clone(), Some(store.clone())).await?;
 
     let (stop_tx, stop_rx) = watch::channel(false);
     let vehicles = simulated::start(args.sim, &args.zenoh_listen, stop_rx.clone()).await?;
 
     let state = http::AppState {
         fleet: fleet.clone(),
+        store: store.clone(),
         session: session.clone(),
         token: Arc::new(token.value.clone()),
         gateway_name: Arc::new(args.name.clone()),

@@ -128,14 +128,18 @@ impl Store {
         conn.pragma_update(None, "synchronous", "NORMAL")?;
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         migrate(&conn)?;
-        Ok(Self { conn: Mutex::new(conn) })
+        Ok(Self {
+            conn: Mutex::new(conn),
+        })
     }
 
     /// An in-memory store, for tests.
     pub fn in_memory() -> Result<Self, StoreError> {
         let conn = Connection::open_in_memory()?;
         migrate(&conn)?;
-        Ok(Self { conn: Mutex::new(conn) })
+        Ok(Self {
+            conn: Mutex::new(conn),
+        })
     }
 
     fn lock(&self) -> MutexGuard<'_, Connection> {
@@ -164,7 +168,12 @@ impl Store {
     }
 
     /// The audit trail, oldest first, optionally of one vehicle, after id `after`, at most `limit`.
-    pub fn audit_trail(&self, vehicle: Option<&str>, after: i64, limit: usize) -> Result<Vec<AuditEntry>, StoreError> {
+    pub fn audit_trail(
+        &self,
+        vehicle: Option<&str>,
+        after: i64,
+        limit: usize,
+    ) -> Result<Vec<AuditEntry>, StoreError> {
         let conn = self.lock();
         let mut stmt = conn.prepare(
             "SELECT id, time_unix_s, gateway, who, vehicle_id, action, request, outcome, answer, effect
@@ -180,9 +189,11 @@ impl Store {
                 who: row.get(3)?,
                 vehicle_id: row.get(4)?,
                 action: row.get(5)?,
-                request: serde_json::from_str(&request).unwrap_or(serde_json::Value::String(request)),
+                request: serde_json::from_str(&request)
+                    .unwrap_or(serde_json::Value::String(request)),
                 outcome: row.get(7)?,
-                answer: answer.map(|a| serde_json::from_str(&a).unwrap_or(serde_json::Value::String(a))),
+                answer: answer
+                    .map(|a| serde_json::from_str(&a).unwrap_or(serde_json::Value::String(a))),
                 effect: row.get(9)?,
             })
         })?;
@@ -222,7 +233,14 @@ impl Store {
     }
 
     /// Append a track point (the caller downsamples).
-    pub fn record_track_point(&self, vehicle: &str, t: f64, lat: f64, lon: f64, depth_m: f64) -> Result<(), StoreError> {
+    pub fn record_track_point(
+        &self,
+        vehicle: &str,
+        t: f64,
+        lat: f64,
+        lon: f64,
+        depth_m: f64,
+    ) -> Result<(), StoreError> {
         self.lock().execute(
             "INSERT INTO tracks (vehicle_id, time_unix_s, lat, lon, depth_m) VALUES (?1, ?2, ?3, ?4, ?5)",
             params![vehicle, t, lat, lon, depth_m],
@@ -237,7 +255,9 @@ impl Store {
             "SELECT time_unix_s, lat, lon, depth_m FROM tracks WHERE vehicle_id = ?1 AND time_unix_s >= ?2
              ORDER BY time_unix_s",
         )?;
-        let rows = stmt.query_map(params![vehicle, since_unix_s], |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?]))?;
+        let rows = stmt.query_map(params![vehicle, since_unix_s], |r| {
+            Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?])
+        })?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
 
@@ -259,13 +279,21 @@ impl Store {
     }
 
     /// The farm maps of every visit of `vehicle`, oldest first, as (plan id, revision, time, map).
-    pub fn farm_maps(&self, vehicle: &str) -> Result<Vec<(Option<String>, Option<i64>, f64, serde_json::Value)>, StoreError> {
+    pub fn farm_maps(
+        &self,
+        vehicle: &str,
+    ) -> Result<Vec<(Option<String>, Option<i64>, f64, serde_json::Value)>, StoreError> {
         let conn = self.lock();
         let mut stmt =
             conn.prepare("SELECT plan_id, revision, time_unix_s, map FROM farm_maps WHERE vehicle_id = ?1 ORDER BY id")?;
         let rows = stmt.query_map(params![vehicle], |r| {
             let map: String = r.get(3)?;
-            Ok((r.get(0)?, r.get(1)?, r.get(2)?, serde_json::from_str(&map).unwrap_or(serde_json::Value::Null)))
+            Ok((
+                r.get(0)?,
+                r.get(1)?,
+                r.get(2)?,
+                serde_json::from_str(&map).unwrap_or(serde_json::Value::Null),
+            ))
         })?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
@@ -285,7 +313,10 @@ impl Store {
 fn migrate(conn: &Connection) -> Result<(), StoreError> {
     let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
     if version as usize > MIGRATIONS.len() {
-        return Err(StoreError::NewerSchema { found: version, known: MIGRATIONS.len() });
+        return Err(StoreError::NewerSchema {
+            found: version,
+            known: MIGRATIONS.len(),
+        });
     }
     for (index, sql) in MIGRATIONS.iter().enumerate().skip(version as usize) {
         let tx = conn.unchecked_transaction()?;
@@ -324,10 +355,24 @@ mod tests {
         store.audit(&entry("b", &req)).expect("audit");
         store.audit(&entry("a", &req)).expect("audit");
         let all = store.audit_trail(None, 0, 100).expect("trail");
-        assert_eq!(all.iter().map(|e| e.vehicle_id.as_str()).collect::<Vec<_>>(), ["a", "b", "a"]);
+        assert_eq!(
+            all.iter()
+                .map(|e| e.vehicle_id.as_str())
+                .collect::<Vec<_>>(),
+            ["a", "b", "a"]
+        );
         assert_eq!(all[0].request, req);
-        assert_eq!(store.audit_trail(Some("a"), 0, 100).expect("trail").len(), 2);
-        assert_eq!(store.audit_trail(None, all[1].id, 100).expect("trail").len(), 1);
+        assert_eq!(
+            store.audit_trail(Some("a"), 0, 100).expect("trail").len(),
+            2
+        );
+        assert_eq!(
+            store
+                .audit_trail(None, all[1].id, 100)
+                .expect("trail")
+                .len(),
+            1
+        );
     }
 
     #[test]
@@ -349,24 +394,40 @@ mod tests {
                     issued_by: "op".into(),
                 })
                 .expect("mission");
-            store.record_track_point("a", 1.0, 58.0, 11.0, 2.0).expect("track");
-            store.record_farm_map("a", Some("p"), Some(1), 3.0, &json!({"buoys": []})).expect("map");
-            store.record_farm_map("a", Some("p"), Some(1), 4.0, &json!({"buoys": [1]})).expect("map");
+            store
+                .record_track_point("a", 1.0, 58.0, 11.0, 2.0)
+                .expect("track");
+            store
+                .record_farm_map("a", Some("p"), Some(1), 3.0, &json!({"buoys": []}))
+                .expect("map");
+            store
+                .record_farm_map("a", Some("p"), Some(1), 4.0, &json!({"buoys": [1]}))
+                .expect("map");
         }
         let store = Store::open(&path).expect("reopen");
         assert_eq!(store.missions(Some("a")).expect("missions").len(), 1);
-        assert_eq!(store.track("a", 0.0).expect("track"), vec![[1.0, 58.0, 11.0, 2.0]]);
+        assert_eq!(
+            store.track("a", 0.0).expect("track"),
+            vec![[1.0, 58.0, 11.0, 2.0]]
+        );
         let maps = store.farm_maps("a").expect("maps");
         assert_eq!(maps.len(), 1, "one map per visit");
         assert_eq!(maps[0].3, json!({"buoys": [1]}));
-        assert_eq!(store.known_vehicles().expect("known"), vec!["a".to_string()]);
+        assert_eq!(
+            store.known_vehicles().expect("known"),
+            vec!["a".to_string()]
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn a_newer_schema_is_refused_rather_than_corrupted() {
         let conn = Connection::open_in_memory().expect("db");
-        conn.pragma_update(None, "user_version", 99).expect("pragma");
-        assert!(matches!(migrate(&conn), Err(StoreError::NewerSchema { found: 99, .. })));
+        conn.pragma_update(None, "user_version", 99)
+            .expect("pragma");
+        assert!(matches!(
+            migrate(&conn),
+            Err(StoreError::NewerSchema { found: 99, .. })
+        ));
     }
 }

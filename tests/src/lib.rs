@@ -151,3 +151,128 @@ pub fn wait_for<T>(limit: Duration, mut probe: impl FnMut() -> Option<T>) -> Opt
         std::thread::sleep(Duration::from_millis(100));
     }
 }
+
+/// A temporary directory removed when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    /// A new empty directory under the system's temp dir, named after `label`.
+    pub fn new(label: &str) -> Self {
+        let path = std::env::temp_dir().join(format!(
+            "kelpie-{label}-{}-{}",
+            std::process::id(),
+            free_port()
+        ));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).expect("temp dir");
+        Self(path)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Ports and paths of one gateway under test.
+#[derive(Debug, Clone)]
+pub struct GatewayPorts {
+    pub http_port: u16,
+    pub zenoh_endpoint: String,
+    pub data_dir: PathBuf,
+    pub token: String,
+    pub name: String,
+    pub connect: Vec<String>,
+}
+
+impl GatewayPorts {
+    /// Fresh free ports, data in `data_dir`.
+    pub fn new(data_dir: &std::path::Path, name: &str) -> Self {
+        Self {
+            http_port: free_port(),
+            zenoh_endpoint: format!("tcp/127.0.0.1:{}", free_port()),
+            data_dir: data_dir.to_path_buf(),
+            token: "test-token".into(),
+            name: name.into(),
+            connect: vec![],
+        }
+    }
+
+    /// Start the gateway and wait until its HTTP API answers.
+    pub fn start(&self, extra: &[&str]) -> ChildGuard {
+        let mut args = vec![
+            "--http".to_string(),
+            format!("127.0.0.1:{}", self.http_port),
+            "--zenoh-listen".into(),
+            self.zenoh_endpoint.clone(),
+            "--data-dir".into(),
+            self.data_dir.display().to_string(),
+            "--token".into(),
+            self.token.clone(),
+            "--name".into(),
+            self.name.clone(),
+        ];
+        for endpoint in &self.connect {
+            args.push("--zenoh-connect".into());
+            args.push(endpoint.clone());
+        }
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let gateway = ChildGuard::spawn("gateway", binary("gateway"), &args);
+        let up = wait_for(Duration::from_secs(20), || {
+            http(self.http_port, "GET", "/api/vehicles", None, None).ok()
+        });
+        assert!(up.is_some(), "the gateway's HTTP API did not come up");
+        gateway
+    }
+
+    /// Start `vehicle-agent run --id id` connected to this gateway.
+    pub fn start_vehicle(&self, id: &str, seed: u64) -> ChildGuard {
+        let args = [
+            "run".to_string(),
+            "--id".into(),
+            id.into(),
+            "--connect".into(),
+            self.zenoh_endpoint.clone(),
+            "--seed".into(),
+            seed.to_string(),
+        ];
+        ChildGuard::spawn(id, binary("vehicle-agent"), &args)
+    }
+
+    /// `GET /api/vehicles/{id}` as JSON, if it answers 200.
+    pub fn vehicle(&self, id: &str) -> Option<serde_json::Value> {
+        let r = http(
+            self.http_port,
+            "GET",
+            &format!("/api/vehicles/{id}"),
+            None,
+            None,
+        )
+        .ok()?;
+        (r.status == 200).then(|| r.json())
+    }
+
+    /// Wait until vehicle `id` is online.
+    pub fn wait_online(&self, id: &str, limit: Duration) -> bool {
+        wait_for(limit, || {
+            (self.vehicle(id)?["online"] == true).then_some(())
+        })
+        .is_some()
+    }
+
+    /// A request with this gateway's token.
+    pub fn send(&self, method: &str, path: &str, body: &str) -> Response {
+        http(self.http_port, method, path, Some(&self.token), Some(body)).expect("http")
+    }
+
+    /// The audit trail.
+    pub fn events(&self) -> Vec<serde_json::Value> {
+        http(self.http_port, "GET", "/api/events", None, None)
+            .expect("http")
+            .json()
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    }
+}

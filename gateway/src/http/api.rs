@@ -1,23 +1,31 @@
-//! JSON endpoints of the shore API.
+//! JSON endpoints of the shore API. Every command and plan goes to the vehicle's queryable and
+//! comes back as its answer; every attempt, refused or not, is written to the audit trail.
 
-use std::time::Duration;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use axum::extract::rejection::JsonRejection;
-use axum::extract::{Path, State};
-use axum::http::StatusCode;
+use axum::extract::{Path, Query, State};
+use axum::http::{HeaderMap, StatusCode};
 use axum::Json;
 use protocol::keys::{validate_vehicle_id, vehicle_key, Topic};
 use protocol::{
-    decode, encode, Command, CommandAck, CommandKind, MissionPlan, MissionPut, MissionReply,
+    decode, encode, Command, CommandAck, CommandKind, FarmMap, MissionPlan, MissionPut,
+    MissionReply,
 };
 use serde::Deserialize;
-use serde_json::Value;
+use serde_json::{json, Value};
+use vehicle_agent::mission::{validate, VehicleLimits};
 
 use super::{ApiError, AppState};
 use crate::fleet::VehicleView;
+use crate::store::{AuditEntry, MissionRecord, NewAudit};
 
 /// How long a vehicle has to answer a command or a plan.
 pub const VEHICLE_ANSWER_TIMEOUT: Duration = Duration::from_secs(3);
+/// Header naming the operator behind a request, for the audit trail.
+pub const OPERATOR_HEADER: &str = "x-kelpie-operator";
+/// Most audit entries one `GET /api/events` returns.
+pub const MAX_EVENTS_PAGE: usize = 5000;
 
 pub async fn list_vehicles(State(state): State<AppState>) -> Json<Vec<VehicleView>> {
     Json(state.fleet.views())
@@ -34,22 +42,128 @@ pub async fn get_vehicle(
         .ok_or_else(|| unknown_vehicle(&id))
 }
 
+#[derive(Debug, Deserialize)]
+pub struct FarmQuery {
+    pub format: Option<String>,
+}
+
 pub async fn get_farm(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    Query(query): Query<FarmQuery>,
 ) -> Result<Json<Value>, ApiError> {
     if !state.fleet.knows(&id) {
         return Err(unknown_vehicle(&id));
     }
-    let map = state.fleet.map(&id).unwrap_or_else(|| protocol::FarmMap {
+    let map = state.fleet.map(&id).unwrap_or_else(|| FarmMap {
         vehicle_id: id.clone(),
         ..Default::default()
     });
-    Ok(Json(serde_json::to_value(map).unwrap_or(Value::Null)))
+    match query.format.as_deref() {
+        None | Some("json") => Ok(Json(serde_json::to_value(map).unwrap_or(Value::Null))),
+        Some("geojson") => Ok(Json(farm_geojson(&map))),
+        Some(other) => Err(ApiError::new(
+            StatusCode::BAD_REQUEST,
+            format!("format {other:?} is not known (json, geojson)"),
+        )),
+    }
+}
+
+/// The farm map as a GeoJSON FeatureCollection: buoys as Points, lines as LineStrings.
+pub fn farm_geojson(map: &FarmMap) -> Value {
+    let buoys = map.buoys.iter().map(|b| {
+        json!({
+            "type": "Feature",
+            "geometry": {"type": "Point", "coordinates": [b.lon, b.lat]},
+            "properties": {"kind": "buoy", "id": b.id, "count": b.count, "cov_ne_m2": b.cov_ne_m2},
+        })
+    });
+    let lines = map.lines.iter().map(|l| {
+        json!({
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": [[l.start.lon, l.start.lat], [l.end.lon, l.end.lat]]},
+            "properties": {"kind": "line", "id": l.id, "heading_deg": l.heading_deg,
+                "lateral_std_m": l.lateral_std_m, "buoy_ids": l.buoy_ids},
+        })
+    });
+    let rope = map.rope_fit.iter().map(|r| {
+        json!({
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": [[r.start.lon, r.start.lat], [r.end.lon, r.end.lat]]},
+            "properties": {"kind": "rope_fit", "inlier_ratio": r.inlier_ratio, "detections": r.detections},
+        })
+    });
+    json!({
+        "type": "FeatureCollection",
+        "properties": {"vehicle_id": map.vehicle_id, "time_unix_s": map.time_unix_s},
+        "features": buoys.chain(lines).chain(rope).collect::<Vec<_>>(),
+    })
 }
 
 pub async fn get_tracks(State(state): State<AppState>) -> Json<Value> {
     Json(serde_json::to_value(state.fleet.tracks()).unwrap_or(Value::Null))
+}
+
+#[derive(Debug, Deserialize)]
+pub struct TrackQuery {
+    pub since: Option<f64>,
+}
+
+/// The durable, downsampled track: `[[time_unix_s, lat, lon, depth_m], ...]`.
+pub async fn get_stored_track(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Query(query): Query<TrackQuery>,
+) -> Result<Json<Vec<[f64; 4]>>, ApiError> {
+    if !state.fleet.knows(&id) {
+        return Err(unknown_vehicle(&id));
+    }
+    state
+        .store
+        .track(&id, query.since.unwrap_or(0.0))
+        .map(Json)
+        .map_err(store_error)
+}
+
+pub async fn get_missions(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Vec<MissionRecord>>, ApiError> {
+    if !state.fleet.knows(&id) {
+        return Err(unknown_vehicle(&id));
+    }
+    state
+        .store
+        .missions(Some(&id))
+        .map(Json)
+        .map_err(store_error)
+}
+
+#[derive(Debug, Deserialize)]
+pub struct EventsQuery {
+    pub vehicle: Option<String>,
+    pub after: Option<i64>,
+    pub limit: Option<usize>,
+}
+
+pub async fn get_events(
+    State(state): State<AppState>,
+    Query(query): Query<EventsQuery>,
+) -> Result<Json<Vec<AuditEntry>>, ApiError> {
+    let limit = query.limit.unwrap_or(500).min(MAX_EVENTS_PAGE);
+    state
+        .store
+        .audit_trail(query.vehicle.as_deref(), query.after.unwrap_or(0), limit)
+        .map(Json)
+        .map_err(store_error)
+}
+
+fn store_error(e: crate::store::StoreError) -> ApiError {
+    tracing::error!("store: {e}");
+    ApiError::new(
+        StatusCode::INTERNAL_SERVER_ERROR,
+        format!("the gateway's store failed: {e}"),
+    )
 }
 
 fn unknown_vehicle(id: &str) -> ApiError {
@@ -66,6 +180,66 @@ fn json_error(rejection: JsonRejection) -> ApiError {
     ApiError::new(status, format!("request body: {}", rejection.body_text()))
 }
 
+/// The operator named by the request's `X-Kelpie-Operator` header (letters, digits, `.-_@`,
+/// at most 64), else `operator`.
+pub fn operator_of(headers: &HeaderMap) -> String {
+    headers
+        .get(OPERATOR_HEADER)
+        .and_then(|v| v.to_str().ok())
+        .map(str::trim)
+        .filter(|name| {
+            !name.is_empty()
+                && name.len() <= 64
+                && name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || ".-_@".contains(c))
+        })
+        .unwrap_or("operator")
+        .to_string()
+}
+
+/// Now, seconds since the Unix epoch.
+pub fn unix_now_s() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+/// What one request did, for the audit trail.
+pub struct Audit<'a> {
+    pub state: &'a AppState,
+    pub who: &'a str,
+    pub vehicle_id: &'a str,
+    pub action: &'a str,
+    pub request: &'a Value,
+}
+
+impl Audit<'_> {
+    /// Write the entry; a failing store is logged, never hidden from the caller's answer.
+    pub fn write(&self, outcome: &str, answer: Option<&Value>, effect: Option<&str>) {
+        let entry = NewAudit {
+            time_unix_s: unix_now_s(),
+            gateway: &self.state.gateway_name,
+            who: self.who,
+            vehicle_id: self.vehicle_id,
+            action: self.action,
+            request: self.request,
+            outcome,
+            answer,
+            effect,
+        };
+        if let Err(e) = self.state.store.audit(&entry) {
+            tracing::error!("could not write the audit trail: {e}");
+        }
+    }
+
+    fn refuse(&self, outcome: &str, error: ApiError) -> ApiError {
+        self.write(outcome, None, Some(&error.message));
+        error
+    }
+}
+
 #[derive(Debug, Deserialize)]
 pub struct CommandRequest {
     pub command: String,
@@ -75,46 +249,60 @@ fn request_id() -> String {
     format!("{:016x}", rand::random::<u64>())
 }
 
-fn check_online(state: &AppState, id: &str) -> Result<(), ApiError> {
-    validate_vehicle_id(id).map_err(|e| ApiError::new(StatusCode::NOT_FOUND, e.to_string()))?;
+fn check_online(state: &AppState, id: &str) -> Result<(), (&'static str, ApiError)> {
+    validate_vehicle_id(id).map_err(|e| {
+        (
+            "unknown_vehicle",
+            ApiError::new(StatusCode::NOT_FOUND, e.to_string()),
+        )
+    })?;
     if !state.fleet.knows(id) {
-        return Err(unknown_vehicle(id));
+        return Err(("unknown_vehicle", unknown_vehicle(id)));
     }
     if !state.fleet.is_online(id) {
-        return Err(ApiError::new(
-            StatusCode::CONFLICT,
-            format!("vehicle {id:?} is offline"),
+        return Err((
+            "offline",
+            ApiError::new(StatusCode::CONFLICT, format!("vehicle {id:?} is offline")),
         ));
     }
     Ok(())
 }
 
 /// Send `payload` to the vehicle's queryable `topic` and return its first reply's bytes.
-async fn ask_vehicle(
-    state: &AppState,
+pub async fn ask_vehicle(
+    session: &zenoh::Session,
     id: &str,
     topic: Topic,
     payload: Vec<u8>,
-) -> Result<Vec<u8>, ApiError> {
-    let key =
-        vehicle_key(id, topic).map_err(|e| ApiError::new(StatusCode::NOT_FOUND, e.to_string()))?;
-    let replies = state
-        .session
+) -> Result<Vec<u8>, (&'static str, ApiError)> {
+    let key = vehicle_key(id, topic).map_err(|e| {
+        (
+            "unknown_vehicle",
+            ApiError::new(StatusCode::NOT_FOUND, e.to_string()),
+        )
+    })?;
+    let replies = session
         .get(key)
         .payload(payload)
         .timeout(VEHICLE_ANSWER_TIMEOUT)
         .await
-        .map_err(|e| ApiError::new(StatusCode::BAD_GATEWAY, format!("asking the vehicle: {e}")))?;
+        .map_err(|e| {
+            let error = ApiError::new(StatusCode::BAD_GATEWAY, format!("asking the vehicle: {e}"));
+            ("link_error", error)
+        })?;
     while let Ok(reply) = replies.recv_async().await {
         if let Ok(sample) = reply.result() {
             return Ok(sample.payload().to_bytes().to_vec());
         }
     }
-    Err(ApiError::new(
-        StatusCode::GATEWAY_TIMEOUT,
-        format!(
-            "vehicle {id:?} did not answer within {} s",
-            VEHICLE_ANSWER_TIMEOUT.as_secs()
+    Err((
+        "timeout",
+        ApiError::new(
+            StatusCode::GATEWAY_TIMEOUT,
+            format!(
+                "vehicle {id:?} did not answer within {} s",
+                VEHICLE_ANSWER_TIMEOUT.as_secs()
+            ),
         ),
     ))
 }
@@ -122,54 +310,149 @@ async fn ask_vehicle(
 pub async fn post_command(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    body: Result<Json<CommandRequest>, JsonRejection>,
+    headers: HeaderMap,
+    body: Result<Json<Value>, JsonRejection>,
 ) -> Result<Json<CommandAck>, ApiError> {
-    let Json(body) = body.map_err(json_error)?;
-    let Some(command) = CommandKind::from_name(&body.command) else {
+    let who = operator_of(&headers);
+    let raw = body
+        .as_ref()
+        .map(|Json(v)| v.clone())
+        .unwrap_or(Value::Null);
+    let audit = Audit {
+        state: &state,
+        who: &who,
+        vehicle_id: &id,
+        action: "command",
+        request: &raw,
+    };
+    let Json(body) = body.map_err(|r| audit.refuse("invalid", json_error(r)))?;
+    let request: CommandRequest = serde_json::from_value(body).map_err(|e| {
+        let mut err = ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            format!("request body: {e}"),
+        );
+        err.field = Some("command".into());
+        audit.refuse("invalid", err)
+    })?;
+    let Some(command) = CommandKind::from_name(&request.command) else {
         let mut err = ApiError::new(
             StatusCode::UNPROCESSABLE_ENTITY,
             format!(
                 "unknown command {:?} (start, stop, pause, resume, abort, clear_emergency)",
-                body.command
+                request.command
             ),
         );
         err.field = Some("command".into());
-        return Err(err);
+        return Err(audit.refuse("invalid", err));
     };
-    check_online(&state, &id)?;
+    let action = format!("command:{}", command.name());
+    let audit = Audit {
+        action: &action,
+        ..audit
+    };
+    check_online(&state, &id).map_err(|(outcome, e)| audit.refuse(outcome, e))?;
     let query = Command {
         command,
-        issued_by: format!("operator@{}", state.gateway_name),
+        issued_by: format!("{who}@{}", state.gateway_name),
         request_id: request_id(),
     };
-    let bytes = ask_vehicle(&state, &id, Topic::Cmd, encode(&query)).await?;
+    let bytes = ask_vehicle(&state.session, &id, Topic::Cmd, encode(&query))
+        .await
+        .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
     let ack: CommandAck = decode(&bytes).map_err(|e| {
-        ApiError::new(
+        let err = ApiError::new(
             StatusCode::BAD_GATEWAY,
             format!("vehicle answered with a bad ack: {e}"),
-        )
+        );
+        audit.refuse("bad_answer", err)
     })?;
+    let answer = serde_json::to_value(&ack).unwrap_or(Value::Null);
+    let effect = format!(
+        "{} (mode {})",
+        ack.reason.as_deref().unwrap_or(""),
+        serde_json::to_value(ack.mode)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default()
+    );
+    let outcome = if ack.accepted { "accepted" } else { "rejected" };
+    audit.write(outcome, Some(&answer), Some(&effect));
     Ok(Json(ack))
 }
 
 pub async fn put_mission(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    body: Result<Json<MissionPlan>, JsonRejection>,
+    headers: HeaderMap,
+    body: Result<Json<Value>, JsonRejection>,
 ) -> Result<Json<MissionReply>, ApiError> {
-    let Json(plan) = body.map_err(json_error)?;
-    check_online(&state, &id)?;
-    let query = MissionPut {
-        plan,
-        issued_by: format!("operator@{}", state.gateway_name),
-        request_id: request_id(),
+    let who = operator_of(&headers);
+    let raw = body
+        .as_ref()
+        .map(|Json(v)| v.clone())
+        .unwrap_or(Value::Null);
+    let audit = Audit {
+        state: &state,
+        who: &who,
+        vehicle_id: &id,
+        action: "mission:put",
+        request: &raw,
     };
-    let bytes = ask_vehicle(&state, &id, Topic::Mission, encode(&query)).await?;
-    let reply: MissionReply = decode(&bytes).map_err(|e| {
-        ApiError::new(
-            StatusCode::BAD_GATEWAY,
-            format!("vehicle answered with a bad reply: {e}"),
+    let Json(body) = body.map_err(|r| audit.refuse("invalid", json_error(r)))?;
+    let plan: MissionPlan = serde_json::from_value(body).map_err(|e| {
+        audit.refuse(
+            "invalid",
+            ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                format!("request body is not a plan: {e}"),
+            ),
         )
     })?;
+    if let Err(e) = validate(&plan, &VehicleLimits::sam(), None) {
+        let mut err = ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, e.to_string());
+        err.field = Some(e.field.clone());
+        return Err(audit.refuse("invalid", err));
+    }
+    check_online(&state, &id).map_err(|(outcome, e)| audit.refuse(outcome, e))?;
+    let issued_by = format!("{who}@{}", state.gateway_name);
+    let query = MissionPut {
+        plan: plan.clone(),
+        issued_by: issued_by.clone(),
+        request_id: request_id(),
+    };
+    let bytes = ask_vehicle(&state.session, &id, Topic::Mission, encode(&query))
+        .await
+        .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
+    let reply: MissionReply = decode(&bytes).map_err(|e| {
+        let err = ApiError::new(
+            StatusCode::BAD_GATEWAY,
+            format!("vehicle answered with a bad reply: {e}"),
+        );
+        audit.refuse("bad_answer", err)
+    })?;
+    let answer = serde_json::to_value(&reply).unwrap_or(Value::Null);
+    if reply.accepted {
+        let record = MissionRecord {
+            vehicle_id: id.clone(),
+            plan_id: reply.plan_id.clone(),
+            revision: reply.revision as i64,
+            hash: reply.hash.clone().unwrap_or_default(),
+            plan: serde_json::to_value(&plan).unwrap_or(Value::Null),
+            accepted_unix_s: unix_now_s(),
+            issued_by,
+        };
+        if let Err(e) = state.store.record_mission(&record) {
+            tracing::error!("could not store mission revision: {e}");
+        }
+        let effect = format!("plan {} is revision {}", reply.plan_id, reply.revision);
+        audit.write("accepted", Some(&answer), Some(&effect));
+    } else {
+        let effect = format!(
+            "rejected ({}); the vehicle keeps revision {}",
+            reply.reason.as_deref().unwrap_or("no reason given"),
+            reply.revision
+        );
+        audit.write("rejected", Some(&answer), Some(&effect));
+    }
     Ok(Json(reply))
 }

@@ -18,6 +18,7 @@ use axum::{Json, Router};
 use tower_http::services::ServeDir;
 
 use crate::fleet::Fleet;
+use crate::store::Store;
 
 /// Largest request body accepted (a plan of a few thousand waypoints fits).
 pub const BODY_LIMIT_BYTES: usize = 256 * 1024;
@@ -26,6 +27,7 @@ pub const BODY_LIMIT_BYTES: usize = 256 * 1024;
 #[derive(Clone)]
 pub struct AppState {
     pub fleet: Arc<Fleet>,
+    pub store: Arc<Store>,
     pub session: zenoh::Session,
     pub token: Arc<String>,
     pub gateway_name: Arc<String>,
@@ -66,7 +68,11 @@ pub fn router(state: AppState, web_dir: &Path) -> Router {
         .route("/vehicles/{id}/farm", get(api::get_farm))
         .route("/vehicles/{id}/commands", post(api::post_command))
         .route("/vehicles/{id}/mission", put(api::put_mission))
+        .route("/vehicles/{id}/missions", get(api::get_missions))
+        .route("/vehicles/{id}/track", get(api::get_stored_track))
         .route("/tracks", get(api::get_tracks))
+        .route("/events", get(api::get_events))
+        .route("/openapi.json", get(openapi))
         .route("/ws", get(ws::upgrade))
         .fallback(|| async { ApiError::new(StatusCode::NOT_FOUND, "no such API endpoint") })
         .layer(middleware::from_fn_with_state(state.clone(), require_token))
@@ -77,6 +83,14 @@ pub fn router(state: AppState, web_dir: &Path) -> Router {
         .nest("/api", api)
         .nest_service("/vendor/leaflet", leaflet)
         .fallback_service(ServeDir::new(web_dir))
+}
+
+async fn openapi() -> Response {
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        include_str!("openapi.json"),
+    )
+        .into_response()
 }
 
 async fn require_token(State(state): State<AppState>, request: Request, next: Next) -> Response {
@@ -90,6 +104,25 @@ async fn require_token(State(state): State<AppState>, request: Request, next: Ne
             .get(header::AUTHORIZATION)
             .and_then(|v| v.to_str().ok());
         if !crate::auth::bearer_matches(header, &state.token) {
+            let path = request.uri().path().to_string();
+            let vehicle = path
+                .strip_prefix("/vehicles/")
+                .and_then(|rest| rest.split('/').next());
+            let request_json =
+                serde_json::json!({"method": request.method().as_str(), "path": path});
+            let who = api::operator_of(request.headers());
+            let audit = api::Audit {
+                state: &state,
+                who: &who,
+                vehicle_id: vehicle.unwrap_or(""),
+                action: "unauthorized",
+                request: &request_json,
+            };
+            audit.write(
+                "unauthorized",
+                None,
+                Some("refused: missing or wrong bearer token"),
+            );
             return ApiError::new(StatusCode::UNAUTHORIZED, "missing or wrong bearer token")
                 .into_response();
         }
