@@ -1,0 +1,94 @@
+//! Tuning of the navigation filter: sensor noise, process noise, gates and initial uncertainty.
+//! Plain data with documented defaults; it must never hold state of a running filter.
+
+use serde::{Deserialize, Serialize};
+
+/// Chi-square 99.9 % quantile, 1 degree of freedom (innovation gate for compass, depth).
+pub const CHI2_999_1DOF: f64 = 10.828;
+/// Chi-square 99.9 % quantile, 2 degrees of freedom (GPS gate).
+pub const CHI2_999_2DOF: f64 = 13.816;
+/// Chi-square 99.9 % quantile, 3 degrees of freedom (DVL gate).
+pub const CHI2_999_3DOF: f64 = 16.266;
+
+/// Noise, gates and initial uncertainty of [`crate::nav::Ekf`]. Standard deviations are one sigma.
+///
+/// Densities (`*_density`) are continuous-time white-noise spectral densities, so the filter's
+/// behaviour does not depend on the rate it is stepped at.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct NavConfig {
+    /// Gyro white noise, rad/s/sqrt(Hz) (0.005 rad/s per sample at 50 Hz).
+    pub gyro_noise_density: f64,
+    /// Random walk of the yaw-gyro bias, rad/s^2/sqrt(Hz).
+    pub gyro_bias_walk_density: f64,
+    /// Random walk of the horizontal body velocity (u, v), m/s^2/sqrt(Hz): how fast speed may
+    /// change unseen. It sets how fast the position covariance grows when the DVL drops out.
+    pub horizontal_velocity_walk_density: f64,
+    /// Random walk of the vertical body velocity (w), m/s^2/sqrt(Hz).
+    pub vertical_velocity_walk_density: f64,
+    /// Unmodelled position wander, m/sqrt(s) (attitude errors, lever arms).
+    pub position_walk_density: f64,
+    /// Heading wander when no gyro reading has arrived recently, rad/sqrt(s).
+    pub heading_walk_without_gyro_density: f64,
+    /// A gyro reading older than this is treated as missing, s.
+    pub imu_timeout_s: f64,
+    /// Compass noise, rad.
+    pub compass_std_rad: f64,
+    /// DVL noise per axis, m/s.
+    pub dvl_std_mps: f64,
+    /// Pressure-depth noise, m.
+    pub depth_std_m: f64,
+    /// Smallest GPS sigma believed whatever the receiver reports, m.
+    pub gps_min_std_m: f64,
+    /// GPS fixes are used only while the estimated depth is shallower than this, m.
+    pub gps_max_depth_m: f64,
+    /// After this many GPS fixes in a row fail the gate the filter re-anchors on the next fix:
+    /// persistent disagreement means the filter, not the receiver, is wrong.
+    pub gps_reanchor_after: u32,
+    /// Innovation gates (squared Mahalanobis distance).
+    pub gate_compass: f64,
+    pub gate_dvl: f64,
+    pub gate_depth: f64,
+    pub gate_gps: f64,
+    /// Initial uncertainty used when no initial pose (or no covariance) is given.
+    pub init_position_std_m: f64,
+    pub init_depth_std_m: f64,
+    pub init_heading_std_rad: f64,
+    pub init_velocity_std_mps: f64,
+    pub init_gyro_bias_std_radps: f64,
+    /// Longest single prediction step; longer gaps are split, s.
+    pub max_predict_step_s: f64,
+    /// Readings older than the filter's time by more than this are refused, s.
+    pub max_reading_lag_s: f64,
+}
+
+impl Default for NavConfig {
+    fn default() -> Self {
+        Self {
+            gyro_noise_density: 7.0e-4,
+            gyro_bias_walk_density: 2.0e-5,
+            horizontal_velocity_walk_density: 0.02,
+            vertical_velocity_walk_density: 0.01,
+            position_walk_density: 0.002,
+            heading_walk_without_gyro_density: 0.05,
+            imu_timeout_s: 0.5,
+            compass_std_rad: 0.02,
+            dvl_std_mps: 0.01,
+            depth_std_m: 0.02,
+            gps_min_std_m: 0.5,
+            gps_max_depth_m: 0.5,
+            gps_reanchor_after: 5,
+            gate_compass: CHI2_999_1DOF,
+            gate_dvl: CHI2_999_3DOF,
+            gate_depth: CHI2_999_1DOF,
+            gate_gps: CHI2_999_2DOF,
+            init_position_std_m: 100.0,
+            init_depth_std_m: 5.0,
+            init_heading_std_rad: std::f64::consts::PI,
+            init_velocity_std_mps: 0.5,
+            init_gyro_bias_std_radps: 0.01,
+            max_predict_step_s: 0.05,
+            max_reading_lag_s: 1.0,
+        }
+    }
+}

@@ -1,0 +1,371 @@
+//! The dead-reckoning EKF: predicts with gyro rates and attitude, corrects with compass, DVL,
+//! pressure depth and surface GPS, gating outliers by their Mahalanobis distance.
+//! It never panics on a reading and never lets a rejected reading touch the state.
+
+use nalgebra::{SMatrix, SVector};
+use protocol::geo::LocalFrame;
+
+use super::config::NavConfig;
+use super::model::{self, MotionInputs, StateMatrix, StateVector, BIAS_R, D, E, N, PSI, STATE_DIM, U, V, W};
+use crate::hardware::{SensorKind, SensorReading, Stamped};
+use crate::pose::{wrap_angle, PoseEstimate};
+
+/// Why a reading could not be used at all (as opposed to being gated as an outlier).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NavError {
+    /// A field of a reading was NaN or infinite.
+    #[error("{sensor:?} reading has a non-finite {field}")]
+    NonFinite { sensor: SensorKind, field: &'static str },
+    /// The reading's time stamp is further behind the filter than it accepts.
+    #[error("{sensor:?} reading at t={t_s} s is {lag_s} s older than the filter")]
+    Stale { sensor: SensorKind, t_s: f64, lag_s: f64 },
+    /// A GPS fix's latitude/longitude is outside the valid range.
+    #[error("GPS fix lat={lat}, lon={lon} is not a valid position")]
+    BadGpsPosition { lat: f64, lon: f64 },
+}
+
+/// What the filter did with a reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Applied {
+    /// The reading corrected (or, for the IMU, drives) the estimate.
+    Fused,
+    /// The filter does not use this sensor (or this reading, e.g. GPS under water).
+    Ignored,
+    /// The innovation failed its gate: treated as an outlier.
+    Gated,
+}
+
+/// Count of readings rejected by each gate since the filter started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RejectCounts {
+    pub compass: u64,
+    pub dvl: u64,
+    pub depth: u64,
+    pub gps: u64,
+}
+
+impl RejectCounts {
+    /// Total gated readings.
+    pub fn total(&self) -> u64 {
+        self.compass + self.dvl + self.depth + self.gps
+    }
+}
+
+/// Extended Kalman filter over `[north, east, depth, heading, u, v, w, yaw-gyro bias]`.
+#[derive(Debug, Clone)]
+pub struct Ekf {
+    config: NavConfig,
+    origin: LocalFrame,
+    t_s: f64,
+    x: StateVector,
+    p: StateMatrix,
+    inputs: MotionInputs,
+    last_imu_t_s: Option<f64>,
+    altitude_m: Option<f64>,
+    rejected: RejectCounts,
+    gps_rejected_in_row: u32,
+}
+
+impl Ekf {
+    /// A filter in the local frame `origin`, starting from `initial` (its covariance where given)
+    /// or, without one, at the origin with the config's large initial uncertainty.
+    pub fn new(config: NavConfig, origin: LocalFrame, initial: Option<PoseEstimate>) -> Self {
+        let mut x = StateVector::zeros();
+        let mut p = StateMatrix::zeros();
+        let pos_var = config.init_position_std_m.powi(2);
+        p[(N, N)] = pos_var;
+        p[(E, E)] = pos_var;
+        p[(D, D)] = config.init_depth_std_m.powi(2);
+        p[(PSI, PSI)] = config.init_heading_std_rad.powi(2);
+        for i in [U, V, W] {
+            p[(i, i)] = config.init_velocity_std_mps.powi(2);
+        }
+        p[(BIAS_R, BIAS_R)] = config.init_gyro_bias_std_radps.powi(2);
+        let mut t_s = 0.0;
+        let mut inputs = MotionInputs::default();
+        let mut altitude_m = None;
+        if let Some(pose) = initial {
+            t_s = pose.t_s;
+            x[N] = pose.north_m;
+            x[E] = pose.east_m;
+            x[D] = pose.depth_m;
+            x[PSI] = wrap_angle(pose.heading_rad);
+            x[U] = pose.u_mps;
+            x[V] = pose.v_mps;
+            x[W] = pose.w_mps;
+            inputs.roll_rad = pose.roll_rad;
+            inputs.pitch_rad = pose.pitch_rad;
+            altitude_m = pose.altitude_m;
+            let c = pose.cov_ne_m2;
+            if c[0][0] > 0.0 && c[1][1] > 0.0 && c[0][1].is_finite() {
+                p[(N, N)] = c[0][0];
+                p[(E, E)] = c[1][1];
+                p[(N, E)] = c[0][1];
+                p[(E, N)] = c[0][1];
+            }
+            if pose.heading_var_rad2 > 0.0 {
+                p[(PSI, PSI)] = pose.heading_var_rad2;
+            }
+        }
+        Self {
+            config,
+            origin,
+            t_s,
+            x,
+            p,
+            inputs,
+            last_imu_t_s: None,
+            altitude_m,
+            rejected: RejectCounts::default(),
+            gps_rejected_in_row: 0,
+        }
+    }
+
+    /// The filter's time, s.
+    pub fn time_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// The state vector `[n, e, d, psi, u, v, w, b_r]`.
+    pub fn state(&self) -> StateVector {
+        self.x
+    }
+
+    /// The full state covariance.
+    pub fn covariance(&self) -> StateMatrix {
+        self.p
+    }
+
+    /// Readings rejected by the gates so far.
+    pub fn rejected(&self) -> RejectCounts {
+        self.rejected
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &NavConfig {
+        &self.config
+    }
+
+    /// Advance the estimate to `t_s` with the latest gyro rates (no-op for times in the past).
+    pub fn predict_to(&mut self, t_s: f64) {
+        if !t_s.is_finite() {
+            return;
+        }
+        let max_step = self.config.max_predict_step_s.max(1e-3);
+        while self.t_s < t_s {
+            let dt = (t_s - self.t_s).min(max_step);
+            let gyro_fresh =
+                self.last_imu_t_s.is_some_and(|t_imu| self.t_s - t_imu <= self.config.imu_timeout_s);
+            let mut inputs = self.inputs;
+            inputs.gyro_valid = gyro_fresh;
+            let (x, f) = model::propagate(&self.x, &inputs, dt);
+            self.x = x;
+            self.p = f * self.p * f.transpose() + self.process_noise(dt, gyro_fresh, &inputs);
+            self.p = 0.5 * (self.p + self.p.transpose());
+            self.t_s += dt;
+        }
+    }
+
+    /// Continuous white noise of the model integrated over `dt_s`.
+    fn process_noise(&self, dt_s: f64, gyro_fresh: bool, inputs: &MotionInputs) -> StateMatrix {
+        let c = &self.config;
+        let mut q = StateMatrix::zeros();
+        let pos = c.position_walk_density.powi(2) * dt_s;
+        q[(N, N)] = pos;
+        q[(E, E)] = pos;
+        q[(D, D)] = pos;
+        q[(PSI, PSI)] = if gyro_fresh {
+            let ct = inputs.pitch_rad.cos().max(0.1);
+            (c.gyro_noise_density / ct).powi(2) * dt_s
+        } else {
+            c.heading_walk_without_gyro_density.powi(2) * dt_s
+        };
+        let hv = c.horizontal_velocity_walk_density.powi(2) * dt_s;
+        q[(U, U)] = hv;
+        q[(V, V)] = hv;
+        q[(W, W)] = c.vertical_velocity_walk_density.powi(2) * dt_s;
+        q[(BIAS_R, BIAS_R)] = c.gyro_bias_walk_density.powi(2) * dt_s;
+        q
+    }
+
+    /// Take one reading: predict to its time, then fuse it (or say why not).
+    pub fn handle(&mut self, stamped: &Stamped<SensorReading>) -> Result<Applied, NavError> {
+        let sensor = stamped.reading.sensor();
+        if !stamped.t_s.is_finite() {
+            return Err(NavError::NonFinite { sensor, field: "time stamp" });
+        }
+        let lag_s = self.t_s - stamped.t_s;
+        if lag_s > self.config.max_reading_lag_s {
+            return Err(NavError::Stale { sensor, t_s: stamped.t_s, lag_s });
+        }
+        let finite = |v: f64, field: &'static str| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(NavError::NonFinite { sensor, field })
+            }
+        };
+        match &stamped.reading {
+            SensorReading::Imu(imu) => {
+                for (v, f) in imu.gyro_radps.iter().zip(["gyro p", "gyro q", "gyro r"]) {
+                    finite(*v, f)?;
+                }
+                finite(imu.roll_rad, "roll")?;
+                finite(imu.pitch_rad, "pitch")?;
+                self.predict_to(stamped.t_s);
+                self.inputs.q_radps = imu.gyro_radps[1];
+                self.inputs.r_radps = imu.gyro_radps[2];
+                self.inputs.roll_rad = imu.roll_rad;
+                self.inputs.pitch_rad = imu.pitch_rad;
+                self.last_imu_t_s = Some(stamped.t_s.max(self.t_s));
+                Ok(Applied::Fused)
+            }
+            SensorReading::Compass(c) => {
+                finite(c.heading_rad, "heading")?;
+                self.predict_to(stamped.t_s);
+                let mut h = SMatrix::<f64, 1, STATE_DIM>::zeros();
+                h[(0, PSI)] = 1.0;
+                let innovation = SVector::<f64, 1>::new(wrap_angle(c.heading_rad - self.x[PSI]));
+                let r = SMatrix::<f64, 1, 1>::new(self.config.compass_std_rad.powi(2));
+                let ok = self.correct(innovation, h, r, self.config.gate_compass);
+                Ok(self.count(ok, |r| &mut r.compass))
+            }
+            SensorReading::Dvl(dvl) => {
+                for (v, f) in dvl.velocity_mps.iter().zip(["u", "v", "w"]) {
+                    finite(*v, f)?;
+                }
+                self.predict_to(stamped.t_s);
+                if dvl.altitude_m.is_finite() && dvl.altitude_m >= 0.0 {
+                    self.altitude_m = Some(dvl.altitude_m);
+                }
+                let mut h = SMatrix::<f64, 3, STATE_DIM>::zeros();
+                h[(0, U)] = 1.0;
+                h[(1, V)] = 1.0;
+                h[(2, W)] = 1.0;
+                let z = SVector::<f64, 3>::from(dvl.velocity_mps);
+                let innovation = z - SVector::<f64, 3>::new(self.x[U], self.x[V], self.x[W]);
+                let r = SMatrix::<f64, 3, 3>::identity() * self.config.dvl_std_mps.powi(2);
+                let ok = self.correct(innovation, h, r, self.config.gate_dvl);
+                Ok(self.count(ok, |r| &mut r.dvl))
+            }
+            SensorReading::Depth(d) => {
+                finite(d.depth_m, "depth")?;
+                self.predict_to(stamped.t_s);
+                let mut h = SMatrix::<f64, 1, STATE_DIM>::zeros();
+                h[(0, D)] = 1.0;
+                let innovation = SVector::<f64, 1>::new(d.depth_m - self.x[D]);
+                let r = SMatrix::<f64, 1, 1>::new(self.config.depth_std_m.powi(2));
+                let ok = self.correct(innovation, h, r, self.config.gate_depth);
+                Ok(self.count(ok, |r| &mut r.depth))
+            }
+            SensorReading::Gps(fix) => {
+                finite(fix.lat, "latitude")?;
+                finite(fix.lon, "longitude")?;
+                if fix.lat.abs() > 90.0 || fix.lon.abs() > 180.0 {
+                    return Err(NavError::BadGpsPosition { lat: fix.lat, lon: fix.lon });
+                }
+                self.predict_to(stamped.t_s);
+                if self.x[D] > self.config.gps_max_depth_m {
+                    return Ok(Applied::Ignored);
+                }
+                let std_m = if fix.std_m.is_finite() { fix.std_m.max(self.config.gps_min_std_m) } else { 10.0 };
+                let (n, e) = self.origin.to_local(fix.lat, fix.lon);
+                let mut h = SMatrix::<f64, 2, STATE_DIM>::zeros();
+                h[(0, N)] = 1.0;
+                h[(1, E)] = 1.0;
+                let innovation = SVector::<f64, 2>::new(n - self.x[N], e - self.x[E]);
+                let r = SMatrix::<f64, 2, 2>::identity() * std_m.powi(2);
+                let force = self.gps_rejected_in_row >= self.config.gps_reanchor_after;
+                if force {
+                    self.reanchor_position(n, e, std_m);
+                    self.gps_rejected_in_row = 0;
+                    return Ok(Applied::Fused);
+                }
+                let ok = self.correct(innovation, h, r, self.config.gate_gps);
+                self.gps_rejected_in_row = if ok { 0 } else { self.gps_rejected_in_row + 1 };
+                Ok(self.count(ok, |r| &mut r.gps))
+            }
+            SensorReading::Altimeter(a) => {
+                if a.altitude_m.is_finite() && a.altitude_m >= 0.0 {
+                    self.altitude_m = Some(a.altitude_m);
+                }
+                Ok(Applied::Ignored)
+            }
+            SensorReading::Leak(_) | SensorReading::Battery(_) | SensorReading::Sonar(_) => Ok(Applied::Ignored),
+        }
+    }
+
+    fn count(&mut self, accepted: bool, counter: impl FnOnce(&mut RejectCounts) -> &mut u64) -> Applied {
+        if accepted {
+            Applied::Fused
+        } else {
+            *counter(&mut self.rejected) += 1;
+            Applied::Gated
+        }
+    }
+
+    /// Replace the position with a fix the gate kept refusing, forgetting its correlations.
+    fn reanchor_position(&mut self, n: f64, e: f64, std_m: f64) {
+        self.x[N] = n;
+        self.x[E] = e;
+        for i in 0..STATE_DIM {
+            for j in [N, E] {
+                self.p[(i, j)] = 0.0;
+                self.p[(j, i)] = 0.0;
+            }
+        }
+        self.p[(N, N)] = std_m.powi(2);
+        self.p[(E, E)] = std_m.powi(2);
+    }
+
+    /// Kalman correction with a chi-square gate; Joseph form keeps `P` symmetric positive.
+    /// Returns whether the measurement passed the gate (and was applied).
+    fn correct<const M: usize>(
+        &mut self,
+        innovation: SVector<f64, M>,
+        h: SMatrix<f64, M, STATE_DIM>,
+        r: SMatrix<f64, M, M>,
+        gate: f64,
+    ) -> bool {
+        let s = h * self.p * h.transpose() + r;
+        let Some(s_inv) = s.try_inverse() else {
+            return false;
+        };
+        let d2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
+        if !d2.is_finite() || d2 > gate {
+            return false;
+        }
+        let k = self.p * h.transpose() * s_inv;
+        self.x += k * innovation;
+        self.x[PSI] = wrap_angle(self.x[PSI]);
+        let i_kh = StateMatrix::identity() - k * h;
+        self.p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
+        self.p = 0.5 * (self.p + self.p.transpose());
+        true
+    }
+
+    /// The current estimate, with position and heading covariance filled in.
+    pub fn estimate(&self) -> PoseEstimate {
+        let yaw_rate = if self.last_imu_t_s.is_some_and(|t| self.t_s - t <= self.config.imu_timeout_s) {
+            self.inputs.r_radps - self.x[BIAS_R]
+        } else {
+            0.0
+        };
+        PoseEstimate {
+            t_s: self.t_s,
+            north_m: self.x[N],
+            east_m: self.x[E],
+            depth_m: self.x[D],
+            heading_rad: wrap_angle(self.x[PSI]),
+            pitch_rad: self.inputs.pitch_rad,
+            roll_rad: self.inputs.roll_rad,
+            u_mps: self.x[U],
+            v_mps: self.x[V],
+            w_mps: self.x[W],
+            yaw_rate_radps: yaw_rate,
+            altitude_m: self.altitude_m,
+            cov_ne_m2: [[self.p[(N, N)], self.p[(N, E)]], [self.p[(E, N)], self.p[(E, E)]]],
+            heading_var_rad2: self.p[(PSI, PSI)],
+        }
+    }
+}
