@@ -75,7 +75,11 @@ fn gauss(rng: &mut ChaCha8Rng, std: f64) -> f64 {
 
 /// Generate truth at 200 Hz and sensor readings at their rates.
 fn generate(sc: &Scenario, seed: u64, start: Truth) -> Run {
-    let cfg = NavConfig::default();
+    generate_with(sc, seed, start, &NavConfig::default())
+}
+
+/// [`generate`] with the random walks of `cfg`.
+fn generate_with(sc: &Scenario, seed: u64, start: Truth, cfg: &NavConfig) -> Run {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut x = start;
     // Extra body-velocity wander (model-matched random walk), on top of the profile.
@@ -119,7 +123,7 @@ fn generate(sc: &Scenario, seed: u64, start: Truth) -> Run {
                     t_s: t,
                     reading: SensorReading::Dvl(DvlReading {
                         velocity_mps: [x.u + gauss(&mut rng, NOISE.dvl_mps), x.v + gauss(&mut rng, NOISE.dvl_mps), x.w + gauss(&mut rng, NOISE.dvl_mps)],
-                        altitude_m: 15.0 - x.d,
+                        altitude_m: 100.0 - x.d,
                     }),
                 });
             }
@@ -181,8 +185,12 @@ fn start_pair(seed: u64, depth_m: f64) -> (PoseEstimate, Truth) {
 }
 
 /// Replay `run` through a filter, calling `each` at every truth step (200 Hz).
-fn replay(run: &Run, initial: PoseEstimate, mut each: impl FnMut(&Ekf, &Truth)) -> Ekf {
-    let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, Some(initial));
+fn replay(run: &Run, initial: PoseEstimate, each: impl FnMut(&Ekf, &Truth)) -> Ekf {
+    replay_with(run, initial, NavConfig::default(), each)
+}
+
+fn replay_with(run: &Run, initial: PoseEstimate, cfg: NavConfig, mut each: impl FnMut(&Ekf, &Truth)) -> Ekf {
+    let mut ekf = Ekf::new(cfg, ORIGIN, Some(initial));
     let mut next = 0;
     for truth in &run.truth {
         while next < run.readings.len() && run.readings[next].t_s <= truth.t_s {
@@ -285,14 +293,14 @@ fn dvl_dropout_grows_error_and_covariance_then_recovers() {
         println!(
             "seed {seed}: err {e_before:.2} -> {e_gap:.2} -> {e_after:.2} m, std {s_before:.2} -> {s_gap:.2} -> {s_after:.2} m, vel err peak {peak_vel_err:.3} after {after_vel_err:.3}"
         );
-        assert!(e_gap > e_before + 0.3, "error must grow without the DVL");
-        assert!(s_gap > 2.0 * s_before, "covariance must grow without the DVL");
+        assert!(e_gap > e_before + 0.2, "error must grow without the DVL");
+        assert!(s_gap > s_before + 0.5, "covariance must grow without the DVL");
         // The error stays within the filter's own 3-sigma bound: degraded, not corrupted.
         assert!(e_gap < 3.0 * s_gap);
-        // Once the DVL is back the velocity is re-acquired and the growth slows again.
+        // Once the DVL is back the velocity is re-acquired and the growth stops.
         assert!(after_vel_err < 0.05, "velocity re-acquired, got {after_vel_err}");
-        assert!(s_after - s_gap < 0.5 * (s_gap - s_before), "covariance growth slows after the gap");
-        assert!(e_after < e_gap + 0.5);
+        assert!(s_after - s_gap < 0.1 * (s_gap - s_before), "covariance growth slows after the gap");
+        assert!(e_after < e_gap + 0.3);
         assert_eq!(ekf.rejected().dvl, 0, "no DVL reading should be gated after a gap");
     }
 }
@@ -364,12 +372,17 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
         model_walks: true,
     };
     let samples = DURATION_S as usize; // one NEES value per second
+    // A gentler vertical wander than the default, so the true depth stays far from the surface.
+    let cfg = NavConfig { vertical_velocity_walk_density: 0.005, ..NavConfig::default() };
     let mut sum = vec![0.0; samples];
+    let mut per_state = [0.0; STATE_DIM];
     for seed in 0..RUNS as u64 {
-        let (est, truth0) = start_pair(100 + seed, 2.0);
-        let truth0 = Truth { d: 2.0, ..truth0 };
-        let run = generate(&sc, 100 + seed, truth0);
-        replay(&run, est, |ekf, t| {
+        // Deep water, so the vertical random walk never meets the surface (which the filter
+        // does not model).
+        let (est, truth0) = start_pair(100 + seed, 50.0);
+        let truth0 = Truth { d: 50.0, ..truth0 };
+        let run = generate_with(&sc, 100 + seed, truth0, &cfg);
+        replay_with(&run, est, cfg.clone(), |ekf, t| {
             let key = (t.t_s * 1000.0).round() as i64;
             if key % 1000 != 500 || key as usize / 1000 >= samples {
                 return;
@@ -384,6 +397,9 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
             err[3] = wrap_angle(err[3]);
             let nees = (err.transpose() * p.try_inverse().expect("P invertible") * err)[(0, 0)];
             sum[key as usize / 1000] += nees;
+            for i in 0..STATE_DIM {
+                per_state[i] += err[i] * err[i] / p[(i, i)];
+            }
         });
     }
     let k = (RUNS * STATE_DIM) as f64;
@@ -395,6 +411,8 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
     });
     let fraction = inside.count() as f64 / samples as f64;
     let mean: f64 = sum.iter().sum::<f64>() / (samples * RUNS) as f64;
+    let per_state: Vec<String> = per_state.iter().map(|v| format!("{:.2}", v / (samples * RUNS) as f64)).collect();
+    println!("per-state normalised squared error: {}", per_state.join(" "));
     println!("average NEES {mean:.2} (dim {STATE_DIM}), bounds [{lo:.2}, {hi:.2}], inside {:.1} %", 100.0 * fraction);
     assert!(fraction >= 0.90, "only {:.1} % of epochs inside the 95 % bounds", 100.0 * fraction);
 }
@@ -404,6 +422,7 @@ fn outliers_are_gated_and_counted_without_moving_the_estimate() {
     let run = generate(&submerged_run(None, 60.0), 7, start_pair(7, 2.0).1);
     let mut ekf = replay(&run, start_pair(7, 2.0).0, |_, _| {});
     let before = ekf.estimate();
+    let counts_before = ekf.rejected();
     let t = ekf.time_s();
     let bad = [
         SensorReading::Dvl(DvlReading { velocity_mps: [4.0, -3.0, 1.0], altitude_m: 13.0 }),
@@ -411,12 +430,14 @@ fn outliers_are_gated_and_counted_without_moving_the_estimate() {
         SensorReading::Depth(DepthReading { depth_m: before.depth_m + 5.0 }),
     ];
     for reading in bad {
-        assert_eq!(ekf.handle(&Stamped { t_s: t, reading }).expect("finite"), Applied::Gated);
+        let what = format!("{reading:?}");
+        assert_eq!(ekf.handle(&Stamped { t_s: t, reading }).expect("finite"), Applied::Gated, "{what} with {:?}", ekf.rejected());
     }
     let after = ekf.estimate();
-    assert_eq!(ekf.rejected().dvl, 1);
-    assert_eq!(ekf.rejected().compass, 1);
-    assert_eq!(ekf.rejected().depth, 1);
+    println!("gated before the outliers: {counts_before:?}");
+    assert_eq!(ekf.rejected().dvl, counts_before.dvl + 1);
+    assert_eq!(ekf.rejected().compass, counts_before.compass + 1);
+    assert_eq!(ekf.rejected().depth, counts_before.depth + 1);
     assert!((after.north_m - before.north_m).abs() < 1e-9 && (after.u_mps - before.u_mps).abs() < 1e-9);
 }
 

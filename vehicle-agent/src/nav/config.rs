@@ -24,7 +24,8 @@ pub struct NavConfig {
     /// Random walk of the horizontal body velocity (u, v), m/s^2/sqrt(Hz): how fast speed may
     /// change unseen. It sets how fast the position covariance grows when the DVL drops out.
     pub horizontal_velocity_walk_density: f64,
-    /// Random walk of the vertical body velocity (w), m/s^2/sqrt(Hz).
+    /// Random walk of the vertical body velocity (w), m/s^2/sqrt(Hz): dives and ascents
+    /// change it by 0.2 m/s within seconds.
     pub vertical_velocity_walk_density: f64,
     /// Unmodelled position wander, m/sqrt(s) (attitude errors, lever arms).
     pub position_walk_density: f64,
@@ -45,6 +46,9 @@ pub struct NavConfig {
     /// After this many GPS fixes in a row fail the gate the filter re-anchors on the next fix:
     /// persistent disagreement means the filter, not the receiver, is wrong.
     pub gps_reanchor_after: u32,
+    /// The same for compass, DVL and depth (readings in a row, 2 s at 5 Hz): a filter that
+    /// gates out every reading of a sensor is locked out, not protected, and must let it back in.
+    pub reanchor_after: u32,
     /// Innovation gates (squared Mahalanobis distance).
     pub gate_compass: f64,
     pub gate_dvl: f64,
@@ -68,7 +72,7 @@ impl Default for NavConfig {
             gyro_noise_density: 7.0e-4,
             gyro_bias_walk_density: 2.0e-5,
             horizontal_velocity_walk_density: 0.02,
-            vertical_velocity_walk_density: 0.01,
+            vertical_velocity_walk_density: 0.05,
             position_walk_density: 0.002,
             heading_walk_without_gyro_density: 0.05,
             imu_timeout_s: 0.5,
@@ -78,6 +82,7 @@ impl Default for NavConfig {
             gps_min_std_m: 0.5,
             gps_max_depth_m: 0.5,
             gps_reanchor_after: 5,
+            reanchor_after: 10,
             gate_compass: CHI2_999_1DOF,
             gate_dvl: CHI2_999_3DOF,
             gate_depth: CHI2_999_1DOF,

@@ -63,7 +63,18 @@ pub struct Ekf {
     last_imu_t_s: Option<f64>,
     altitude_m: Option<f64>,
     rejected: RejectCounts,
-    gps_rejected_in_row: u32,
+    /// Gated readings in a row per sensor: compass, DVL, depth, GPS.
+    in_row: [u32; 4],
+    reanchors: u64,
+}
+
+/// Index of a corrected sensor in the rejection bookkeeping.
+#[derive(Debug, Clone, Copy)]
+enum Corrected {
+    Compass = 0,
+    Dvl = 1,
+    Depth = 2,
+    Gps = 3,
 }
 
 impl Ekf {
@@ -117,7 +128,8 @@ impl Ekf {
             last_imu_t_s: None,
             altitude_m,
             rejected: RejectCounts::default(),
-            gps_rejected_in_row: 0,
+            in_row: [0; 4],
+            reanchors: 0,
         }
     }
 
@@ -139,6 +151,12 @@ impl Ekf {
     /// Readings rejected by the gates so far.
     pub fn rejected(&self) -> RejectCounts {
         self.rejected
+    }
+
+    /// How many times a sensor the gate kept refusing was let back in (re-anchoring the
+    /// states it measures).
+    pub fn reanchors(&self) -> u64 {
+        self.reanchors
     }
 
     /// The configuration in use.
@@ -227,8 +245,7 @@ impl Ekf {
                 h[(0, PSI)] = 1.0;
                 let innovation = SVector::<f64, 1>::new(wrap_angle(c.heading_rad - self.x[PSI]));
                 let r = SMatrix::<f64, 1, 1>::new(self.config.compass_std_rad.powi(2));
-                let ok = self.correct(innovation, h, r, self.config.gate_compass);
-                Ok(self.count(ok, |r| &mut r.compass))
+                Ok(self.correct_gated(Corrected::Compass, innovation, h, r, &[PSI]))
             }
             SensorReading::Dvl(dvl) => {
                 for (v, f) in dvl.velocity_mps.iter().zip(["u", "v", "w"]) {
@@ -245,8 +262,7 @@ impl Ekf {
                 let z = SVector::<f64, 3>::from(dvl.velocity_mps);
                 let innovation = z - SVector::<f64, 3>::new(self.x[U], self.x[V], self.x[W]);
                 let r = SMatrix::<f64, 3, 3>::identity() * self.config.dvl_std_mps.powi(2);
-                let ok = self.correct(innovation, h, r, self.config.gate_dvl);
-                Ok(self.count(ok, |r| &mut r.dvl))
+                Ok(self.correct_gated(Corrected::Dvl, innovation, h, r, &[U, V, W]))
             }
             SensorReading::Depth(d) => {
                 finite(d.depth_m, "depth")?;
@@ -255,8 +271,7 @@ impl Ekf {
                 h[(0, D)] = 1.0;
                 let innovation = SVector::<f64, 1>::new(d.depth_m - self.x[D]);
                 let r = SMatrix::<f64, 1, 1>::new(self.config.depth_std_m.powi(2));
-                let ok = self.correct(innovation, h, r, self.config.gate_depth);
-                Ok(self.count(ok, |r| &mut r.depth))
+                Ok(self.correct_gated(Corrected::Depth, innovation, h, r, &[D]))
             }
             SensorReading::Gps(fix) => {
                 finite(fix.lat, "latitude")?;
@@ -275,15 +290,7 @@ impl Ekf {
                 h[(1, E)] = 1.0;
                 let innovation = SVector::<f64, 2>::new(n - self.x[N], e - self.x[E]);
                 let r = SMatrix::<f64, 2, 2>::identity() * std_m.powi(2);
-                let force = self.gps_rejected_in_row >= self.config.gps_reanchor_after;
-                if force {
-                    self.reanchor_position(n, e, std_m);
-                    self.gps_rejected_in_row = 0;
-                    return Ok(Applied::Fused);
-                }
-                let ok = self.correct(innovation, h, r, self.config.gate_gps);
-                self.gps_rejected_in_row = if ok { 0 } else { self.gps_rejected_in_row + 1 };
-                Ok(self.count(ok, |r| &mut r.gps))
+                Ok(self.correct_gated(Corrected::Gps, innovation, h, r, &[N, E]))
             }
             SensorReading::Altimeter(a) => {
                 if a.altitude_m.is_finite() && a.altitude_m >= 0.0 {
@@ -295,27 +302,46 @@ impl Ekf {
         }
     }
 
-    fn count(&mut self, accepted: bool, counter: impl FnOnce(&mut RejectCounts) -> &mut u64) -> Applied {
-        if accepted {
-            Applied::Fused
-        } else {
-            *counter(&mut self.rejected) += 1;
-            Applied::Gated
-        }
-    }
-
-    /// Replace the position with a fix the gate kept refusing, forgetting its correlations.
-    fn reanchor_position(&mut self, n: f64, e: f64, std_m: f64) {
-        self.x[N] = n;
-        self.x[E] = e;
-        for i in 0..STATE_DIM {
-            for j in [N, E] {
-                self.p[(i, j)] = 0.0;
-                self.p[(j, i)] = 0.0;
+    /// Gate and apply a correction, counting rejections; after too many in a row, inflate the
+    /// measured states' variances by the innovation so the reading pulls the estimate back.
+    fn correct_gated<const M: usize>(
+        &mut self,
+        which: Corrected,
+        innovation: SVector<f64, M>,
+        h: SMatrix<f64, M, STATE_DIM>,
+        r: SMatrix<f64, M, M>,
+        measured: &[usize; M],
+    ) -> Applied {
+        let (gate, limit) = match which {
+            Corrected::Compass => (self.config.gate_compass, self.config.reanchor_after),
+            Corrected::Dvl => (self.config.gate_dvl, self.config.reanchor_after),
+            Corrected::Depth => (self.config.gate_depth, self.config.reanchor_after),
+            Corrected::Gps => (self.config.gate_gps, self.config.gps_reanchor_after),
+        };
+        let slot = which as usize;
+        if self.in_row[slot] >= limit {
+            for (k, &i) in measured.iter().enumerate() {
+                self.p[(i, i)] += innovation[k] * innovation[k];
+            }
+            self.in_row[slot] = 0;
+            self.reanchors += 1;
+            if self.correct(innovation, h, r, f64::INFINITY) {
+                return Applied::Fused;
             }
         }
-        self.p[(N, N)] = std_m.powi(2);
-        self.p[(E, E)] = std_m.powi(2);
+        if self.correct(innovation, h, r, gate) {
+            self.in_row[slot] = 0;
+            return Applied::Fused;
+        }
+        self.in_row[slot] += 1;
+        let counter = match which {
+            Corrected::Compass => &mut self.rejected.compass,
+            Corrected::Dvl => &mut self.rejected.dvl,
+            Corrected::Depth => &mut self.rejected.depth,
+            Corrected::Gps => &mut self.rejected.gps,
+        };
+        *counter += 1;
+        Applied::Gated
     }
 
     /// Kalman correction with a chi-square gate; Joseph form keeps `P` symmetric positive.
