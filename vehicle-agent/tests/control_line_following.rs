@@ -49,7 +49,15 @@ fn follow_offset_line(seed: u64) -> RunLog {
         heading_var_rad2: 0.01,
         ..PoseEstimate::default()
     };
-    run_plan(&mut plant, &plan, NavConfig::default(), AutopilotConfig::default(), origin, Some(initial)).expect("valid plan")
+    run_plan(
+        &mut plant,
+        &plan,
+        NavConfig::default(),
+        AutopilotConfig::default(),
+        origin,
+        Some(initial),
+    )
+    .expect("valid plan")
 }
 
 fn rms(values: impl Iterator<Item = f64>) -> f64 {
@@ -62,7 +70,11 @@ fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m() {
     for seed in 1..=4 {
         let log = follow_offset_line(seed);
         let settled: Vec<_> = log.samples.iter().filter(|s| s.t_s >= SETTLE_S).collect();
-        assert!(settled.len() > 5000 && log.samples.last().is_some_and(|s| s.t_s > 179.0), "run too short: {}", settled.len());
+        assert!(
+            settled.len() > 5000 && log.samples.last().is_some_and(|s| s.t_s > 179.0),
+            "run too short: {}",
+            settled.len()
+        );
         let xtrack = rms(settled.iter().map(|s| s.cross_track_true_m));
         let depth = rms(settled.iter().map(|s| s.truth.depth_m - 2.0));
         let xtrack_est = rms(settled.iter().map(|s| s.cross_track_est_m));
@@ -86,8 +98,14 @@ fn actuators_stay_within_their_limits_and_slew_rates() {
         if let Some((t0, p)) = prev {
             let dt = s.t_s - t0;
             let tol = 1e-9;
-            assert!((c.thrust_yaw_rad - p.thrust_yaw_rad).abs() <= cfg.thrust_vector_rate_radps * dt + tol);
-            assert!((c.thrust_pitch_rad - p.thrust_pitch_rad).abs() <= cfg.thrust_vector_rate_radps * dt + tol);
+            assert!(
+                (c.thrust_yaw_rad - p.thrust_yaw_rad).abs()
+                    <= cfg.thrust_vector_rate_radps * dt + tol
+            );
+            assert!(
+                (c.thrust_pitch_rad - p.thrust_pitch_rad).abs()
+                    <= cfg.thrust_vector_rate_radps * dt + tol
+            );
             assert!((c.rpm - p.rpm).abs() <= cfg.rpm_rate_per_s * dt + tol);
             assert!((c.vbs_fraction - p.vbs_fraction).abs() <= cfg.vbs_rate_per_s * dt + tol);
         }
@@ -101,10 +119,18 @@ fn the_figure_14_pattern_is_flown_to_the_end_with_every_waypoint_change_marked()
         let log = run_fig14(seed).expect("valid plan");
         assert!(log.finished, "seed {seed}: pattern not finished");
         // Six waypoints: the vehicle changes target four times after the first leg.
-        assert_eq!(log.waypoint_changes_s.len(), 4, "seed {seed}: {:?}", log.waypoint_changes_s);
+        assert_eq!(
+            log.waypoint_changes_s.len(),
+            4,
+            "seed {seed}: {:?}",
+            log.waypoint_changes_s
+        );
         let settled: Vec<_> = log.samples.iter().filter(|s| s.t_s >= 30.0).collect();
         let depth = rms(settled.iter().map(|s| s.truth.depth_m - 2.0));
-        assert!(depth < 0.15, "seed {seed}: depth RMS {depth:.3} through the turns");
+        assert!(
+            depth < 0.15,
+            "seed {seed}: depth RMS {depth:.3} through the turns"
+        );
     }
 }
 

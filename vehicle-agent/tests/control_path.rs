@@ -16,9 +16,17 @@ fn assert_flyable(path: &Path, r: f64) {
     for k in 1..=steps {
         let p = path.point_at(k as f64 * ds);
         let jump = (p.0 - prev.0).hypot(p.1 - prev.1);
-        assert!(jump <= ds * 1.001 + 1e-9, "gap of {jump} m at s={}", k as f64 * ds);
+        assert!(
+            jump <= ds * 1.001 + 1e-9,
+            "gap of {jump} m at s={}",
+            k as f64 * ds
+        );
         let turn = wrap_angle(p.2 - prev.2).abs();
-        assert!(turn <= ds / r * 1.01 + 1e-9, "kink of {turn} rad at s={}", k as f64 * ds);
+        assert!(
+            turn <= ds / r * 1.01 + 1e-9,
+            "kink of {turn} rad at s={}",
+            k as f64 * ds
+        );
         prev = p;
     }
     assert!(path.min_radius_m() >= r - 1e-9);
@@ -30,11 +38,16 @@ fn wide_line_turn_is_quarter_straight_quarter_and_lands_on_the_next_line() {
     let turn = line_turn(30.0, 0.0, 0.0, 14.0, true, r).expect("valid");
     assert_flyable(&turn, r);
     let (n, e, h) = turn.point_at(turn.length_m());
-    assert!((n - 30.0).abs() < 1e-9 && (e - 14.0).abs() < 1e-9, "ends at ({n}, {e})");
+    assert!(
+        (n - 30.0).abs() < 1e-9 && (e - 14.0).abs() < 1e-9,
+        "ends at ({n}, {e})"
+    );
     assert!((wrap_angle(h - PI)).abs() < 1e-9);
     assert!((turn.length_m() - (PI * r + 4.0)).abs() < 1e-9);
     // Never past the end of the line further than the radius.
-    assert!((0..=100).all(|k| turn.point_at(turn.length_m() * k as f64 / 100.0).0 <= 30.0 + r + 1e-9));
+    assert!(
+        (0..=100).all(|k| turn.point_at(turn.length_m() * k as f64 / 100.0).0 <= 30.0 + r + 1e-9)
+    );
 }
 
 #[test]
@@ -49,7 +62,10 @@ fn close_lines_get_a_wider_bulb_turn_not_a_tighter_one() {
             // The next line is `spacing` to the chosen side of the start, heading back.
             let (s, c) = 0.5f64.sin_cos();
             let (en, ee) = (-s * spacing * side, c * spacing * side);
-            assert!((n - en).abs() < 1e-6 && (e - ee).abs() < 1e-6, "spacing {spacing}: ends at ({n}, {e})");
+            assert!(
+                (n - en).abs() < 1e-6 && (e - ee).abs() < 1e-6,
+                "spacing {spacing}: ends at ({n}, {e})"
+            );
             assert!(wrap_angle(h - 0.5 - PI).abs() < 1e-6);
             // A bulb turn is longer than a semicircle of the turn radius.
             assert!(turn.length_m() > PI * r);
@@ -60,7 +76,14 @@ fn close_lines_get_a_wider_bulb_turn_not_a_tighter_one() {
 #[test]
 fn lawnmower_waypoints_become_a_flyable_path_near_every_line() {
     let r = 5.0;
-    let wps = [(0.0, 0.0), (40.0, 0.0), (40.0, 6.0), (0.0, 6.0), (0.0, 18.0), (40.0, 18.0)];
+    let wps = [
+        (0.0, 0.0),
+        (40.0, 0.0),
+        (40.0, 6.0),
+        (0.0, 6.0),
+        (0.0, 18.0),
+        (40.0, 18.0),
+    ];
     let path = smooth_path(&wps, r).expect("valid");
     assert_flyable(&path, r);
     // Mid-points of each survey line lie on the path.
@@ -86,11 +109,26 @@ fn gentle_corners_are_rounded_and_sharp_ones_flown_past_the_waypoint() {
 
 #[test]
 fn bad_inputs_are_named_errors() {
-    assert_eq!(smooth_path(&[(1.0, 1.0)], 3.0), Err(PathError::TooFewWaypoints(1)));
-    assert_eq!(smooth_path(&[(1.0, 1.0), (1.0, 1.0)], 3.0), Err(PathError::TooFewWaypoints(1)));
-    assert!(matches!(smooth_path(&[(0.0, 0.0), (f64::NAN, 1.0)], 3.0), Err(PathError::NonFiniteWaypoint { index: 1, .. })));
-    assert_eq!(smooth_path(&[(0.0, 0.0), (1.0, 1.0)], 0.0), Err(PathError::BadTurnRadius(0.0)));
-    assert_eq!(line_turn(0.0, 0.0, 0.0, -1.0, true, 3.0), Err(PathError::BadSpacing(-1.0)));
+    assert_eq!(
+        smooth_path(&[(1.0, 1.0)], 3.0),
+        Err(PathError::TooFewWaypoints(1))
+    );
+    assert_eq!(
+        smooth_path(&[(1.0, 1.0), (1.0, 1.0)], 3.0),
+        Err(PathError::TooFewWaypoints(1))
+    );
+    assert!(matches!(
+        smooth_path(&[(0.0, 0.0), (f64::NAN, 1.0)], 3.0),
+        Err(PathError::NonFiniteWaypoint { index: 1, .. })
+    ));
+    assert_eq!(
+        smooth_path(&[(0.0, 0.0), (1.0, 1.0)], 0.0),
+        Err(PathError::BadTurnRadius(0.0))
+    );
+    assert_eq!(
+        line_turn(0.0, 0.0, 0.0, -1.0, true, 3.0),
+        Err(PathError::BadSpacing(-1.0))
+    );
 }
 
 #[test]
@@ -120,5 +158,10 @@ fn path_follower_flies_a_bulb_turn_in_order() {
             break;
         }
     }
-    assert!(follower.finished(1.0), "stopped at s={} of {}", follower.s_m, path.length_m());
+    assert!(
+        follower.finished(1.0),
+        "stopped at s={} of {}",
+        follower.s_m,
+        path.length_m()
+    );
 }

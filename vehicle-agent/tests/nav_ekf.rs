@@ -13,7 +13,10 @@ use vehicle_agent::hardware::{
 use vehicle_agent::nav::{Applied, Ekf, NavConfig, STATE_DIM};
 use vehicle_agent::pose::{wrap_angle, PoseEstimate};
 
-const ORIGIN: LocalFrame = LocalFrame { lat: 58.249721, lon: 11.44624 };
+const ORIGIN: LocalFrame = LocalFrame {
+    lat: 58.249721,
+    lon: 11.44624,
+};
 /// Truth integration step, s (the IMU samples every 4th step).
 const DT_S: f64 = 0.005;
 
@@ -27,7 +30,13 @@ struct Noise {
     gps_m: f64,
 }
 
-const NOISE: Noise = Noise { gyro_radps: 7.0e-4 * 7.0710678, compass_rad: 0.02, dvl_mps: 0.01, depth_m: 0.02, gps_m: 1.0 };
+const NOISE: Noise = Noise {
+    gyro_radps: 7.0e-4 * 7.0710678,
+    compass_rad: 0.02,
+    dvl_mps: 0.01,
+    depth_m: 0.02,
+    gps_m: 1.0,
+};
 
 /// The true state: position, heading, body velocity over ground, gyro bias.
 #[derive(Clone, Copy, Debug)]
@@ -45,7 +54,9 @@ struct Truth {
 
 impl Truth {
     fn vector(&self) -> [f64; STATE_DIM] {
-        [self.n, self.e, self.d, self.psi, self.u, self.v, self.w, self.bias]
+        [
+            self.n, self.e, self.d, self.psi, self.u, self.v, self.w, self.bias,
+        ]
     }
 }
 
@@ -103,7 +114,11 @@ fn generate_with(sc: &Scenario, seed: u64, start: Truth, cfg: &NavConfig) -> Run
             readings.push(Stamped {
                 t_s: t,
                 reading: SensorReading::Imu(ImuReading {
-                    gyro_radps: [gauss(&mut rng, NOISE.gyro_radps), gauss(&mut rng, NOISE.gyro_radps), r_true + x.bias + gauss(&mut rng, NOISE.gyro_radps)],
+                    gyro_radps: [
+                        gauss(&mut rng, NOISE.gyro_radps),
+                        gauss(&mut rng, NOISE.gyro_radps),
+                        r_true + x.bias + gauss(&mut rng, NOISE.gyro_radps),
+                    ],
                     accel_mps2: [0.0, 0.0, -9.81],
                     roll_rad: 0.0,
                     pitch_rad: 0.0,
@@ -113,7 +128,9 @@ fn generate_with(sc: &Scenario, seed: u64, start: Truth, cfg: &NavConfig) -> Run
         if k % 20 == 0 {
             readings.push(Stamped {
                 t_s: t,
-                reading: SensorReading::Compass(CompassReading { heading_rad: wrap_angle(x.psi + gauss(&mut rng, NOISE.compass_rad)) }),
+                reading: SensorReading::Compass(CompassReading {
+                    heading_rad: wrap_angle(x.psi + gauss(&mut rng, NOISE.compass_rad)),
+                }),
             });
         }
         if k % 40 == 0 {
@@ -122,19 +139,35 @@ fn generate_with(sc: &Scenario, seed: u64, start: Truth, cfg: &NavConfig) -> Run
                 readings.push(Stamped {
                     t_s: t,
                     reading: SensorReading::Dvl(DvlReading {
-                        velocity_mps: [x.u + gauss(&mut rng, NOISE.dvl_mps), x.v + gauss(&mut rng, NOISE.dvl_mps), x.w + gauss(&mut rng, NOISE.dvl_mps)],
+                        velocity_mps: [
+                            x.u + gauss(&mut rng, NOISE.dvl_mps),
+                            x.v + gauss(&mut rng, NOISE.dvl_mps),
+                            x.w + gauss(&mut rng, NOISE.dvl_mps),
+                        ],
                         altitude_m: 100.0 - x.d,
                     }),
                 });
             }
             readings.push(Stamped {
                 t_s: t,
-                reading: SensorReading::Depth(DepthReading { depth_m: x.d + gauss(&mut rng, NOISE.depth_m) }),
+                reading: SensorReading::Depth(DepthReading {
+                    depth_m: x.d + gauss(&mut rng, NOISE.depth_m),
+                }),
             });
         }
         if k % 200 == 0 && x.d < 0.3 {
-            let (lat, lon) = ORIGIN.to_geo(x.n + gauss(&mut rng, NOISE.gps_m), x.e + gauss(&mut rng, NOISE.gps_m));
-            readings.push(Stamped { t_s: t, reading: SensorReading::Gps(GpsFix { lat, lon, std_m: NOISE.gps_m }) });
+            let (lat, lon) = ORIGIN.to_geo(
+                x.n + gauss(&mut rng, NOISE.gps_m),
+                x.e + gauss(&mut rng, NOISE.gps_m),
+            );
+            readings.push(Stamped {
+                t_s: t,
+                reading: SensorReading::Gps(GpsFix {
+                    lat,
+                    lon,
+                    std_m: NOISE.gps_m,
+                }),
+            });
         }
         // Propagate the truth (exact kinematics, level attitude).
         x.n += (c * x.u - s * x.v) * DT_S;
@@ -189,12 +222,18 @@ fn replay(run: &Run, initial: PoseEstimate, each: impl FnMut(&Ekf, &Truth)) -> E
     replay_with(run, initial, NavConfig::default(), each)
 }
 
-fn replay_with(run: &Run, initial: PoseEstimate, cfg: NavConfig, mut each: impl FnMut(&Ekf, &Truth)) -> Ekf {
+fn replay_with(
+    run: &Run,
+    initial: PoseEstimate,
+    cfg: NavConfig,
+    mut each: impl FnMut(&Ekf, &Truth),
+) -> Ekf {
     let mut ekf = Ekf::new(cfg, ORIGIN, Some(initial));
     let mut next = 0;
     for truth in &run.truth {
         while next < run.readings.len() && run.readings[next].t_s <= truth.t_s {
-            ekf.handle(&run.readings[next]).expect("synthetic readings are valid");
+            ekf.handle(&run.readings[next])
+                .expect("synthetic readings are valid");
             next += 1;
         }
         ekf.predict_to(truth.t_s);
@@ -212,7 +251,12 @@ fn horizontal_error(ekf: &Ekf, truth: &Truth) -> f64 {
 fn lawnmower_yaw(t: f64) -> f64 {
     let phase = t % 120.0;
     if phase >= 100.0 {
-        std::f64::consts::PI / 20.0 * if (t / 120.0) as i64 % 2 == 0 { 1.0 } else { -1.0 }
+        std::f64::consts::PI / 20.0
+            * if (t / 120.0) as i64 % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
     } else {
         0.0
     }
@@ -259,8 +303,15 @@ fn dead_reckoning_drift_with_dvl_is_under_one_percent_of_distance() {
         let last = run.truth.last().expect("truth");
         let err = horizontal_error(&ekf, last);
         let drift = err / distance;
-        println!("seed {seed}: drift {:.3} % over {distance:.0} m ({err:.2} m)", 100.0 * drift);
-        assert!(drift <= 0.01, "seed {seed}: drift {:.3} % of {distance:.0} m", 100.0 * drift);
+        println!(
+            "seed {seed}: drift {:.3} % over {distance:.0} m ({err:.2} m)",
+            100.0 * drift
+        );
+        assert!(
+            drift <= 0.01,
+            "seed {seed}: drift {:.3} % of {distance:.0} m",
+            100.0 * drift
+        );
         assert!(distance > 500.0);
     }
 }
@@ -269,14 +320,21 @@ fn dead_reckoning_drift_with_dvl_is_under_one_percent_of_distance() {
 fn dvl_dropout_grows_error_and_covariance_then_recovers() {
     for seed in 11..=14 {
         let gap = (200.0, 260.0);
-        let run = generate(&submerged_run(Some(gap), 400.0), seed, start_pair(seed, 2.0).1);
+        let run = generate(
+            &submerged_run(Some(gap), 400.0),
+            seed,
+            start_pair(seed, 2.0).1,
+        );
         let mut at = std::collections::BTreeMap::new();
         let mut peak_vel_err: f64 = 0.0;
         let mut after_vel_err: f64 = 0.0;
         let ekf = replay(&run, start_pair(seed, 2.0).0, |ekf, t| {
             let key = (t.t_s * 1000.0).round() as i64;
             if [199_000, 260_000, 320_000, 400_000].contains(&key) {
-                at.insert(key, (horizontal_error(ekf, t), ekf.estimate().position_std_m()));
+                at.insert(
+                    key,
+                    (horizontal_error(ekf, t), ekf.estimate().position_std_m()),
+                );
             }
             let x = ekf.state();
             let vel_err = (x[4] - t.u).hypot(x[5] - t.v);
@@ -294,14 +352,27 @@ fn dvl_dropout_grows_error_and_covariance_then_recovers() {
             "seed {seed}: err {e_before:.2} -> {e_gap:.2} -> {e_after:.2} m, std {s_before:.2} -> {s_gap:.2} -> {s_after:.2} m, vel err peak {peak_vel_err:.3} after {after_vel_err:.3}"
         );
         assert!(e_gap > e_before + 0.2, "error must grow without the DVL");
-        assert!(s_gap > s_before + 0.5, "covariance must grow without the DVL");
+        assert!(
+            s_gap > s_before + 0.5,
+            "covariance must grow without the DVL"
+        );
         // The error stays within the filter's own 3-sigma bound: degraded, not corrupted.
         assert!(e_gap < 3.0 * s_gap);
         // Once the DVL is back the velocity is re-acquired and the growth stops.
-        assert!(after_vel_err < 0.05, "velocity re-acquired, got {after_vel_err}");
-        assert!(s_after - s_gap < 0.1 * (s_gap - s_before), "covariance growth slows after the gap");
+        assert!(
+            after_vel_err < 0.05,
+            "velocity re-acquired, got {after_vel_err}"
+        );
+        assert!(
+            s_after - s_gap < 0.1 * (s_gap - s_before),
+            "covariance growth slows after the gap"
+        );
         assert!(e_after < e_gap + 0.3);
-        assert_eq!(ekf.rejected().dvl, 0, "no DVL reading should be gated after a gap");
+        assert_eq!(
+            ekf.rejected().dvl,
+            0,
+            "no DVL reading should be gated after a gap"
+        );
     }
 }
 
@@ -342,9 +413,16 @@ fn gps_fix_at_the_surface_pulls_the_estimate_back() {
                 after = (horizontal_error(ekf, t), ekf.estimate().position_std_m());
             }
         });
-        println!("seed {seed}: before surfacing err {:.2} std {:.2}; after GPS err {:.2} std {:.2}", before.0, before.1, after.0, after.1);
+        println!(
+            "seed {seed}: before surfacing err {:.2} std {:.2}; after GPS err {:.2} std {:.2}",
+            before.0, before.1, after.0, after.1
+        );
         assert!(before.0 > 2.0, "the DVL gap should have left a large error");
-        assert!(after.0 < 1.5, "GPS must pull the estimate back, error {:.2}", after.0);
+        assert!(
+            after.0 < 1.5,
+            "GPS must pull the estimate back, error {:.2}",
+            after.0
+        );
         assert!(after.1 < 0.5 * before.1);
         assert!(ekf.rejected().gps <= 2);
     }
@@ -372,8 +450,11 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
         model_walks: true,
     };
     let samples = DURATION_S as usize; // one NEES value per second
-    // A gentler vertical wander than the default, so the true depth stays far from the surface.
-    let cfg = NavConfig { vertical_velocity_walk_density: 0.005, ..NavConfig::default() };
+                                       // A gentler vertical wander than the default, so the true depth stays far from the surface.
+    let cfg = NavConfig {
+        vertical_velocity_walk_density: 0.005,
+        ..NavConfig::default()
+    };
     let mut sum = vec![0.0; samples];
     let mut per_state = [0.0; STATE_DIM];
     for seed in 0..RUNS as u64 {
@@ -411,10 +492,23 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
     });
     let fraction = inside.count() as f64 / samples as f64;
     let mean: f64 = sum.iter().sum::<f64>() / (samples * RUNS) as f64;
-    let per_state: Vec<String> = per_state.iter().map(|v| format!("{:.2}", v / (samples * RUNS) as f64)).collect();
-    println!("per-state normalised squared error: {}", per_state.join(" "));
-    println!("average NEES {mean:.2} (dim {STATE_DIM}), bounds [{lo:.2}, {hi:.2}], inside {:.1} %", 100.0 * fraction);
-    assert!(fraction >= 0.90, "only {:.1} % of epochs inside the 95 % bounds", 100.0 * fraction);
+    let per_state: Vec<String> = per_state
+        .iter()
+        .map(|v| format!("{:.2}", v / (samples * RUNS) as f64))
+        .collect();
+    println!(
+        "per-state normalised squared error: {}",
+        per_state.join(" ")
+    );
+    println!(
+        "average NEES {mean:.2} (dim {STATE_DIM}), bounds [{lo:.2}, {hi:.2}], inside {:.1} %",
+        100.0 * fraction
+    );
+    assert!(
+        fraction >= 0.90,
+        "only {:.1} % of epochs inside the 95 % bounds",
+        100.0 * fraction
+    );
 }
 
 #[test]
@@ -425,39 +519,89 @@ fn outliers_are_gated_and_counted_without_moving_the_estimate() {
     let counts_before = ekf.rejected();
     let t = ekf.time_s();
     let bad = [
-        SensorReading::Dvl(DvlReading { velocity_mps: [4.0, -3.0, 1.0], altitude_m: 13.0 }),
-        SensorReading::Compass(CompassReading { heading_rad: wrap_angle(before.heading_rad + 1.5) }),
-        SensorReading::Depth(DepthReading { depth_m: before.depth_m + 5.0 }),
+        SensorReading::Dvl(DvlReading {
+            velocity_mps: [4.0, -3.0, 1.0],
+            altitude_m: 13.0,
+        }),
+        SensorReading::Compass(CompassReading {
+            heading_rad: wrap_angle(before.heading_rad + 1.5),
+        }),
+        SensorReading::Depth(DepthReading {
+            depth_m: before.depth_m + 5.0,
+        }),
     ];
     for reading in bad {
         let what = format!("{reading:?}");
-        assert_eq!(ekf.handle(&Stamped { t_s: t, reading }).expect("finite"), Applied::Gated, "{what} with {:?}", ekf.rejected());
+        assert_eq!(
+            ekf.handle(&Stamped { t_s: t, reading }).expect("finite"),
+            Applied::Gated,
+            "{what} with {:?}",
+            ekf.rejected()
+        );
     }
     let after = ekf.estimate();
     println!("gated before the outliers: {counts_before:?}");
     assert_eq!(ekf.rejected().dvl, counts_before.dvl + 1);
     assert_eq!(ekf.rejected().compass, counts_before.compass + 1);
     assert_eq!(ekf.rejected().depth, counts_before.depth + 1);
-    assert!((after.north_m - before.north_m).abs() < 1e-9 && (after.u_mps - before.u_mps).abs() < 1e-9);
+    assert!(
+        (after.north_m - before.north_m).abs() < 1e-9 && (after.u_mps - before.u_mps).abs() < 1e-9
+    );
 }
 
 #[test]
 fn non_finite_and_stale_readings_are_refused_with_a_named_error() {
     let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, None);
     ekf.predict_to(10.0);
-    let nan = Stamped { t_s: 10.0, reading: SensorReading::Depth(DepthReading { depth_m: f64::NAN }) };
-    assert!(matches!(ekf.handle(&nan), Err(vehicle_agent::nav::NavError::NonFinite { .. })));
-    let old = Stamped { t_s: 1.0, reading: SensorReading::Depth(DepthReading { depth_m: 1.0 }) };
-    assert!(matches!(ekf.handle(&old), Err(vehicle_agent::nav::NavError::Stale { .. })));
-    let bad_gps = Stamped { t_s: 10.0, reading: SensorReading::Gps(GpsFix { lat: 95.0, lon: 0.0, std_m: 1.0 }) };
-    assert!(matches!(ekf.handle(&bad_gps), Err(vehicle_agent::nav::NavError::BadGpsPosition { .. })));
+    let nan = Stamped {
+        t_s: 10.0,
+        reading: SensorReading::Depth(DepthReading { depth_m: f64::NAN }),
+    };
+    assert!(matches!(
+        ekf.handle(&nan),
+        Err(vehicle_agent::nav::NavError::NonFinite { .. })
+    ));
+    let old = Stamped {
+        t_s: 1.0,
+        reading: SensorReading::Depth(DepthReading { depth_m: 1.0 }),
+    };
+    assert!(matches!(
+        ekf.handle(&old),
+        Err(vehicle_agent::nav::NavError::Stale { .. })
+    ));
+    let bad_gps = Stamped {
+        t_s: 10.0,
+        reading: SensorReading::Gps(GpsFix {
+            lat: 95.0,
+            lon: 0.0,
+            std_m: 1.0,
+        }),
+    };
+    assert!(matches!(
+        ekf.handle(&bad_gps),
+        Err(vehicle_agent::nav::NavError::BadGpsPosition { .. })
+    ));
 }
 
 #[test]
 fn gps_under_water_is_ignored() {
-    let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, Some(PoseEstimate { depth_m: 3.0, ..PoseEstimate::default() }));
+    let mut ekf = Ekf::new(
+        NavConfig::default(),
+        ORIGIN,
+        Some(PoseEstimate {
+            depth_m: 3.0,
+            ..PoseEstimate::default()
+        }),
+    );
     let (lat, lon) = ORIGIN.to_geo(5.0, 5.0);
-    let fix = Stamped { t_s: 0.1, reading: SensorReading::Gps(GpsFix { lat, lon, std_m: 1.0 }) };
+    let fix = Stamped {
+        t_s: 0.1,
+        reading: SensorReading::Gps(GpsFix {
+            lat,
+            lon,
+            std_m: 1.0,
+        }),
+    };
     assert_eq!(ekf.handle(&fix).expect("valid"), Applied::Ignored);
 }
 
@@ -467,12 +611,31 @@ fn without_an_initial_pose_the_first_gps_and_compass_fix_the_estimate() {
     let (lat, lon) = ORIGIN.to_geo(40.0, -25.0);
     for k in 0..5 {
         let t = 0.2 * k as f64;
-        ekf.handle(&Stamped { t_s: t, reading: SensorReading::Depth(DepthReading { depth_m: 0.0 }) }).expect("ok");
-        ekf.handle(&Stamped { t_s: t, reading: SensorReading::Compass(CompassReading { heading_rad: 2.0 }) }).expect("ok");
-        ekf.handle(&Stamped { t_s: t, reading: SensorReading::Gps(GpsFix { lat, lon, std_m: 1.0 }) }).expect("ok");
+        ekf.handle(&Stamped {
+            t_s: t,
+            reading: SensorReading::Depth(DepthReading { depth_m: 0.0 }),
+        })
+        .expect("ok");
+        ekf.handle(&Stamped {
+            t_s: t,
+            reading: SensorReading::Compass(CompassReading { heading_rad: 2.0 }),
+        })
+        .expect("ok");
+        ekf.handle(&Stamped {
+            t_s: t,
+            reading: SensorReading::Gps(GpsFix {
+                lat,
+                lon,
+                std_m: 1.0,
+            }),
+        })
+        .expect("ok");
     }
     let est = ekf.estimate();
-    assert!((est.north_m - 40.0).abs() < 1.0 && (est.east_m + 25.0).abs() < 1.0, "{est:?}");
+    assert!(
+        (est.north_m - 40.0).abs() < 1.0 && (est.east_m + 25.0).abs() < 1.0,
+        "{est:?}"
+    );
     assert!((est.heading_rad - 2.0).abs() < 0.05);
     assert!(est.position_std_m() < 1.0);
 }
@@ -480,11 +643,21 @@ fn without_an_initial_pose_the_first_gps_and_compass_fix_the_estimate() {
 #[test]
 fn persistent_gps_disagreement_reanchors_the_position() {
     // A filter wrongly confident 500 m away: the gate refuses a few fixes, then re-anchors.
-    let start = PoseEstimate { cov_ne_m2: [[0.01, 0.0], [0.0, 0.01]], ..PoseEstimate::default() };
+    let start = PoseEstimate {
+        cov_ne_m2: [[0.01, 0.0], [0.0, 0.01]],
+        ..PoseEstimate::default()
+    };
     let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, Some(start));
     let (lat, lon) = ORIGIN.to_geo(500.0, 0.0);
     for k in 0..10 {
-        let _ = ekf.handle(&Stamped { t_s: k as f64, reading: SensorReading::Gps(GpsFix { lat, lon, std_m: 1.0 }) });
+        let _ = ekf.handle(&Stamped {
+            t_s: k as f64,
+            reading: SensorReading::Gps(GpsFix {
+                lat,
+                lon,
+                std_m: 1.0,
+            }),
+        });
     }
     assert!((ekf.estimate().north_m - 500.0).abs() < 2.0);
     assert_eq!(ekf.rejected().gps, 5);

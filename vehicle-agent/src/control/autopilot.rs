@@ -58,15 +58,39 @@ pub struct AutopilotConfig {
 impl Default for AutopilotConfig {
     fn default() -> Self {
         Self {
-            heading: PidGains { kp: 1.0, ki: 0.0, kd: 0.0 },
+            heading: PidGains {
+                kp: 1.0,
+                ki: 0.0,
+                kd: 0.0,
+            },
             max_yaw_rate_radps: 0.3,
-            yaw_rate: PidGains { kp: 0.6, ki: 0.3, kd: 0.0 },
-            depth: PidGains { kp: 0.5, ki: 0.02, kd: 0.3 },
+            yaw_rate: PidGains {
+                kp: 0.6,
+                ki: 0.3,
+                kd: 0.0,
+            },
+            depth: PidGains {
+                kp: 0.5,
+                ki: 0.02,
+                kd: 0.3,
+            },
             max_pitch_rad: 0.35,
-            pitch: PidGains { kp: 0.8, ki: 0.1, kd: 0.15 },
-            vbs: PidGains { kp: 0.05, ki: 0.01, kd: 0.0 },
+            pitch: PidGains {
+                kp: 0.8,
+                ki: 0.1,
+                kd: 0.15,
+            },
+            vbs: PidGains {
+                kp: 0.05,
+                ki: 0.01,
+                kd: 0.0,
+            },
             vbs_rate_per_s: 0.05,
-            speed: PidGains { kp: 200.0, ki: 50.0, kd: 0.0 },
+            speed: PidGains {
+                kp: 200.0,
+                ki: 50.0,
+                kd: 0.0,
+            },
             rpm_per_mps: SAM_RPM_PER_MPS,
             thrust_vector_rate_radps: 0.6,
             rpm_rate_per_s: 1000.0,
@@ -102,15 +126,28 @@ impl Autopilot {
         let tv = THRUST_VECTOR_LIMIT_RAD;
         let tv_rate = config.thrust_vector_rate_radps.abs();
         Self {
-            heading: Pid::new(config.heading, PidLimits::symmetric(config.max_yaw_rate_radps.abs(), f64::INFINITY)),
+            heading: Pid::new(
+                config.heading,
+                PidLimits::symmetric(config.max_yaw_rate_radps.abs(), f64::INFINITY),
+            ),
             yaw_rate: Pid::new(config.yaw_rate, PidLimits::symmetric(tv, tv_rate)),
-            depth: Pid::new(config.depth, PidLimits::symmetric(config.max_pitch_rad.abs(), f64::INFINITY)),
+            depth: Pid::new(
+                config.depth,
+                PidLimits::symmetric(config.max_pitch_rad.abs(), f64::INFINITY),
+            ),
             pitch: Pid::new(config.pitch, PidLimits::symmetric(tv, tv_rate)),
             vbs: Pid::new(
                 config.vbs,
-                PidLimits { out_min: -VBS_NEUTRAL, out_max: 1.0 - VBS_NEUTRAL, rate_per_s: config.vbs_rate_per_s.abs() },
+                PidLimits {
+                    out_min: -VBS_NEUTRAL,
+                    out_max: 1.0 - VBS_NEUTRAL,
+                    rate_per_s: config.vbs_rate_per_s.abs(),
+                },
             ),
-            speed: Pid::new(config.speed, PidLimits::symmetric(RPM_LIMIT, config.rpm_rate_per_s.abs())),
+            speed: Pid::new(
+                config.speed,
+                PidLimits::symmetric(RPM_LIMIT, config.rpm_rate_per_s.abs()),
+            ),
             cascade: CascadeState::default(),
             last: ActuatorCommand::IDLE,
             config,
@@ -145,8 +182,12 @@ impl Autopilot {
         }
         // Heading -> yaw rate; the measured yaw rate is the heading error's derivative.
         let heading_error = wrap_angle(sp.heading_rad - pose.heading_rad);
-        let r_sp = self.heading.update(t_s, heading_error, Some(-pose.yaw_rate_radps), 0.0);
-        let thrust_yaw = self.yaw_rate.update(t_s, r_sp - pose.yaw_rate_radps, None, 0.0);
+        let r_sp = self
+            .heading
+            .update(t_s, heading_error, Some(-pose.yaw_rate_radps), 0.0);
+        let thrust_yaw = self
+            .yaw_rate
+            .update(t_s, r_sp - pose.yaw_rate_radps, None, 0.0);
 
         // Depth -> pitch (nose down to go deeper); pitch -> thrust-vector pitch.
         let depth_error = sp.depth_m - pose.depth_m;
@@ -159,9 +200,17 @@ impl Autopilot {
         let vbs = VBS_NEUTRAL + self.vbs.update(t_s, depth_error, None, 0.0);
 
         // Speed -> rpm with a feed-forward from the set-point.
-        let rpm = self.speed.update(t_s, sp.speed_mps - pose.u_mps, None, self.config.rpm_per_mps * sp.speed_mps);
+        let rpm = self.speed.update(
+            t_s,
+            sp.speed_mps - pose.u_mps,
+            None,
+            self.config.rpm_per_mps * sp.speed_mps,
+        );
 
-        self.cascade = CascadeState { yaw_rate_setpoint_radps: r_sp, pitch_setpoint_rad: pitch_sp };
+        self.cascade = CascadeState {
+            yaw_rate_setpoint_radps: r_sp,
+            pitch_setpoint_rad: pitch_sp,
+        };
         self.last = ActuatorCommand {
             rpm: rpm.clamp(-RPM_LIMIT, RPM_LIMIT),
             thrust_yaw_rad: thrust_yaw.clamp(-THRUST_VECTOR_LIMIT_RAD, THRUST_VECTOR_LIMIT_RAD),

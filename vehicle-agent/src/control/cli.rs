@@ -29,16 +29,24 @@ impl ControlCommand {
         match self {
             ControlCommand::Fig14 { out, seed } => {
                 let log = run_fig14(seed).context("building the Figure 14 path")?;
-                std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+                std::fs::create_dir_all(&out)
+                    .with_context(|| format!("creating {}", out.display()))?;
                 let (heading, depth) = fig14_plots(&log);
                 for (name, plot) in [("heading.png", heading), ("depth.png", depth)] {
                     let path = out.join(name);
                     let bytes = render_png(&plot).with_context(|| format!("rendering {name}"))?;
-                    std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+                    std::fs::write(&path, bytes)
+                        .with_context(|| format!("writing {}", path.display()))?;
                     println!("wrote {}", path.display());
                 }
                 let n = log.samples.len().max(1) as f64;
-                let xtrack_rms = (log.samples.iter().map(|s| s.cross_track_true_m.powi(2)).sum::<f64>() / n).sqrt();
+                let xtrack_rms = (log
+                    .samples
+                    .iter()
+                    .map(|s| s.cross_track_true_m.powi(2))
+                    .sum::<f64>()
+                    / n)
+                    .sqrt();
                 println!(
                     "flew {:.0} s, path {:.1} m, {} waypoint changes, finished: {}, true cross-track RMS {:.2} m",
                     log.samples.last().map_or(0.0, |s| s.t_s),

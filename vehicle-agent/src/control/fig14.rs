@@ -18,7 +18,14 @@ pub const PLANT_MIN_TURN_RADIUS_M: f64 = 5.0;
 /// 12 m apart (a plain U-turn), flown at 2 m depth and 1 m/s from the surface.
 pub fn fig14_plan() -> RunPlan {
     RunPlan {
-        waypoints: vec![(0.0, 0.0), (30.0, 0.0), (30.0, 6.0), (0.0, 6.0), (0.0, 18.0), (30.0, 18.0)],
+        waypoints: vec![
+            (0.0, 0.0),
+            (30.0, 0.0),
+            (30.0, 6.0),
+            (0.0, 6.0),
+            (0.0, 18.0),
+            (30.0, 18.0),
+        ],
         min_turn_radius_m: PLANT_MIN_TURN_RADIUS_M,
         depth_m: 2.0,
         speed_mps: 1.0,
@@ -31,7 +38,10 @@ pub fn fig14_plan() -> RunPlan {
 
 /// Fly [`fig14_plan`] on the test plant in a 0.1 m/s cross current.
 pub fn run_fig14(seed: u64) -> Result<RunLog, PathError> {
-    let plant_cfg = PlantConfig { current_ne_mps: (0.0, 0.1), ..PlantConfig::default() };
+    let plant_cfg = PlantConfig {
+        current_ne_mps: (0.0, 0.1),
+        ..PlantConfig::default()
+    };
     let origin = plant_cfg.origin;
     let mut plant = TestPlant::new(plant_cfg, seed);
     let initial = PoseEstimate {
@@ -39,7 +49,14 @@ pub fn run_fig14(seed: u64) -> Result<RunLog, PathError> {
         heading_var_rad2: 0.1,
         ..PoseEstimate::default()
     };
-    run_plan(&mut plant, &fig14_plan(), NavConfig::default(), AutopilotConfig::default(), origin, Some(initial))
+    run_plan(
+        &mut plant,
+        &fig14_plan(),
+        NavConfig::default(),
+        AutopilotConfig::default(),
+        origin,
+        Some(initial),
+    )
 }
 
 const SETPOINT: [u8; 3] = [220, 40, 40];
@@ -57,15 +74,26 @@ pub fn fig14_plots(log: &RunLog) -> (LinePlot, LinePlot) {
         };
         unwrapped = Some(sp);
         sp_pts.push((s.t_s, sp.to_degrees()));
-        est_pts.push((s.t_s, (sp + wrap_angle(s.estimate.heading_rad - sp)).to_degrees()));
+        est_pts.push((
+            s.t_s,
+            (sp + wrap_angle(s.estimate.heading_rad - sp)).to_degrees(),
+        ));
     }
     let heading = LinePlot {
         title: "Heading and its set-point".into(),
         x_label: "time (s)".into(),
         y_label: "heading (deg)".into(),
         series: vec![
-            Series { label: "set-point".into(), color: SETPOINT, points: sp_pts },
-            Series { label: "estimate".into(), color: ESTIMATE, points: est_pts },
+            Series {
+                label: "set-point".into(),
+                color: SETPOINT,
+                points: sp_pts,
+            },
+            Series {
+                label: "estimate".into(),
+                color: ESTIMATE,
+                points: est_pts,
+            },
         ],
         marks_x: log.waypoint_changes_s.clone(),
         marks_label: "waypoint change".into(),
@@ -80,12 +108,20 @@ pub fn fig14_plots(log: &RunLog) -> (LinePlot, LinePlot) {
             Series {
                 label: "set-point".into(),
                 color: SETPOINT,
-                points: log.samples.iter().map(|s| (s.t_s, s.setpoints.depth_m)).collect(),
+                points: log
+                    .samples
+                    .iter()
+                    .map(|s| (s.t_s, s.setpoints.depth_m))
+                    .collect(),
             },
             Series {
                 label: "estimate".into(),
                 color: ESTIMATE,
-                points: log.samples.iter().map(|s| (s.t_s, s.estimate.depth_m)).collect(),
+                points: log
+                    .samples
+                    .iter()
+                    .map(|s| (s.t_s, s.estimate.depth_m))
+                    .collect(),
             },
         ],
         marks_x: log.waypoint_changes_s.clone(),

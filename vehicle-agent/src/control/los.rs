@@ -35,14 +35,20 @@ pub struct LosGuidance {
 
 impl Default for LosGuidance {
     fn default() -> Self {
-        Self { lookahead_m: SAM_LOOKAHEAD_M }
+        Self {
+            lookahead_m: SAM_LOOKAHEAD_M,
+        }
     }
 }
 
 impl LosGuidance {
     /// The LOS law for a given path heading and cross-track error.
     pub fn heading_for(&self, path_heading_rad: f64, cross_track_m: f64) -> f64 {
-        let lookahead = if self.lookahead_m.is_finite() && self.lookahead_m > 0.0 { self.lookahead_m } else { SAM_LOOKAHEAD_M };
+        let lookahead = if self.lookahead_m.is_finite() && self.lookahead_m > 0.0 {
+            self.lookahead_m
+        } else {
+            SAM_LOOKAHEAD_M
+        };
         wrap_angle(path_heading_rad + (-cross_track_m / lookahead).atan())
     }
 
@@ -64,7 +70,12 @@ impl LosGuidance {
     /// Guidance onto the closest point of a whole path.
     pub fn path(&self, path: &Path, n: f64, e: f64) -> LosOutput {
         let (s, cross, heading) = path.closest(n, e);
-        LosOutput { heading_setpoint_rad: self.heading_for(heading, cross), cross_track_m: cross, path_heading_rad: heading, along_m: s }
+        LosOutput {
+            heading_setpoint_rad: self.heading_for(heading, cross),
+            cross_track_m: cross,
+            path_heading_rad: heading,
+            along_m: s,
+        }
     }
 }
 
@@ -84,15 +95,24 @@ impl PathFollower {
     /// Start at the beginning of `path`; the search window is a few lookaheads long.
     pub fn new(path: Path, guidance: LosGuidance) -> Self {
         let window_m = (4.0 * guidance.lookahead_m).max(10.0);
-        Self { path, guidance, s_m: 0.0, window_m }
+        Self {
+            path,
+            guidance,
+            s_m: 0.0,
+            window_m,
+        }
     }
 
     /// Guidance from position (n, e); advances the progress.
     pub fn update(&mut self, n: f64, e: f64) -> LosOutput {
-        let p = self.path.closest_between(n, e, self.s_m, self.s_m + self.window_m);
+        let p = self
+            .path
+            .closest_between(n, e, self.s_m, self.s_m + self.window_m);
         self.s_m = self.s_m.max(p.s_m);
         LosOutput {
-            heading_setpoint_rad: self.guidance.heading_for(p.path_heading_rad, p.cross_track_m),
+            heading_setpoint_rad: self
+                .guidance
+                .heading_for(p.path_heading_rad, p.cross_track_m),
             cross_track_m: p.cross_track_m,
             path_heading_rad: p.path_heading_rad,
             along_m: p.s_m,
@@ -108,10 +128,15 @@ impl PathFollower {
 /// Turn a course (direction of travel over ground) set-point into a heading set-point using the
 /// sideslip the DVL sees (`v` over `u`): in a cross current the vehicle must crab to hold a line.
 pub fn heading_for_course(course_rad: f64, u_mps: f64, v_mps: f64) -> f64 {
-    if !(u_mps.is_finite() && v_mps.is_finite()) || u_mps.hypot(v_mps) < MIN_SPEED_FOR_SIDESLIP_MPS || u_mps <= 0.0 {
+    if !(u_mps.is_finite() && v_mps.is_finite())
+        || u_mps.hypot(v_mps) < MIN_SPEED_FOR_SIDESLIP_MPS
+        || u_mps <= 0.0
+    {
         return wrap_angle(course_rad);
     }
-    let sideslip = v_mps.atan2(u_mps).clamp(-MAX_SIDESLIP_RAD, MAX_SIDESLIP_RAD);
+    let sideslip = v_mps
+        .atan2(u_mps)
+        .clamp(-MAX_SIDESLIP_RAD, MAX_SIDESLIP_RAD);
     wrap_angle(course_rad - sideslip)
 }
 

@@ -30,10 +30,19 @@ pub enum PathError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Segment {
     /// A straight line from `start` along `heading_rad` for `length_m`.
-    Line { start: (f64, f64), heading_rad: f64, length_m: f64 },
+    Line {
+        start: (f64, f64),
+        heading_rad: f64,
+        length_m: f64,
+    },
     /// A circular arc: points `center + radius (cos a, sin a)` in (north, east) for `a` from
     /// `start_angle_rad` through `sweep_rad` (positive sweeps turn to starboard).
-    Arc { center: (f64, f64), radius_m: f64, start_angle_rad: f64, sweep_rad: f64 },
+    Arc {
+        center: (f64, f64),
+        radius_m: f64,
+        start_angle_rad: f64,
+        sweep_rad: f64,
+    },
 }
 
 /// The closest point of a segment to a query point.
@@ -50,7 +59,11 @@ impl Segment {
     pub fn length_m(&self) -> f64 {
         match *self {
             Segment::Line { length_m, .. } => length_m,
-            Segment::Arc { radius_m, sweep_rad, .. } => radius_m * sweep_rad.abs(),
+            Segment::Arc {
+                radius_m,
+                sweep_rad,
+                ..
+            } => radius_m * sweep_rad.abs(),
         }
     }
 
@@ -58,14 +71,25 @@ impl Segment {
     pub fn point_at(&self, s_m: f64) -> (f64, f64, f64) {
         let s = s_m.clamp(0.0, self.length_m());
         match *self {
-            Segment::Line { start, heading_rad, .. } => {
+            Segment::Line {
+                start, heading_rad, ..
+            } => {
                 let (sn, cs) = heading_rad.sin_cos();
                 (start.0 + s * cs, start.1 + s * sn, wrap_angle(heading_rad))
             }
-            Segment::Arc { center, radius_m, start_angle_rad, sweep_rad } => {
+            Segment::Arc {
+                center,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => {
                 let a = start_angle_rad + sweep_rad.signum() * s / radius_m;
                 let heading = a + sweep_rad.signum() * FRAC_PI_2;
-                (center.0 + radius_m * a.cos(), center.1 + radius_m * a.sin(), wrap_angle(heading))
+                (
+                    center.0 + radius_m * a.cos(),
+                    center.1 + radius_m * a.sin(),
+                    wrap_angle(heading),
+                )
             }
         }
     }
@@ -73,11 +97,18 @@ impl Segment {
     /// Closest point with `s` restricted to `[s_lo, s_hi]` (segment-local).
     fn closest_in(&self, n: f64, e: f64, s_lo: f64, s_hi: f64) -> Closest {
         let s = match *self {
-            Segment::Line { start, heading_rad, .. } => {
+            Segment::Line {
+                start, heading_rad, ..
+            } => {
                 let (sn, cs) = heading_rad.sin_cos();
                 ((n - start.0) * cs + (e - start.1) * sn).clamp(s_lo, s_hi)
             }
-            Segment::Arc { center, radius_m, start_angle_rad, sweep_rad } => {
+            Segment::Arc {
+                center,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => {
                 let a = (e - center.1).atan2(n - center.0);
                 let delta = if sweep_rad >= 0.0 {
                     (a - start_angle_rad).rem_euclid(TAU)
@@ -102,17 +133,33 @@ impl Segment {
         let (sh, ch) = heading.sin_cos();
         // Positive cross-track: the query point lies to starboard of the path.
         let cross_track = -(n - pn) * sh + (e - pe) * ch;
-        Closest { s_m: s, distance_m: dist2((pn, pe, heading), n, e).sqrt(), cross_track_m: cross_track, heading_rad: heading }
+        Closest {
+            s_m: s,
+            distance_m: dist2((pn, pe, heading), n, e).sqrt(),
+            cross_track_m: cross_track,
+            heading_rad: heading,
+        }
     }
 
     /// Mirror about the local lateral axis (swaps starboard and port) in a frame where the
     /// segment was built from the origin heading north.
     fn mirrored(&self) -> Segment {
         match *self {
-            Segment::Line { start, heading_rad, length_m } => {
-                Segment::Line { start: (start.0, -start.1), heading_rad: -heading_rad, length_m }
-            }
-            Segment::Arc { center, radius_m, start_angle_rad, sweep_rad } => Segment::Arc {
+            Segment::Line {
+                start,
+                heading_rad,
+                length_m,
+            } => Segment::Line {
+                start: (start.0, -start.1),
+                heading_rad: -heading_rad,
+                length_m,
+            },
+            Segment::Arc {
+                center,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => Segment::Arc {
                 center: (center.0, -center.1),
                 radius_m,
                 start_angle_rad: -start_angle_rad,
@@ -126,10 +173,21 @@ impl Segment {
         let (s, c) = heading_rad.sin_cos();
         let tf = |p: (f64, f64)| (origin.0 + p.0 * c - p.1 * s, origin.1 + p.0 * s + p.1 * c);
         match *self {
-            Segment::Line { start, heading_rad: h, length_m } => {
-                Segment::Line { start: tf(start), heading_rad: wrap_angle(h + heading_rad), length_m }
-            }
-            Segment::Arc { center, radius_m, start_angle_rad, sweep_rad } => Segment::Arc {
+            Segment::Line {
+                start,
+                heading_rad: h,
+                length_m,
+            } => Segment::Line {
+                start: tf(start),
+                heading_rad: wrap_angle(h + heading_rad),
+                length_m,
+            },
+            Segment::Arc {
+                center,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => Segment::Arc {
                 center: tf(center),
                 radius_m,
                 start_angle_rad: wrap_angle(start_angle_rad + heading_rad),
@@ -166,14 +224,21 @@ pub struct Path {
 impl Path {
     /// A path of the given segments, taken to be continuous (zero-length pieces are dropped).
     pub fn from_segments(segments: Vec<Segment>) -> Path {
-        let segments: Vec<Segment> = segments.into_iter().filter(|s| s.length_m() > 1e-9).collect();
+        let segments: Vec<Segment> = segments
+            .into_iter()
+            .filter(|s| s.length_m() > 1e-9)
+            .collect();
         let mut starts_m = Vec::with_capacity(segments.len());
         let mut s = 0.0;
         for seg in &segments {
             starts_m.push(s);
             s += seg.length_m();
         }
-        Path { segments, starts_m, length_m: s }
+        Path {
+            segments,
+            starts_m,
+            length_m: s,
+        }
     }
 
     /// The pieces of the path in order.
@@ -192,7 +257,10 @@ impl Path {
             return (0.0, 0.0, 0.0);
         };
         let s = s_m.clamp(0.0, self.length_m);
-        let i = self.starts_m.partition_point(|&s0| s0 <= s).saturating_sub(1);
+        let i = self
+            .starts_m
+            .partition_point(|&s0| s0 <= s)
+            .saturating_sub(1);
         match self.segments.get(i) {
             Some(seg) => seg.point_at(s - self.starts_m[i]),
             None => last.point_at(last.length_m()),
@@ -217,15 +285,24 @@ impl Path {
                 continue;
             }
             let c = seg.closest_in(n, e, lo, hi);
-            if best.as_ref().is_none_or(|(_, b)| c.distance_m < b.distance_m) {
+            if best
+                .as_ref()
+                .is_none_or(|(_, b)| c.distance_m < b.distance_m)
+            {
                 best = Some((s0, c));
             }
         }
         match best {
-            Some((s0, c)) => {
-                PathPoint { s_m: s0 + c.s_m, cross_track_m: c.cross_track_m, path_heading_rad: c.heading_rad }
-            }
-            None => PathPoint { s_m: 0.0, cross_track_m: 0.0, path_heading_rad: 0.0 },
+            Some((s0, c)) => PathPoint {
+                s_m: s0 + c.s_m,
+                cross_track_m: c.cross_track_m,
+                path_heading_rad: c.heading_rad,
+            },
+            None => PathPoint {
+                s_m: 0.0,
+                cross_track_m: 0.0,
+                path_heading_rad: 0.0,
+            },
         }
     }
 
@@ -260,9 +337,19 @@ pub fn line_turn(
         return Err(PathError::BadSpacing(spacing_m));
     }
     if !(end_n.is_finite() && end_e.is_finite() && heading_rad.is_finite()) {
-        return Err(PathError::NonFiniteWaypoint { index: 0, n: end_n, e: end_e });
+        return Err(PathError::NonFiniteWaypoint {
+            index: 0,
+            n: end_n,
+            e: end_e,
+        });
     }
-    let segs = line_turn_segments((end_n, end_e), heading_rad, spacing_m, turn_right, min_turn_radius_m);
+    let segs = line_turn_segments(
+        (end_n, end_e),
+        heading_rad,
+        spacing_m,
+        turn_right,
+        min_turn_radius_m,
+    );
     Ok(Path::from_segments(segs))
 }
 
@@ -276,12 +363,32 @@ fn check_radius(r: f64) -> Result<(), PathError> {
 
 /// Segments of [`line_turn`]; built for a starboard turn in a frame at the origin heading north
 /// (x forward, y to starboard), then mirrored and placed.
-fn line_turn_segments(start: (f64, f64), heading_rad: f64, s: f64, turn_right: bool, r: f64) -> Vec<Segment> {
+fn line_turn_segments(
+    start: (f64, f64),
+    heading_rad: f64,
+    s: f64,
+    turn_right: bool,
+    r: f64,
+) -> Vec<Segment> {
     let local: Vec<Segment> = if s >= 2.0 * r {
         vec![
-            Segment::Arc { center: (0.0, r), radius_m: r, start_angle_rad: -FRAC_PI_2, sweep_rad: FRAC_PI_2 },
-            Segment::Line { start: (r, r), heading_rad: FRAC_PI_2, length_m: s - 2.0 * r },
-            Segment::Arc { center: (0.0, s - r), radius_m: r, start_angle_rad: 0.0, sweep_rad: FRAC_PI_2 },
+            Segment::Arc {
+                center: (0.0, r),
+                radius_m: r,
+                start_angle_rad: -FRAC_PI_2,
+                sweep_rad: FRAC_PI_2,
+            },
+            Segment::Line {
+                start: (r, r),
+                heading_rad: FRAC_PI_2,
+                length_m: s - 2.0 * r,
+            },
+            Segment::Arc {
+                center: (0.0, s - r),
+                radius_m: r,
+                start_angle_rad: 0.0,
+                sweep_rad: FRAC_PI_2,
+            },
         ]
     } else {
         // Bulb: C1 = (0, -r) turning to port, C2 on the symmetry line y = s/2 touching C1 and
@@ -299,14 +406,24 @@ fn line_turn_segments(start: (f64, f64), heading_rad: f64, s: f64, turn_right: b
         let a2_end = ang(m2, c2);
         let a3_start = ang(m2, c3);
         vec![
-            Segment::Arc { center: c1, radius_m: r, start_angle_rad: FRAC_PI_2, sweep_rad: a1_end - FRAC_PI_2 },
+            Segment::Arc {
+                center: c1,
+                radius_m: r,
+                start_angle_rad: FRAC_PI_2,
+                sweep_rad: a1_end - FRAC_PI_2,
+            },
             Segment::Arc {
                 center: c2,
                 radius_m: r,
                 start_angle_rad: a2_start,
                 sweep_rad: (a2_end - a2_start).rem_euclid(TAU),
             },
-            Segment::Arc { center: c3, radius_m: r, start_angle_rad: a3_start, sweep_rad: -FRAC_PI_2 - a3_start },
+            Segment::Arc {
+                center: c3,
+                radius_m: r,
+                start_angle_rad: a3_start,
+                sweep_rad: -FRAC_PI_2 - a3_start,
+            },
         ]
     };
     local
@@ -336,12 +453,25 @@ fn arc_then_tangent(p: (f64, f64), heading_rad: f64, target: (f64, f64), r: f64)
         let alpha = (r / d).acos();
         let phi = gamma - sign * alpha;
         let phi0 = (p.1 - c.1).atan2(p.0 - c.0);
-        let sweep = if right { (phi - phi0).rem_euclid(TAU) } else { -(phi0 - phi).rem_euclid(TAU) };
+        let sweep = if right {
+            (phi - phi0).rem_euclid(TAU)
+        } else {
+            -(phi0 - phi).rem_euclid(TAU)
+        };
         let q = (c.0 + r * phi.cos(), c.1 + r * phi.sin());
         let line_heading = phi + sign * FRAC_PI_2;
         return vec![
-            Segment::Arc { center: c, radius_m: r, start_angle_rad: phi0, sweep_rad: sweep },
-            Segment::Line { start: q, heading_rad: wrap_angle(line_heading), length_m: (target.0 - q.0).hypot(target.1 - q.1) },
+            Segment::Arc {
+                center: c,
+                radius_m: r,
+                start_angle_rad: phi0,
+                sweep_rad: sweep,
+            },
+            Segment::Line {
+                start: q,
+                heading_rad: wrap_angle(line_heading),
+                length_m: (target.0 - q.0).hypot(target.1 - q.1),
+            },
         ];
     }
     // Unreachable for distinct points, but stay total: go straight.
@@ -349,7 +479,11 @@ fn arc_then_tangent(p: (f64, f64), heading_rad: f64, target: (f64, f64), r: f64)
 }
 
 fn line_between(a: (f64, f64), b: (f64, f64)) -> Segment {
-    Segment::Line { start: a, heading_rad: (b.1 - a.1).atan2(b.0 - a.0), length_m: (b.0 - a.0).hypot(b.1 - a.1) }
+    Segment::Line {
+        start: a,
+        heading_rad: (b.1 - a.1).atan2(b.0 - a.0),
+        length_m: (b.0 - a.0).hypot(b.1 - a.1),
+    }
 }
 
 fn heading_between(a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -370,7 +504,9 @@ pub fn smooth_path(waypoints: &[(f64, f64)], min_turn_radius_m: f64) -> Result<P
     }
     let mut w: Vec<(f64, f64)> = Vec::with_capacity(waypoints.len());
     for &p in waypoints {
-        if w.last().is_none_or(|&q: &(f64, f64)| (p.0 - q.0).hypot(p.1 - q.1) > DUPLICATE_WAYPOINT_M) {
+        if w.last()
+            .is_none_or(|&q: &(f64, f64)| (p.0 - q.0).hypot(p.1 - q.1) > DUPLICATE_WAYPOINT_M)
+        {
             w.push(p);
         }
     }
@@ -394,7 +530,8 @@ pub fn smooth_path(waypoints: &[(f64, f64)], min_turn_radius_m: f64) -> Result<P
             let h_out = heading_between(w[i + 1], w[i + 2]);
             let d2 = wrap_angle(h_out - h_mid);
             let right_angle = |d: f64| (d.abs() - FRAC_PI_2).abs() < U_TURN_CORNER_TOLERANCE_RAD;
-            let reversing = (wrap_angle(h_out - h_in).abs() - PI).abs() < U_TURN_ANTIPARALLEL_TOLERANCE_RAD;
+            let reversing =
+                (wrap_angle(h_out - h_in).abs() - PI).abs() < U_TURN_ANTIPARALLEL_TOLERANCE_RAD;
             if right_angle(d1) && right_angle(d2) && d1.signum() == d2.signum() && reversing {
                 let (sh, ch) = h_in.sin_cos();
                 let rel = (w[i + 1].0 - w[i].0, w[i + 1].1 - w[i].1);
@@ -420,7 +557,11 @@ pub fn smooth_path(waypoints: &[(f64, f64)], min_turn_radius_m: f64) -> Result<P
         let tangent = r * (0.5 * d1.abs()).tan();
         let avail_in = (w[i].0 - cur.0).hypot(w[i].1 - cur.1);
         let out_len = (w[i + 1].0 - w[i].0).hypot(w[i + 1].1 - w[i].1);
-        let avail_out = if i + 1 == last { out_len } else { 0.5 * out_len };
+        let avail_out = if i + 1 == last {
+            out_len
+        } else {
+            0.5 * out_len
+        };
         if tangent.is_finite() && tangent <= avail_in && tangent <= avail_out {
             let (si, ci) = h_in.sin_cos();
             let (so, co) = h_mid.sin_cos();
@@ -430,7 +571,12 @@ pub fn smooth_path(waypoints: &[(f64, f64)], min_turn_radius_m: f64) -> Result<P
             let sign = d1.signum();
             let center = (t_in.0 - sign * r * si, t_in.1 + sign * r * ci);
             let a0 = (t_in.1 - center.1).atan2(t_in.0 - center.0);
-            segs.push(Segment::Arc { center, radius_m: r, start_angle_rad: a0, sweep_rad: d1 });
+            segs.push(Segment::Arc {
+                center,
+                radius_m: r,
+                start_angle_rad: a0,
+                sweep_rad: d1,
+            });
             cur = t_out;
             cur_heading = h_mid;
         } else {

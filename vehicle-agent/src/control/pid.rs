@@ -25,7 +25,11 @@ pub struct PidLimits {
 impl PidLimits {
     /// Symmetric limits `+-max` with a slew rate.
     pub fn symmetric(max: f64, rate_per_s: f64) -> Self {
-        Self { out_min: -max, out_max: max, rate_per_s }
+        Self {
+            out_min: -max,
+            out_max: max,
+            rate_per_s,
+        }
     }
 }
 
@@ -52,7 +56,11 @@ impl Pid {
         let (lo, hi) = ordered(limits.out_min, limits.out_max);
         Self {
             gains,
-            limits: PidLimits { out_min: lo, out_max: hi, rate_per_s: limits.rate_per_s.abs() },
+            limits: PidLimits {
+                out_min: lo,
+                out_max: hi,
+                rate_per_s: limits.rate_per_s.abs(),
+            },
             integral: 0.0,
             last_t_s: None,
             last_error: 0.0,
@@ -65,7 +73,11 @@ impl Pid {
         self.integral = 0.0;
         self.last_t_s = None;
         self.last_error = 0.0;
-        self.last_output = if output.is_finite() { output.clamp(self.limits.out_min, self.limits.out_max) } else { 0.0 };
+        self.last_output = if output.is_finite() {
+            output.clamp(self.limits.out_min, self.limits.out_max)
+        } else {
+            0.0
+        };
     }
 
     /// The last output.
@@ -81,7 +93,13 @@ impl Pid {
     /// One update at time `t_s` on `error` (set-point minus measurement). `error_rate`, when
     /// known (e.g. a measured rate), replaces the finite-difference derivative. `feed_forward`
     /// is added before saturation. Non-finite inputs hold the last output.
-    pub fn update(&mut self, t_s: f64, error: f64, error_rate: Option<f64>, feed_forward: f64) -> f64 {
+    pub fn update(
+        &mut self,
+        t_s: f64,
+        error: f64,
+        error_rate: Option<f64>,
+        feed_forward: f64,
+    ) -> f64 {
         if !t_s.is_finite() || !error.is_finite() || !feed_forward.is_finite() {
             return self.last_output;
         }
@@ -132,7 +150,14 @@ mod tests {
     use super::*;
 
     fn pi(limit: f64, rate: f64) -> Pid {
-        Pid::new(PidGains { kp: 2.0, ki: 1.0, kd: 0.0 }, PidLimits::symmetric(limit, rate))
+        Pid::new(
+            PidGains {
+                kp: 2.0,
+                ki: 1.0,
+                kd: 0.0,
+            },
+            PidLimits::symmetric(limit, rate),
+        )
     }
 
     #[test]

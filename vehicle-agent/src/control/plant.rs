@@ -8,8 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::hardware::{
-    ActuatorCommand, CompassReading, DepthReading, DvlReading, GpsFix, Hardware, ImuReading, SensorReading, Stamped,
-    RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD,
+    ActuatorCommand, CompassReading, DepthReading, DvlReading, GpsFix, Hardware, ImuReading,
+    SensorReading, Stamped, RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD,
 };
 use crate::pose::{wrap_angle, PoseEstimate};
 use protocol::geo::LocalFrame;
@@ -203,10 +203,14 @@ impl TestPlant {
         let c = self.command;
         let thrust = THRUST_PER_RPM2 * c.rpm * c.rpm.abs();
         let (dy, dp) = (c.thrust_yaw_rad, c.thrust_pitch_rad);
-        let u_dot = (thrust * dy.cos() * dp.cos() - DRAG_UU * self.u_mps * self.u_mps.abs() - self.u_mps) / MASS_SURGE_KG;
+        let u_dot =
+            (thrust * dy.cos() * dp.cos() - DRAG_UU * self.u_mps * self.u_mps.abs() - self.u_mps)
+                / MASS_SURGE_KG;
         let damp = DAMP_PER_MPS * self.u_mps.abs() + DAMP_STILL;
         let r_dot = (thrust * dy.sin() * THRUST_ARM_M - damp * self.r_radps) / INERTIA_KGM2;
-        let q_dot = (-thrust * dp.sin() * THRUST_ARM_M - damp * self.q_radps - RESTORING_NM * self.pitch_rad.sin())
+        let q_dot = (-thrust * dp.sin() * THRUST_ARM_M
+            - damp * self.q_radps
+            - RESTORING_NM * self.pitch_rad.sin())
             / INERTIA_KGM2;
         let down_force = (c.vbs_fraction - 0.5) * VBS_FORCE_RANGE_N - NET_BUOYANCY_N;
         let w_dot = (down_force - HEAVE_DAMP * self.w_mps) / MASS_SURGE_KG;
@@ -215,7 +219,8 @@ impl TestPlant {
         self.north_m += vn * dt;
         self.east_m += ve * dt;
         self.depth_m += vd * dt;
-        self.heading_rad = wrap_angle(self.heading_rad + self.r_radps / self.pitch_rad.cos().max(0.1) * dt);
+        self.heading_rad =
+            wrap_angle(self.heading_rad + self.r_radps / self.pitch_rad.cos().max(0.1) * dt);
         self.pitch_rad += self.q_radps * dt;
         self.u_mps += u_dot * dt;
         self.v_mps += v_dot * dt;
@@ -254,21 +259,32 @@ impl TestPlant {
             let (u, v, w) = self.ground_body_velocity();
             let rng = &mut self.rng;
             out.push(SensorReading::Dvl(DvlReading {
-                velocity_mps: [u + gauss(rng, cfg.dvl_std_mps), v + gauss(rng, cfg.dvl_std_mps), w + gauss(rng, cfg.dvl_std_mps)],
+                velocity_mps: [
+                    u + gauss(rng, cfg.dvl_std_mps),
+                    v + gauss(rng, cfg.dvl_std_mps),
+                    w + gauss(rng, cfg.dvl_std_mps),
+                ],
                 altitude_m: cfg.seafloor_m - self.depth_m,
             }));
         }
         let rng = &mut self.rng;
         if self.tick % DEPTH_EVERY == 0 {
-            out.push(SensorReading::Depth(DepthReading { depth_m: self.depth_m + gauss(rng, cfg.depth_std_m) }));
+            out.push(SensorReading::Depth(DepthReading {
+                depth_m: self.depth_m + gauss(rng, cfg.depth_std_m),
+            }));
         }
         if self.tick % GPS_EVERY == 0 && self.depth_m < GPS_DEPTH_M {
             let n = self.north_m + gauss(rng, cfg.gps_std_m);
             let e = self.east_m + gauss(rng, cfg.gps_std_m);
             let (lat, lon) = cfg.origin.to_geo(n, e);
-            out.push(SensorReading::Gps(GpsFix { lat, lon, std_m: cfg.gps_std_m }));
+            out.push(SensorReading::Gps(GpsFix {
+                lat,
+                lon,
+                std_m: cfg.gps_std_m,
+            }));
         }
-        self.queue.extend(out.into_iter().map(|reading| Stamped { t_s, reading }));
+        self.queue
+            .extend(out.into_iter().map(|reading| Stamped { t_s, reading }));
     }
 }
 
@@ -288,7 +304,8 @@ impl Hardware for TestPlant {
         let finite = |v: f64, fallback: f64| if v.is_finite() { v } else { fallback };
         self.command = ActuatorCommand {
             rpm: finite(command.rpm, 0.0).clamp(-RPM_LIMIT, RPM_LIMIT),
-            thrust_yaw_rad: finite(command.thrust_yaw_rad, 0.0).clamp(-THRUST_VECTOR_LIMIT_RAD, THRUST_VECTOR_LIMIT_RAD),
+            thrust_yaw_rad: finite(command.thrust_yaw_rad, 0.0)
+                .clamp(-THRUST_VECTOR_LIMIT_RAD, THRUST_VECTOR_LIMIT_RAD),
             thrust_pitch_rad: finite(command.thrust_pitch_rad, 0.0)
                 .clamp(-THRUST_VECTOR_LIMIT_RAD, THRUST_VECTOR_LIMIT_RAD),
             vbs_fraction: finite(command.vbs_fraction, 0.5).clamp(0.0, 1.0),

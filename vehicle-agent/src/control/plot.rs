@@ -60,7 +60,11 @@ struct Canvas {
 
 impl Canvas {
     fn new(w: usize, h: usize) -> Self {
-        Self { w, h, px: vec![255; w * h * 3] }
+        Self {
+            w,
+            h,
+            px: vec![255; w * h * 3],
+        }
     }
 
     fn set(&mut self, x: i64, y: i64, c: Rgb) {
@@ -115,7 +119,10 @@ impl Canvas {
                     }
                     for a in 0..SCALE {
                         for b in 0..SCALE {
-                            let (fx, fy) = ((k * CHAR_ADVANCE + col * SCALE + a) as i64, (row * SCALE + b) as i64);
+                            let (fx, fy) = (
+                                (k * CHAR_ADVANCE + col * SCALE + a) as i64,
+                                (row * SCALE + b) as i64,
+                            );
                             if vertical {
                                 self.set(x + fy, y - fx, c);
                             } else {
@@ -138,13 +145,24 @@ fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     let span = (hi - lo).max(1e-12);
     let raw = span / target.max(1) as f64;
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|s| span / s <= target as f64).unwrap_or(10.0 * mag);
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * mag)
+        .find(|s| span / s <= target as f64)
+        .unwrap_or(10.0 * mag);
     let first = (lo / step).ceil() * step;
-    (0..=target * 2 + 2).map(|i| first + i as f64 * step).take_while(|v| *v <= hi + 1e-9 * span).collect()
+    (0..=target * 2 + 2)
+        .map(|i| first + i as f64 * step)
+        .take_while(|v| *v <= hi + 1e-9 * span)
+        .collect()
 }
 
 fn format_tick(v: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
     format!("{v:.decimals$}")
 }
 
@@ -152,10 +170,22 @@ fn format_tick(v: f64, step: f64) -> String {
 pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
     let (w, h) = (plot.width, plot.height);
     if w < MARGIN_LEFT + MARGIN_RIGHT + 100 || h < MARGIN_TOP + MARGIN_BOTTOM + 100 {
-        return Err(PlotError::TooSmall { width: w, height: h });
+        return Err(PlotError::TooSmall {
+            width: w,
+            height: h,
+        });
     }
-    let finite = plot.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
-    let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let finite = plot
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(x, y) in finite {
         x_lo = x_lo.min(x);
         x_hi = x_hi.max(x);
@@ -190,16 +220,32 @@ pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
         let (sx, _) = to_px(x, y_lo);
         cv.line((sx, py0 as i64), (sx, py1 as i64), GRID, false);
         let label = format_tick(x, x_step);
-        cv.text(sx - text_width(&label) as i64 / 2, py1 as i64 + 8, &label, BLACK, false);
+        cv.text(
+            sx - text_width(&label) as i64 / 2,
+            py1 as i64 + 8,
+            &label,
+            BLACK,
+            false,
+        );
     }
     for &y in &yt {
         let (_, sy) = to_px(x_lo, y);
         cv.line((px0 as i64, sy), (px1 as i64, sy), GRID, false);
         let label = format_tick(y, y_step);
-        cv.text(px0 as i64 - 8 - text_width(&label) as i64, sy - (GLYPH_H * SCALE / 2) as i64, &label, BLACK, false);
+        cv.text(
+            px0 as i64 - 8 - text_width(&label) as i64,
+            sy - (GLYPH_H * SCALE / 2) as i64,
+            &label,
+            BLACK,
+            false,
+        );
     }
     // Event marks, dashed.
-    for &mx in plot.marks_x.iter().filter(|m| m.is_finite() && **m >= x_lo && **m <= x_hi) {
+    for &mx in plot
+        .marks_x
+        .iter()
+        .filter(|m| m.is_finite() && **m >= x_lo && **m <= x_hi)
+    {
         let (sx, _) = to_px(mx, y_lo);
         let mut y = py0 as i64;
         while y < py1 as i64 {
@@ -229,20 +275,53 @@ pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
     cv.line((bx0, by0), (bx0, by1), BLACK, false);
     cv.line((bx1, by0), (bx1, by1), BLACK, false);
     // Labels.
-    cv.text((w as i64 - text_width(&plot.title) as i64) / 2, 10, &plot.title, BLACK, false);
+    cv.text(
+        (w as i64 - text_width(&plot.title) as i64) / 2,
+        10,
+        &plot.title,
+        BLACK,
+        false,
+    );
     let xl = &plot.x_label;
-    cv.text((px0 as i64 + px1 as i64 - text_width(xl) as i64) / 2, h as i64 - 24, xl, BLACK, false);
+    cv.text(
+        (px0 as i64 + px1 as i64 - text_width(xl) as i64) / 2,
+        h as i64 - 24,
+        xl,
+        BLACK,
+        false,
+    );
     let yl = &plot.y_label;
-    cv.text(10, (py0 as i64 + py1 as i64 + text_width(yl) as i64) / 2, yl, BLACK, true);
+    cv.text(
+        10,
+        (py0 as i64 + py1 as i64 + text_width(yl) as i64) / 2,
+        yl,
+        BLACK,
+        true,
+    );
     // Legend, top right inside the axes.
-    let mut entries: Vec<(String, Rgb)> = plot.series.iter().map(|s| (s.label.clone(), s.color)).collect();
+    let mut entries: Vec<(String, Rgb)> = plot
+        .series
+        .iter()
+        .map(|s| (s.label.clone(), s.color))
+        .collect();
     if !plot.marks_x.is_empty() && !plot.marks_label.is_empty() {
         entries.push((plot.marks_label.clone(), MARK));
     }
-    let legend_w = entries.iter().map(|(l, _)| text_width(l)).max().unwrap_or(0) as i64 + 40;
+    let legend_w = entries
+        .iter()
+        .map(|(l, _)| text_width(l))
+        .max()
+        .unwrap_or(0) as i64
+        + 40;
     let line_h = (GLYPH_H * SCALE + 6) as i64;
     let (lx, ly) = (bx1 - legend_w - 8, by0 + 8);
-    cv.rect(lx, ly, lx + legend_w, ly + line_h * entries.len() as i64 + 4, WHITE);
+    cv.rect(
+        lx,
+        ly,
+        lx + legend_w,
+        ly + line_h * entries.len() as i64 + 4,
+        WHITE,
+    );
     for (k, (label, color)) in entries.iter().enumerate() {
         let y = ly + 4 + k as i64 * line_h;
         cv.line((lx + 4, y + 7), (lx + 28, y + 7), *color, true);
@@ -271,7 +350,9 @@ mod tests {
     fn ticks_are_round_numbers_inside_the_range() {
         let t = nice_ticks(0.3, 97.0, 10);
         assert_eq!(t.first().copied(), Some(10.0));
-        assert!(t.iter().all(|v| (v / 10.0).fract().abs() < 1e-9 && *v <= 97.0));
+        assert!(t
+            .iter()
+            .all(|v| (v / 10.0).fract().abs() < 1e-9 && *v <= 97.0));
     }
 
     #[test]
@@ -280,7 +361,11 @@ mod tests {
             title: "test".into(),
             x_label: "time (s)".into(),
             y_label: "depth (m)".into(),
-            series: vec![Series { label: "a".into(), color: [200, 0, 0], points: vec![(0.0, 1.0), (10.0, 2.0)] }],
+            series: vec![Series {
+                label: "a".into(),
+                color: [200, 0, 0],
+                points: vec![(0.0, 1.0), (10.0, 2.0)],
+            }],
             marks_x: vec![5.0],
             marks_label: "mark".into(),
             width: 400,

@@ -85,7 +85,11 @@ pub fn run_plan<V: SteppedVehicle>(
     initial: Option<PoseEstimate>,
 ) -> Result<RunLog, PathError> {
     let path = smooth_path(&plan.waypoints, plan.min_turn_radius_m)?;
-    let waypoint_s: Vec<f64> = plan.waypoints.iter().map(|&(n, e)| path.closest(n, e).0).collect();
+    let waypoint_s: Vec<f64> = plan
+        .waypoints
+        .iter()
+        .map(|&(n, e)| path.closest(n, e).0)
+        .collect();
     let mut follower = PathFollower::new(path.clone(), plan.guidance);
     let mut ekf = Ekf::new(nav, origin, initial);
     let mut ap = Autopilot::new(autopilot);
@@ -112,12 +116,27 @@ pub fn run_plan<V: SteppedVehicle>(
         } else {
             los.heading_setpoint_rad
         };
-        let sp = Setpoints { heading_rad: heading_sp, depth_m: plan.depth_m, speed_mps: plan.speed_mps };
+        let sp = Setpoints {
+            heading_rad: heading_sp,
+            depth_m: plan.depth_m,
+            speed_mps: plan.speed_mps,
+        };
         let cmd = ap.update(t_s, &est, sp);
         vehicle.actuate(&cmd);
         let truth = vehicle.truth_pose();
-        let true_cross = path.closest_between(truth.north_m, truth.east_m, los.along_m - 5.0, los.along_m + 5.0).cross_track_m;
-        let new_leg = 1 + waypoint_s.iter().skip(1).filter(|&&s| s <= follower.s_m + 1e-6).count();
+        let true_cross = path
+            .closest_between(
+                truth.north_m,
+                truth.east_m,
+                los.along_m - 5.0,
+                los.along_m + 5.0,
+            )
+            .cross_track_m;
+        let new_leg = 1 + waypoint_s
+            .iter()
+            .skip(1)
+            .filter(|&&s| s <= follower.s_m + 1e-6)
+            .count();
         let new_leg = new_leg.min(plan.waypoints.len().saturating_sub(1)).max(1);
         if new_leg != leg {
             changes.push(t_s);
@@ -139,5 +158,10 @@ pub fn run_plan<V: SteppedVehicle>(
         }
         vehicle.step_world(dt);
     }
-    Ok(RunLog { path, samples, waypoint_changes_s: changes, finished })
+    Ok(RunLog {
+        path,
+        samples,
+        waypoint_changes_s: changes,
+        finished,
+    })
 }

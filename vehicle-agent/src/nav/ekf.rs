@@ -6,7 +6,9 @@ use nalgebra::{SMatrix, SVector};
 use protocol::geo::LocalFrame;
 
 use super::config::NavConfig;
-use super::model::{self, MotionInputs, StateMatrix, StateVector, BIAS_R, D, E, N, PSI, STATE_DIM, U, V, W};
+use super::model::{
+    self, MotionInputs, StateMatrix, StateVector, BIAS_R, D, E, N, PSI, STATE_DIM, U, V, W,
+};
 use crate::hardware::{SensorKind, SensorReading, Stamped};
 use crate::pose::{wrap_angle, PoseEstimate};
 
@@ -15,10 +17,17 @@ use crate::pose::{wrap_angle, PoseEstimate};
 pub enum NavError {
     /// A field of a reading was NaN or infinite.
     #[error("{sensor:?} reading has a non-finite {field}")]
-    NonFinite { sensor: SensorKind, field: &'static str },
+    NonFinite {
+        sensor: SensorKind,
+        field: &'static str,
+    },
     /// The reading's time stamp is further behind the filter than it accepts.
     #[error("{sensor:?} reading at t={t_s} s is {lag_s} s older than the filter")]
-    Stale { sensor: SensorKind, t_s: f64, lag_s: f64 },
+    Stale {
+        sensor: SensorKind,
+        t_s: f64,
+        lag_s: f64,
+    },
     /// A GPS fix's latitude/longitude is outside the valid range.
     #[error("GPS fix lat={lat}, lon={lon} is not a valid position")]
     BadGpsPosition { lat: f64, lon: f64 },
@@ -172,8 +181,9 @@ impl Ekf {
         let max_step = self.config.max_predict_step_s.max(1e-3);
         while self.t_s < t_s {
             let dt = (t_s - self.t_s).min(max_step);
-            let gyro_fresh =
-                self.last_imu_t_s.is_some_and(|t_imu| self.t_s - t_imu <= self.config.imu_timeout_s);
+            let gyro_fresh = self
+                .last_imu_t_s
+                .is_some_and(|t_imu| self.t_s - t_imu <= self.config.imu_timeout_s);
             let mut inputs = self.inputs;
             inputs.gyro_valid = gyro_fresh;
             let (x, f) = model::propagate(&self.x, &inputs, dt);
@@ -210,11 +220,18 @@ impl Ekf {
     pub fn handle(&mut self, stamped: &Stamped<SensorReading>) -> Result<Applied, NavError> {
         let sensor = stamped.reading.sensor();
         if !stamped.t_s.is_finite() {
-            return Err(NavError::NonFinite { sensor, field: "time stamp" });
+            return Err(NavError::NonFinite {
+                sensor,
+                field: "time stamp",
+            });
         }
         let lag_s = self.t_s - stamped.t_s;
         if lag_s > self.config.max_reading_lag_s {
-            return Err(NavError::Stale { sensor, t_s: stamped.t_s, lag_s });
+            return Err(NavError::Stale {
+                sensor,
+                t_s: stamped.t_s,
+                lag_s,
+            });
         }
         let finite = |v: f64, field: &'static str| {
             if v.is_finite() {
@@ -277,13 +294,20 @@ impl Ekf {
                 finite(fix.lat, "latitude")?;
                 finite(fix.lon, "longitude")?;
                 if fix.lat.abs() > 90.0 || fix.lon.abs() > 180.0 {
-                    return Err(NavError::BadGpsPosition { lat: fix.lat, lon: fix.lon });
+                    return Err(NavError::BadGpsPosition {
+                        lat: fix.lat,
+                        lon: fix.lon,
+                    });
                 }
                 self.predict_to(stamped.t_s);
                 if self.x[D] > self.config.gps_max_depth_m {
                     return Ok(Applied::Ignored);
                 }
-                let std_m = if fix.std_m.is_finite() { fix.std_m.max(self.config.gps_min_std_m) } else { 10.0 };
+                let std_m = if fix.std_m.is_finite() {
+                    fix.std_m.max(self.config.gps_min_std_m)
+                } else {
+                    10.0
+                };
                 let (n, e) = self.origin.to_local(fix.lat, fix.lon);
                 let mut h = SMatrix::<f64, 2, STATE_DIM>::zeros();
                 h[(0, N)] = 1.0;
@@ -298,7 +322,9 @@ impl Ekf {
                 }
                 Ok(Applied::Ignored)
             }
-            SensorReading::Leak(_) | SensorReading::Battery(_) | SensorReading::Sonar(_) => Ok(Applied::Ignored),
+            SensorReading::Leak(_) | SensorReading::Battery(_) | SensorReading::Sonar(_) => {
+                Ok(Applied::Ignored)
+            }
         }
     }
 
@@ -372,7 +398,10 @@ impl Ekf {
 
     /// The current estimate, with position and heading covariance filled in.
     pub fn estimate(&self) -> PoseEstimate {
-        let yaw_rate = if self.last_imu_t_s.is_some_and(|t| self.t_s - t <= self.config.imu_timeout_s) {
+        let yaw_rate = if self
+            .last_imu_t_s
+            .is_some_and(|t| self.t_s - t <= self.config.imu_timeout_s)
+        {
             self.inputs.r_radps - self.x[BIAS_R]
         } else {
             0.0
@@ -390,7 +419,10 @@ impl Ekf {
             w_mps: self.x[W],
             yaw_rate_radps: yaw_rate,
             altitude_m: self.altitude_m,
-            cov_ne_m2: [[self.p[(N, N)], self.p[(N, E)]], [self.p[(E, N)], self.p[(E, E)]]],
+            cov_ne_m2: [
+                [self.p[(N, N)], self.p[(N, E)]],
+                [self.p[(E, N)], self.p[(E, E)]],
+            ],
             heading_var_rad2: self.p[(PSI, PSI)],
         }
     }

@@ -49,7 +49,11 @@ fn level_rotation(roll_rad: f64, pitch_rad: f64) -> [[f64; 3]; 3] {
     let (sp, cp) = roll_rad.sin_cos();
     let (st, ct) = pitch_rad.sin_cos();
     // R = Ry(theta) * Rx(phi)
-    [[ct, st * sp, st * cp], [0.0, cp, -sp], [-st, ct * sp, ct * cp]]
+    [
+        [ct, st * sp, st * cp],
+        [0.0, cp, -sp],
+        [-st, ct * sp, ct * cp],
+    ]
 }
 
 /// Heading rate from body rates (ZYX Euler kinematics), with the yaw bias removed.
