@@ -238,7 +238,7 @@ impl TestPlant {
         let cfg = self.config.clone();
         let rng = &mut self.rng;
         let mut out = Vec::new();
-        if self.tick % IMU_EVERY == 0 {
+        if due(self.tick, IMU_EVERY) {
             out.push(SensorReading::Imu(ImuReading {
                 gyro_radps: [
                     gauss(rng, cfg.gyro_std_radps),
@@ -250,12 +250,12 @@ impl TestPlant {
                 pitch_rad: self.pitch_rad + gauss(rng, cfg.attitude_std_rad),
             }));
         }
-        if self.tick % COMPASS_EVERY == 0 {
+        if due(self.tick, COMPASS_EVERY) {
             out.push(SensorReading::Compass(CompassReading {
                 heading_rad: wrap_angle(self.heading_rad + gauss(rng, cfg.compass_std_rad)),
             }));
         }
-        if self.tick % DVL_EVERY == 0 && cfg.dvl_on {
+        if due(self.tick, DVL_EVERY) && cfg.dvl_on {
             let (u, v, w) = self.ground_body_velocity();
             let rng = &mut self.rng;
             out.push(SensorReading::Dvl(DvlReading {
@@ -268,12 +268,12 @@ impl TestPlant {
             }));
         }
         let rng = &mut self.rng;
-        if self.tick % DEPTH_EVERY == 0 {
+        if due(self.tick, DEPTH_EVERY) {
             out.push(SensorReading::Depth(DepthReading {
                 depth_m: self.depth_m + gauss(rng, cfg.depth_std_m),
             }));
         }
-        if self.tick % GPS_EVERY == 0 && self.depth_m < GPS_DEPTH_M {
+        if due(self.tick, GPS_EVERY) && self.depth_m < GPS_DEPTH_M {
             let n = self.north_m + gauss(rng, cfg.gps_std_m);
             let e = self.east_m + gauss(rng, cfg.gps_std_m);
             let (lat, lon) = cfg.origin.to_geo(n, e);
@@ -316,4 +316,9 @@ impl Hardware for TestPlant {
     fn now_s(&self) -> f64 {
         self.time_s()
     }
+}
+
+/// Whether a sensor sampling every `every` plant steps delivers at step `tick`.
+fn due(tick: u64, every: u64) -> bool {
+    tick.checked_rem(every) == Some(0)
 }
