@@ -18,7 +18,7 @@ const SETTLE_S: f64 = 60.0;
 /// 2 m depth 4 m off that line (just after a GPS fix and a dive: position known to 0.3 m), in a
 /// 0.1 m/s current from the east (pushing west). No GPS during the run: the true cross-track
 /// error includes the dead-reckoning drift as well as the control error.
-fn follow_offset_line(seed: u64) -> RunLog {
+fn follow_offset_line(seed: u64, compensate_sideslip: bool) -> RunLog {
     let plant_cfg = PlantConfig {
         current_ne_mps: (0.0, -0.1),
         north_m: -10.0,
@@ -38,7 +38,7 @@ fn follow_offset_line(seed: u64) -> RunLog {
         guidance: LosGuidance { lookahead_m: 3.0 },
         control_dt_s: 0.02,
         max_duration_s: 180.0,
-        compensate_sideslip: true,
+        compensate_sideslip,
     };
     let initial = PoseEstimate {
         north_m: -10.0,
@@ -68,7 +68,7 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 #[test]
 fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m() {
     for seed in 1..=4 {
-        let log = follow_offset_line(seed);
+        let log = follow_offset_line(seed, true);
         let settled: Vec<_> = log.samples.iter().filter(|s| s.t_s >= SETTLE_S).collect();
         assert!(
             settled.len() > 5000 && log.samples.last().is_some_and(|s| s.t_s > 179.0),
@@ -81,6 +81,29 @@ fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m() {
         println!("seed {seed}: true cross-track RMS {xtrack:.3} m (estimated {xtrack_est:.3} m), depth RMS {depth:.3} m");
         assert!(xtrack <= 0.3, "seed {seed}: cross-track RMS {xtrack:.3} m");
         assert!(depth <= 0.1, "seed {seed}: depth RMS {depth:.3} m");
+    }
+}
+
+#[test]
+fn plain_los_sits_downstream_of_the_line_and_crab_compensation_removes_it() {
+    // Plain LOS balances the current with a standing error e = lookahead * tan(crab angle),
+    // 0.3 m here; steering the course over ground (sideslip from the DVL) removes it.
+    let mean_after_settling = |log: &RunLog| {
+        let v: Vec<f64> = log
+            .samples
+            .iter()
+            .filter(|s| s.t_s >= SETTLE_S)
+            .map(|s| s.cross_track_est_m)
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    for seed in [5, 6] {
+        let plain = mean_after_settling(&follow_offset_line(seed, false));
+        let crab = mean_after_settling(&follow_offset_line(seed, true));
+        println!("seed {seed}: mean cross-track plain LOS {plain:.3} m, with crab compensation {crab:.3} m");
+        // The current pushes west, to port of a northbound line: negative cross-track.
+        assert!(plain < -0.2, "plain LOS offset {plain:.3}");
+        assert!(crab.abs() < 0.05, "compensated offset {crab:.3}");
     }
 }
 

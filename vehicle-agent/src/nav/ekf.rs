@@ -12,6 +12,11 @@ use super::model::{
 use crate::hardware::{SensorKind, SensorReading, Stamped};
 use crate::pose::{wrap_angle, PoseEstimate};
 
+/// Shortest prediction step a configuration may ask for, s (guards against a zero step).
+const MIN_PREDICT_STEP_S: f64 = 1e-3;
+/// Sigma assumed for a GPS fix that reports a non-finite accuracy, m (an unaided fix).
+const GPS_UNKNOWN_STD_M: f64 = 10.0;
+
 /// Why a reading could not be used at all (as opposed to being gated as an outlier).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NavError {
@@ -178,7 +183,7 @@ impl Ekf {
         if !t_s.is_finite() {
             return;
         }
-        let max_step = self.config.max_predict_step_s.max(1e-3);
+        let max_step = self.config.max_predict_step_s.max(MIN_PREDICT_STEP_S);
         while self.t_s < t_s {
             let dt = (t_s - self.t_s).min(max_step);
             let gyro_fresh = self
@@ -203,7 +208,7 @@ impl Ekf {
         q[(E, E)] = pos;
         q[(D, D)] = pos;
         q[(PSI, PSI)] = if gyro_fresh {
-            let ct = inputs.pitch_rad.cos().max(0.1);
+            let ct = inputs.pitch_rad.cos().max(model::MIN_COS_PITCH);
             (c.gyro_noise_density / ct).powi(2) * dt_s
         } else {
             c.heading_walk_without_gyro_density.powi(2) * dt_s
@@ -306,7 +311,7 @@ impl Ekf {
                 let std_m = if fix.std_m.is_finite() {
                     fix.std_m.max(self.config.gps_min_std_m)
                 } else {
-                    10.0
+                    GPS_UNKNOWN_STD_M
                 };
                 let (n, e) = self.origin.to_local(fix.lat, fix.lon);
                 let mut h = SMatrix::<f64, 2, STATE_DIM>::zeros();

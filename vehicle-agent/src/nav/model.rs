@@ -30,7 +30,7 @@ pub type StateVector = SVector<f64, STATE_DIM>;
 pub type StateMatrix = SMatrix<f64, STATE_DIM, STATE_DIM>;
 
 /// Smallest |cos(pitch)| used in the Euler-rate equation (keeps it finite near +-90 deg pitch).
-const MIN_COS_PITCH: f64 = 0.1;
+pub(crate) const MIN_COS_PITCH: f64 = 0.1;
 
 /// The inputs that drive a prediction: body rates and attitude from the IMU/AHRS.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
