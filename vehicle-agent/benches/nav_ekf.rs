@@ -1,6 +1,6 @@
 //! Cost of the EKF and the control cascade per second of vehicle time at SAM's sensor rates
 //! (IMU 50 Hz, compass 10 Hz, DVL and depth 5 Hz) and 50 Hz control.
-//! Run: `cargo bench -p vehicle-agent --bench nav_ekf`.
+//! Run: `cargo bench -p vehicle-agent --bench nav_ekf` (or `--profile dev` to reuse the test build).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
