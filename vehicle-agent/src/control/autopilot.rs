@@ -26,11 +26,14 @@ pub struct Setpoints {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct AutopilotConfig {
-    /// Heading error (rad) -> yaw-rate set-point (rad/s). SAM: Kp 1.0.
+    /// Heading error (rad) -> yaw-rate set-point (rad/s). SAM: Kp 1.0; 0.5 here keeps the
+    /// heading loop slower than the yaw-rate loop on a hull with a 5 s yaw time constant
+    /// (the simulator's SAM model; checked on it and on `control::plant`).
     pub heading: PidGains,
     /// Largest yaw-rate set-point, rad/s (SAM +-0.5; our plant reaches about 0.3 at 1 m/s).
     pub max_yaw_rate_radps: f64,
-    /// Yaw-rate error (rad/s) -> thrust-vector yaw (rad), positive turns to starboard.
+    /// Yaw-rate error (rad/s) -> thrust-vector yaw (rad), positive turns to starboard. SAM:
+    /// Kp -0.5 (opposite sign convention); Kp 2.0, Ki 0.5 here: the rate loop must be the fastest.
     pub yaw_rate: PidGains,
     /// Depth error (m, positive = too shallow) -> nose-down pitch set-point (rad). SAM: Kp 0.8,
     /// Ki 0.008, Kd 0.008.
@@ -59,14 +62,14 @@ impl Default for AutopilotConfig {
     fn default() -> Self {
         Self {
             heading: PidGains {
-                kp: 1.0,
+                kp: 0.5,
                 ki: 0.0,
                 kd: 0.0,
             },
             max_yaw_rate_radps: 0.3,
             yaw_rate: PidGains {
-                kp: 0.6,
-                ki: 0.3,
+                kp: 2.0,
+                ki: 0.5,
                 kd: 0.0,
             },
             depth: PidGains {
