@@ -47,6 +47,8 @@ pub struct VehicleView {
     pub id: String,
     pub online: bool,
     pub last_seen_unix_s: Option<f64>,
+    /// Vehicle-clock time of the telemetry shown.
+    pub fix_time_unix_s: Option<f64>,
     pub lat: Option<f64>,
     pub lon: Option<f64>,
     pub depth_m: Option<f64>,
@@ -239,6 +241,7 @@ fn view(id: &str, record: &VehicleRecord) -> VehicleView {
         id: id.to_string(),
         online: record.online,
         last_seen_unix_s: record.last_seen_unix_s,
+        fix_time_unix_s: t.map(|t| t.time_unix_s),
         lat: t.map(|t| t.lat),
         lon: t.map(|t| t.lon),
         depth_m: t.map(|t| t.depth_m),
