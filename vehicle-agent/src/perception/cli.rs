@@ -1,15 +1,148 @@
-//! `vehicle-agent sss ...`: sidescan perception on recorded data.
+//! `vehicle-agent sss ...`: sidescan perception on recorded data (the imperative shell: file IO,
+//! printing, timing). The algorithms live in the sibling modules and never do IO themselves.
+
+use super::changepoint::{window_changepoint, RUPTURES_DEFAULT_JUMP};
+use super::detector::SidescanDetector;
+use crate::hardware::{Side, SonarPing};
+use anyhow::{bail, Context};
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// Sidescan subcommands.
 #[derive(Debug, clap::Subcommand)]
 pub enum SssCommand {
-    /// Placeholder until perception lands.
-    Info,
+    /// Print, per input line, the change point ruptures' Window(width=W, model="l2", jump=J)
+    /// .fit(signal).predict(n_bkps=1)[0] returns (the line's length when there is none).
+    Changepoints {
+        /// Full window 2t, as ruptures' `width`.
+        #[arg(long)]
+        width: usize,
+        /// Sub-sampling step; ruptures' default is 5 (Kelpie's detector uses 1).
+        #[arg(long, default_value_t = RUPTURES_DEFAULT_JUMP)]
+        jump: usize,
+        /// CSV file: one signal per line, comma-separated numbers.
+        #[arg(long)]
+        input: PathBuf,
+    },
+    /// Detect nadir, rope and buoy per ping; print one JSON line per detection.
+    Detect {
+        /// CSV file: lines `port|starboard,s0,s1,...`.
+        #[arg(long)]
+        input: PathBuf,
+        /// Slant range the samples cover, m (resolution = range / samples).
+        #[arg(long, default_value_t = 50.0)]
+        range_m: f64,
+    },
+    /// Time Kelpie against the Python peers (ruptures, scikit-learn) on the same inputs and
+    /// print a table of times, ratios and accuracy. Run with --release for real figures.
+    Bench {
+        /// Python with ruptures and scikit-learn (default: $KELPIE_PYTHON, then .venv/bin/python3).
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// Fewer and shorter inputs (for a smoke test).
+        #[arg(long)]
+        quick: bool,
+    },
 }
 
 impl SssCommand {
     /// Run the subcommand.
     pub fn run(self) -> anyhow::Result<()> {
-        anyhow::bail!("sidescan perception is not built yet")
+        match self {
+            SssCommand::Changepoints { width, jump, input } => {
+                let text = read(&input)?;
+                let stdout = std::io::stdout();
+                let mut out = stdout.lock();
+                for (n, line) in numbered_lines(&text) {
+                    let signal = parse_numbers(line, n)?;
+                    let k = window_changepoint(&signal, width, jump)
+                        .with_context(|| format!("line {n}"))?;
+                    writeln!(out, "{}", k.unwrap_or(signal.len()))?;
+                }
+                Ok(())
+            }
+            SssCommand::Detect { input, range_m } => {
+                let text = read(&input)?;
+                let mut det = SidescanDetector::default();
+                let stdout = std::io::stdout();
+                let mut out = stdout.lock();
+                for (n, line) in numbered_lines(&text) {
+                    let (side, rest) = line.split_once(',').unwrap_or((line, ""));
+                    let side = match side.trim() {
+                        "port" => Side::Port,
+                        "starboard" => Side::Starboard,
+                        other => bail!("line {n}: side must be port or starboard, found {other:?}"),
+                    };
+                    let samples: Vec<f32> = parse_numbers(rest, n)?
+                        .into_iter()
+                        .map(|v| v as f32)
+                        .collect();
+                    let ping = SonarPing {
+                        side,
+                        range_m,
+                        samples,
+                    };
+                    let found = det.detect(&ping).with_context(|| format!("line {n}"))?;
+                    for d in found.iter() {
+                        let mut v = serde_json::to_value(d)?;
+                        if let Some(o) = v.as_object_mut() {
+                            o.insert("ping".into(), n.into());
+                            o.insert("side".into(), serde_json::to_value(side)?);
+                        }
+                        writeln!(out, "{v}")?;
+                    }
+                }
+                Ok(())
+            }
+            SssCommand::Bench { python, quick } => {
+                let python = match python {
+                    Some(p) => p,
+                    None => peer_python()?,
+                };
+                super::cli_bench::run(&python, quick)
+            }
+        }
     }
+}
+
+fn read(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
+}
+
+/// Non-blank lines with their 1-based numbers.
+fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| (i + 1, l))
+}
+
+/// Comma-separated numbers of line `n`, naming the first that does not parse.
+fn parse_numbers(line: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+    if line.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    line.split(',')
+        .enumerate()
+        .map(|(i, s)| {
+            s.trim()
+                .parse::<f64>()
+                .with_context(|| format!("line {n}, field {}: {s:?} is not a number", i + 1))
+        })
+        .collect()
+}
+
+/// The Python interpreter holding the peers: $KELPIE_PYTHON, else <workspace>/.venv/bin/python3.
+pub fn peer_python() -> anyhow::Result<PathBuf> {
+    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
+        return Ok(PathBuf::from(p));
+    }
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
+    if p.exists() {
+        return Ok(p);
+    }
+    bail!(
+        "the Python peers are missing: set KELPIE_PYTHON or create .venv with ruptures and scikit-learn \
+         (see the README's test command)"
+    )
 }

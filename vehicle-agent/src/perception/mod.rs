@@ -1,2 +1,23 @@
 //! Sidescan perception: change points, detection to position, buoy clustering, rope RANSAC, farm map.
+//!
+//! Plain synchronous functions of their inputs: no clock, IO or threads. Ground truth never enters;
+//! pings come from the [`crate::hardware::Hardware`] stream and poses from the navigation filter.
+pub mod changepoint;
 pub mod cli;
+pub mod cli_bench;
+pub mod detector;
+pub mod error;
+pub mod farm_map;
+pub mod metrics;
+pub mod projection;
+pub mod rope;
+pub mod synth;
+pub mod vbgmm;
+
+pub use changepoint::{window_breakpoints, window_changepoint, ChangepointWorkspace};
+pub use detector::{Detection, DetectionKind, PingDetections, SidescanConfig, SidescanDetector};
+pub use error::PerceptionError;
+pub use farm_map::{FarmLine, FarmMap, FarmMapFit, MapBuoy};
+pub use projection::project;
+pub use rope::{offset_path, ransac_line, OffsetPath, RopeLine, RopeTracker, RopeTrackerConfig};
+pub use vbgmm::{fit_vbgmm, BuoyClusterer, Component, Mixture, VbgmmConfig};

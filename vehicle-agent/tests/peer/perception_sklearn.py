@@ -1,0 +1,65 @@
+"""Peer for Kelpie's buoy clustering and rope RANSAC: scikit-learn.
+
+Usage:
+  perception_sklearn.py gmm MEAN_PRECISION_PRIOR INPUT.csv...
+      INPUT: one "north,east" point per line. BayesianGaussianMixture(n_components=8,
+      random_state=0), defaults otherwise (MEAN_PRECISION_PRIOR "default" keeps sklearn's).
+      Prints {"results": [{"labels": [...], "means": [[n, e], ...], "weights": [...],
+      "seconds": fit time}, ...]}, one per input file.
+  perception_sklearn.py ransac INPUT.csv
+      INPUT: one set per line, "n0,e0,n1,e1,...". RANSACRegressor() defaults, y on x with x the
+      axis of larger spread (the favourable choice for a regression). Prints
+      {"lines": [[point_n, point_e, dir_n, dir_e], ...], "seconds": [fit time per set]}.
+"""
+import json
+import sys
+import time
+
+import numpy as np
+from sklearn.linear_model import RANSACRegressor
+from sklearn.mixture import BayesianGaussianMixture
+
+
+def gmm(mpp, paths):
+    kw = {} if mpp == "default" else {"mean_precision_prior": float(mpp)}
+    results = []
+    for path in paths:
+        x = np.loadtxt(path, delimiter=",", ndmin=2)
+        model = BayesianGaussianMixture(n_components=8, random_state=0, **kw)
+        t0 = time.perf_counter()
+        model.fit(x)
+        dt = time.perf_counter() - t0
+        labels = model.predict(x)
+        results.append({"labels": labels.tolist(), "means": model.means_.tolist(),
+                        "weights": model.weights_.tolist(), "seconds": dt})
+    json.dump({"results": results}, sys.stdout)
+
+
+def ransac(path):
+    lines, seconds = [], []
+    with open(path) as f:
+        for row in f:
+            row = row.strip()
+            if not row:
+                continue
+            v = np.array([float(s) for s in row.split(",")]).reshape(-1, 2)
+            ax = 0 if np.ptp(v[:, 0]) >= np.ptp(v[:, 1]) else 1
+            xs, ys = v[:, ax].reshape(-1, 1), v[:, 1 - ax]
+            t0 = time.perf_counter()
+            r = RANSACRegressor().fit(xs, ys)
+            seconds.append(time.perf_counter() - t0)
+            a, b = float(r.estimator_.coef_[0]), float(r.estimator_.intercept_)
+            x0 = float(np.mean(xs[r.inlier_mask_]))
+            p = [x0, a * x0 + b]
+            d = np.array([1.0, a]) / np.hypot(1.0, a)
+            if ax == 1:
+                p, d = p[::-1], d[::-1]
+            lines.append([p[0], p[1], float(d[0]), float(d[1])])
+    json.dump({"lines": lines, "seconds": seconds}, sys.stdout)
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "gmm":
+        gmm(sys.argv[2], sys.argv[3:])
+    else:
+        ransac(sys.argv[2])
