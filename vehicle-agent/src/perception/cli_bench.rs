@@ -130,7 +130,7 @@ pub struct ClusterScore {
     pub inlier_ari: f64,
 }
 
-/// Score labels (`usize::MAX` = background) and means against a buoy set's truth.
+/// Score labels and means against a buoy set's truth.
 pub fn score_clustering(set: &BuoySet, labels: &[usize], means: &[[f64; 2]]) -> ClusterScore {
     let (mut t, mut l) = (Vec::new(), Vec::new());
     for (truth, &lab) in set.truth.iter().zip(labels) {

@@ -100,8 +100,10 @@ pub struct Mixture {
     pub components: Vec<Component>,
     /// Expected weight of the background (outlier) component.
     pub outlier_weight: f64,
-    /// Per input point: its most responsible component, `None` for background.
+    /// Per input point: its most responsible Gaussian component (`None` only without components).
     pub labels: Vec<Option<usize>>,
+    /// Per input point: whether the background explains it better than any buoy (an outlier).
+    pub outliers: Vec<bool>,
     pub iterations: usize,
     pub converged: bool,
 }
@@ -339,7 +341,7 @@ pub fn fit_vbgmm(
     }
 
     // Labels from the final parameters.
-    let labels = label(&xs, &params, bg_alpha, log_area, config);
+    let (labels, outliers) = label(&xs, &params, bg_alpha, log_area, config);
     let total_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
         + if config.outlier_component {
             bg_alpha
@@ -367,6 +369,7 @@ pub fn fit_vbgmm(
         components,
         outlier_weight,
         labels,
+        outliers,
         iterations,
         converged,
     })
@@ -430,13 +433,14 @@ fn prune(params: &mut Vec<Params>, config: &VbgmmConfig) {
     *params = kept;
 }
 
+/// Most responsible Gaussian per point, and whether the background beats it.
 fn label(
     xs: &[Vector2<f64>],
     params: &[Params],
     bg_alpha: f64,
     log_area: f64,
     config: &VbgmmConfig,
-) -> Vec<Option<usize>> {
+) -> (Vec<Option<usize>>, Vec<bool>) {
     let sum_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
         + if config.outlier_component {
             bg_alpha
@@ -464,7 +468,7 @@ fn label(
     };
     xs.iter()
         .map(|x| {
-            let mut best = (bg, None);
+            let mut best = (f64::NEG_INFINITY, None);
             for (j, (c, inv)) in consts.iter().enumerate() {
                 let d = x - params[j].mean;
                 let l = c - 0.5 * (d.transpose() * inv * d)[(0, 0)];
@@ -472,9 +476,9 @@ fn label(
                     best = (l, Some(j));
                 }
             }
-            best.1
+            (best.1, bg > best.0)
         })
-        .collect()
+        .unzip()
 }
 
 fn nearest(centres: &[Vector2<f64>], x: &Vector2<f64>) -> (usize, f64) {
@@ -652,9 +656,18 @@ mod tests {
             }
             let flagged = truth
                 .iter()
-                .zip(&mix.labels)
-                .filter(|(t, l)| t.is_none() && l.is_none())
+                .zip(&mix.outliers)
+                .filter(|(t, o)| t.is_none() && **o)
                 .count();
+            let wrongly = truth
+                .iter()
+                .zip(&mix.outliers)
+                .filter(|(t, o)| t.is_some() && **o)
+                .count();
+            assert!(
+                wrongly <= 10,
+                "seed {seed}: {wrongly} of 360 inliers flagged as outliers"
+            );
             assert!(
                 flagged >= 25,
                 "seed {seed}: only {flagged} of 40 outliers flagged"

@@ -7,7 +7,7 @@ Usage:
       Prints {"results": [{"labels": [...], "means": [[n, e], ...], "weights": [...],
       "seconds": fit time}, ...]}, one per input file.
   perception_sklearn.py ransac INPUT.csv
-      INPUT: one set per line, "n0,e0,n1,e1,...". RANSACRegressor() defaults, y on x with x the
+      INPUT: one set per line, "n0,e0,n1,e1,...". RANSACRegressor() defaults (random_state=0 for repeatability), y on x with x the
       axis of larger spread (the favourable choice for a regression). Prints
       {"lines": [[point_n, point_e, dir_n, dir_e], ...], "seconds": [fit time per set]}.
 """
@@ -46,7 +46,7 @@ def ransac(path):
             ax = 0 if np.ptp(v[:, 0]) >= np.ptp(v[:, 1]) else 1
             xs, ys = v[:, ax].reshape(-1, 1), v[:, 1 - ax]
             t0 = time.perf_counter()
-            r = RANSACRegressor().fit(xs, ys)
+            r = RANSACRegressor(random_state=0).fit(xs, ys)
             seconds.append(time.perf_counter() - t0)
             a, b = float(r.estimator_.coef_[0]), float(r.estimator_.intercept_)
             x0 = float(np.mean(xs[r.inlier_mask_]))
