@@ -142,6 +142,27 @@ impl ChangepointWorkspace {
         Ok(self.select(signal, &plan, tol, 1).first().copied())
     }
 
+    /// The candidate of highest discrepancy (ties to the smallest index), `None` when the curve is
+    /// zero everywhere. Unlike ruptures it needs no strict local peak, so exact plateaus in
+    /// noiseless data still give an answer.
+    pub fn argmax_discrepancy(
+        &mut self,
+        signal: &[f64],
+        width: usize,
+        jump: usize,
+    ) -> Result<Option<usize>, PerceptionError> {
+        let plan = plan(signal, width, jump, 1)?;
+        self.fast_scores(signal, &plan);
+        let (mut best, mut best_v) = (None, 0.0);
+        for (i, &v) in self.fast.iter().enumerate() {
+            if v > best_v {
+                best_v = v;
+                best = Some(plan.first + i * plan.jump);
+            }
+        }
+        Ok(best)
+    }
+
     /// As [`window_breakpoints`], reusing this workspace's buffers.
     pub fn breakpoints(
         &mut self,
@@ -256,6 +277,9 @@ impl ChangepointWorkspace {
     fn select(&mut self, signal: &[f64], plan: &Plan, tol: f64, n_bkps: usize) -> Vec<usize> {
         let m = plan.count;
         self.peaks.clear();
+        if m == 0 {
+            return Vec::new();
+        }
         for i in 0..m {
             let mut is_peak = true;
             for s in 1..=plan.order {

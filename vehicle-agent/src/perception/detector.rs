@@ -178,7 +178,13 @@ impl SidescanDetector {
         let half = c.nadir_width / 2;
         if s.len() > c.nadir_search_start {
             let region = &s[c.nadir_search_start..];
-            if let Ok(Some(k)) = self.workspace.changepoint(region, c.nadir_width, c.jump) {
+            let cp = match self.workspace.changepoint(region, c.nadir_width, c.jump) {
+                Ok(None) => self
+                    .workspace
+                    .argmax_discrepancy(region, c.nadir_width, c.jump),
+                other => other,
+            };
+            if let Ok(Some(k)) = cp {
                 let before: f64 = region[k - half..k].iter().sum();
                 let ratio = mean_ratio(&region[k..k + half], before, half);
                 if ratio >= c.nadir_min_ratio {
@@ -193,7 +199,15 @@ impl SidescanDetector {
         if end > start {
             let region = &s[start..end];
             // Pass 2a: a rope, a short bright return.
-            if let Ok(Some(k)) = self.workspace.changepoint(region, c.rope_width, c.jump) {
+            // ruptures' strict peak search finds nothing when an exact tie straddles the spike
+            // (noiseless data); then the highest discrepancy nearest the vehicle stands in.
+            let cp = match self.workspace.changepoint(region, c.rope_width, c.jump) {
+                Ok(None) => self
+                    .workspace
+                    .argmax_discrepancy(region, c.rope_width, c.jump),
+                other => other,
+            };
+            if let Ok(Some(k)) = cp {
                 let h = c.rope_width / 2;
                 // The change point marks an edge of the spike; the brightest sample in its window is
                 // the rope (the original took the edge itself +-1, which can miss a 1-sample spike).
@@ -314,6 +328,27 @@ mod tests {
             assert_eq!(d.rope, None, "seed {seed}");
             assert_eq!(d.buoy, None, "seed {seed}");
         }
+    }
+
+    #[test]
+    fn a_noiseless_symmetric_spike_is_still_found() {
+        let mut samples = vec![0.05f32; 1000];
+        samples[300] = 0.9;
+        samples[301] = 0.9;
+        for s in samples.iter_mut().skip(700) {
+            *s = 0.6;
+        }
+        let p = SonarPing {
+            side: Side::Port,
+            range_m: 50.0,
+            samples,
+        };
+        let d = SidescanDetector::default().detect(&p).unwrap();
+        assert!(
+            matches!(d.rope, Some(r) if r.index == 300 || r.index == 301),
+            "{d:?}"
+        );
+        assert_eq!(d.nadir.map(|n| n.index), Some(700));
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod detector;
 pub mod error;
 pub mod farm_map;
 pub mod metrics;
+pub mod pipeline;
 pub mod projection;
 pub mod rope;
 pub mod synth;
@@ -18,6 +19,7 @@ pub use changepoint::{window_breakpoints, window_changepoint, ChangepointWorkspa
 pub use detector::{Detection, DetectionKind, PingDetections, SidescanConfig, SidescanDetector};
 pub use error::PerceptionError;
 pub use farm_map::{FarmLine, FarmMap, FarmMapFit, MapBuoy};
+pub use pipeline::{farm_lines, map_message, LocatedDetection, Perception, PipelineConfig};
 pub use projection::project;
 pub use rope::{offset_path, ransac_line, OffsetPath, RopeLine, RopeTracker, RopeTrackerConfig};
 pub use vbgmm::{fit_vbgmm, BuoyClusterer, Component, Mixture, VbgmmConfig};

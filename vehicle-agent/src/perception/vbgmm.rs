@@ -605,11 +605,11 @@ mod tests {
     use super::*;
     use rand_distr::{Distribution, Normal};
 
+    /// Points, their true buoy (None = outlier), the buoys.
+    type Truthed = (Vec<[f64; 2]>, Vec<Option<usize>>, Vec<[f64; 2]>);
+
     /// 8 buoys on two lines, `n` detections, 10 % uniform outliers. Returns points and truth labels.
-    pub(crate) fn buoy_set(
-        seed: u64,
-        n: usize,
-    ) -> (Vec<[f64; 2]>, Vec<Option<usize>>, Vec<[f64; 2]>) {
+    fn buoy_set(seed: u64, n: usize) -> Truthed {
         let buoys: Vec<[f64; 2]> = (0..8)
             .map(|i| [(i % 4) as f64 * 10.0, (i / 4) as f64 * 8.0])
             .collect();
