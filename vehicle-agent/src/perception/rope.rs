@@ -17,6 +17,12 @@ pub const DEFAULT_ROPE_MIN_COUNT: usize = 16;
 /// Offset of the followed path from the rope (smarc_missions), m.
 pub const DEFAULT_STANDOFF_M: f64 = 3.0;
 
+/// Confidence of having drawn one all-inlier sample before stopping (scikit-learn's
+/// stop_probability default).
+const STOP_PROBABILITY: f64 = 0.99;
+/// Fewest hypotheses drawn even when the first ones look perfect.
+const MIN_TRIALS: usize = 20;
+
 /// RANSAC and window parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RopeTrackerConfig {
@@ -26,7 +32,8 @@ pub struct RopeTrackerConfig {
     pub min_count: usize,
     /// Perpendicular distance within which a point supports a line, m.
     pub inlier_threshold_m: f64,
-    /// Hypotheses drawn (scikit-learn's default max_trials is 100).
+    /// Most hypotheses drawn (scikit-learn's default max_trials is 100); fewer once the inlier
+    /// ratio makes an all-inlier draw 99 % certain.
     pub max_trials: usize,
     /// Seed of the hypothesis sampler.
     pub seed: u64,
@@ -195,7 +202,10 @@ pub fn ransac_line(
     let thr2 = inlier_threshold_m * inlier_threshold_m;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut best: Option<([f64; 2], [f64; 2], f64)> = None;
-    for _ in 0..max_trials.max(1) {
+    let mut needed = max_trials.max(1);
+    let mut trial = 0;
+    while trial < needed {
+        trial += 1;
         let i = rng.random_range(0..n);
         let mut j = rng.random_range(0..n - 1);
         if j >= i {
@@ -217,6 +227,19 @@ pub fn ransac_line(
             .sum();
         if best.is_none_or(|b| cost < b.2) {
             best = Some((p, dir, cost));
+            // Stop once an all-inlier sample was drawn with STOP_PROBABILITY (scikit-learn's rule).
+            let inliers = points
+                .iter()
+                .filter(|r| {
+                    let d = -(r[0] - p[0]) * dir[1] + (r[1] - p[1]) * dir[0];
+                    d * d <= thr2
+                })
+                .count();
+            let w = inliers as f64 / n as f64;
+            let dynamic = ((1.0 - STOP_PROBABILITY).ln() / (1.0 - w * w).ln()).ceil();
+            if dynamic.is_finite() && dynamic >= 0.0 {
+                needed = needed.min((dynamic as usize).max(MIN_TRIALS));
+            }
         }
     }
     let Some((mut p, mut dir, _)) = best else {
