@@ -1,8 +1,9 @@
 //! Simulator speed: simulated seconds per wall second on one core, for dynamics + every sensor +
 //! the sidescan at 10 Hz x 2 sides x 1000 samples (kristineberg, vehicle following a line).
 //!
-//! Run: `cargo bench -p vehicle-agent --bench sim`. The ratio is printed as
-//! "real-time factor"; criterion's own figure is the wall time of one 60 s simulated run.
+//! Run: `cargo bench -p vehicle-agent --bench sim`. The ratio is printed as "real-time factor",
+//! per wall second and per on-CPU second (the machine may be shared); criterion's own figure is
+//! the wall time of one 60 s simulated run.
 
 use std::time::{Duration, Instant};
 
@@ -49,16 +50,34 @@ fn bench(c: &mut Criterion) {
     });
     group.finish();
 
-    // The headline figure, measured directly over a few runs.
-    let runs = 5;
-    let start = Instant::now();
+    // The headline figure, measured directly over a few runs: per wall second, and per second
+    // this thread actually ran on a core (the machine may be shared).
+    let runs = 10;
+    let (start, cpu_start) = (Instant::now(), thread_cpu_s());
     let mut readings = 0;
     for seed in 0..runs {
         readings += run_once(&scenario, seed);
     }
     let wall = start.elapsed().as_secs_f64();
-    let factor = runs as f64 * RUN_S / wall;
-    println!("sim real-time factor: {factor:.0}x ({runs} x {RUN_S} s simulated in {wall:.3} s wall, {readings} readings)");
+    let simulated = runs as f64 * RUN_S;
+    println!(
+        "sim real-time factor: {:.0}x per wall second ({runs} x {RUN_S} s simulated in {wall:.3} s, {readings} readings)",
+        simulated / wall
+    );
+    if let (Some(a), Some(b)) = (cpu_start, thread_cpu_s()) {
+        println!(
+            "sim real-time factor: {:.0}x per on-CPU second of one core ({:.3} s on CPU)",
+            simulated / (b - a),
+            b - a
+        );
+    }
+}
+
+/// Time this thread has spent running on a CPU, s (Linux schedstat), if available.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 criterion_group!(benches, bench);

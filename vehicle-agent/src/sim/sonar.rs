@@ -29,6 +29,9 @@ const TABLE_SIZE: usize = 4096;
 const TABLE_MASK: u64 = (TABLE_SIZE - 1) as u64;
 /// Entries of the beam-pattern table over sin(depression) in [-1, 1].
 const GAIN_TABLE_SIZE: usize = 1024;
+/// Entries of the seabed-scatter tables over sin(grazing) in [0, 1] (fine: the specular lobe
+/// changes quickly near normal incidence).
+const SCATTER_TABLE_SIZE: usize = 8192;
 /// 8-bit samples (SAM's DeepVision gives 1000 8-bit samples per side).
 const QUANTIZATION_LEVELS: f32 = 255.0;
 
@@ -84,7 +87,7 @@ impl Default for SonarParams {
             beam_tilt_rad: 30f64.to_radians(),
             beam_half_width_rad: 40f64.to_radians(),
             beam_floor: 0.25,
-            seabed_reflectivity: 0.8,
+            seabed_reflectivity: 0.5,
             specular_strength: 0.6,
             specular_width_rad: 15f64.to_radians(),
             attenuation_length_m: 60.0,
@@ -96,7 +99,7 @@ impl Default for SonarParams {
             rope_strength: 0.8,
             rope_return_sigma_m: 0.04,
             kelp_strength: 0.12,
-            kelp_shadow: 0.5,
+            kelp_shadow: 0.3,
             buoy_strength: 1.0,
             anchor_strength: 0.9,
             anchor_size_m: 0.5,
@@ -145,15 +148,23 @@ pub struct Sidescan {
     params: SonarParams,
     /// Beam gain over sin(depression) in [-1, 1].
     gain_table: Vec<f32>,
-    /// exp(-r / attenuation length) per sample.
-    attenuation: Vec<f32>,
+    /// Seabed reflectivity x exp(-r / attenuation length) per sample.
+    seabed_level: Vec<f32>,
+    /// Seabed scatter over sin(grazing) when flat: beam gain x sin(grazing) + specular lobe.
+    flat_scatter_table: Vec<f32>,
+    /// The specular lobe alone over sin(grazing).
+    specular_table: Vec<f32>,
     /// Rayleigh-amplitude speckle with mean 1, with the multiplicative noise folded in.
     speckle_table: Vec<f32>,
     /// Standard normal draws.
     normal_table: Vec<f32>,
     rng: ChaCha8Rng,
     targets: Vec<Target>,
-    background: Vec<f32>,
+    /// 1 / slant range per sample.
+    inv_range: Vec<f64>,
+    /// Per-ping scratch: target returns added, shadow factors.
+    extra: Vec<f32>,
+    shade: Vec<f32>,
 }
 
 impl Sidescan {
@@ -180,8 +191,22 @@ impl Sidescan {
                 beam_gain(&params, s.asin()) as f32
             })
             .collect();
-        let attenuation = (0..samples)
-            .map(|i| (-(i as f64 + 0.5) * resolution_m / params.attenuation_length_m).exp() as f32)
+        let seabed_level = (0..samples)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * resolution_m;
+                (params.seabed_reflectivity * (-r / params.attenuation_length_m).exp()) as f32
+            })
+            .collect();
+        let specular = |sin_grazing: f64| {
+            let incidence = sin_grazing.clamp(0.0, 1.0).acos() / params.specular_width_rad;
+            params.specular_strength * (-incidence * incidence).exp()
+        };
+        let grid = |i: usize| i as f64 / (SCATTER_TABLE_SIZE - 1) as f64;
+        let flat_scatter_table = (0..SCATTER_TABLE_SIZE)
+            .map(|i| (beam_gain(&params, grid(i).asin()) * grid(i) + specular(grid(i))) as f32)
+            .collect();
+        let specular_table = (0..SCATTER_TABLE_SIZE)
+            .map(|i| specular(grid(i)) as f32)
             .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0x50_4E);
@@ -191,12 +216,18 @@ impl Sidescan {
             resolution_m,
             params,
             gain_table,
-            attenuation,
+            seabed_level,
+            flat_scatter_table,
+            specular_table,
             speckle_table,
             normal_table,
             rng,
             targets: Vec::new(),
-            background: vec![0.0; samples],
+            inv_range: (0..samples)
+                .map(|i| 1.0 / ((i as f64 + 0.5) * resolution_m))
+                .collect(),
+            extra: vec![0.0; samples],
+            shade: vec![1.0; samples],
         }
     }
 
@@ -243,63 +274,14 @@ impl Sidescan {
         let phase0: f64 = self.rng.random_range(0.0..std::f64::consts::TAU);
         let (mut cs, mut sn) = (phase0.cos() as f32, phase0.sin() as f32);
         let (rot_c, rot_s) = (omega.cos() as f32, omega.sin() as f32);
-        let reflect = p.seabed_reflectivity;
-        let specular = p.specular_strength;
-        let spec_width = p.specular_width_rad;
-        // Beyond three lobe widths from the normal the specular part is negligible.
-        let spec_min_sin_grazing = (std::f64::consts::FRAC_PI_2 - 3.0 * spec_width)
-            .max(0.0)
-            .sin();
         let res = self.resolution_m;
-
-        // Seabed (no noise yet) into `background`.
-        for i in 0..self.samples {
-            let r = (i as f64 + 0.5) * res;
-            self.background[i] = if r < first_return_m {
-                0.0
-            } else {
-                let y = (-altitude * slope
-                    + ((1.0 + slope * slope) * r * r - altitude * altitude)
-                        .max(0.0)
-                        .sqrt())
-                    / (1.0 + slope * slope);
-                let sin_depression = (altitude + slope * y) / r;
-                let sin_grazing = foot_m / r;
-                let mut scatter = self.gain(sin_depression) * sin_grazing;
-                if sin_grazing > spec_min_sin_grazing {
-                    let incidence = sin_grazing.min(1.0).acos() / spec_width;
-                    scatter += specular * (-incidence * incidence).exp();
-                }
-                (reflect * scatter) as f32 * self.attenuation[i]
-            };
-        }
-        for t in &self.targets {
-            if let Target::Shadow { from_m, to_m, keep } = *t {
-                let (a, b) = self.index_span(from_m, to_m);
-                for v in &mut self.background[a..b] {
-                    *v *= keep as f32;
-                }
-            }
-        }
-
-        // Speckle, water column, noise and motor interference, sample by sample.
+        let n = self.samples;
         let water = p.water_level as f32;
-        let mut out = Vec::with_capacity(self.samples);
-        for i in 0..self.samples {
-            let bits = self.rng.next_u64();
-            let speckle = self.speckle_table[(bits & TABLE_MASK) as usize];
-            let normal = self.normal_table[((bits >> 12) & TABLE_MASK) as usize];
-            let v = self.background[i] * speckle
-                + water
-                + noise_std * normal
-                + motor_pattern * (1.0 + cs);
-            let (c2, s2) = (cs * rot_c - sn * rot_s, sn * rot_c + cs * rot_s);
-            cs = c2;
-            sn = s2;
-            out.push(v);
-        }
 
-        // Targets on top, each with its own speckle.
+        // Targets (added, each with its own speckle) and shadows (multiplied) into per-sample
+        // buffers first, so the main loop makes one pass.
+        self.extra.iter_mut().for_each(|v| *v = 0.0);
+        self.shade.iter_mut().for_each(|v| *v = 1.0);
         for k in 0..self.targets.len() {
             match self.targets[k] {
                 Target::Point {
@@ -310,10 +292,9 @@ impl Sidescan {
                     let (a, b) = self
                         .index_span(range_m - 3.0 * sigma_m - res, range_m + 3.0 * sigma_m + res);
                     let fluct = self.speckle(0.25);
-                    for (i, v) in out.iter_mut().enumerate().take(b).skip(a) {
-                        let r = (i as f64 + 0.5) * res;
-                        let z = (r - range_m) / sigma_m;
-                        *v += (level * fluct * (-0.5 * z * z).exp()) as f32;
+                    for i in a..b {
+                        let z = ((i as f64 + 0.5) * res - range_m) / sigma_m;
+                        self.extra[i] += (level * fluct * (-0.5 * z * z).exp()) as f32;
                     }
                 }
                 Target::Span {
@@ -322,17 +303,64 @@ impl Sidescan {
                     level,
                 } => {
                     let (a, b) = self.index_span(from_m, to_m);
-                    for v in out.iter_mut().take(b).skip(a) {
+                    for i in a..b {
                         let bits = self.rng.next_u64();
-                        *v += level as f32 * self.speckle_table[(bits & TABLE_MASK) as usize];
+                        self.extra[i] +=
+                            level as f32 * self.speckle_table[(bits & TABLE_MASK) as usize];
                     }
                 }
-                Target::Shadow { .. } => {}
+                Target::Shadow { from_m, to_m, keep } => {
+                    let (a, b) = self.index_span(from_m, to_m);
+                    for v in &mut self.shade[a..b] {
+                        *v *= keep as f32;
+                    }
+                }
             }
         }
-        for v in &mut out {
-            *v = ((v.clamp(0.0, 1.0) * QUANTIZATION_LEVELS + 0.5) as u8) as f32
-                / QUANTIZATION_LEVELS;
+
+        // One pass: water column, seabed with speckle, noise, motor interference, quantization.
+        let first = ((first_return_m / res - 0.5).ceil().max(0.0) as usize).min(n);
+        let flat = slope == 0.0;
+        let scale = (SCATTER_TABLE_SIZE - 1) as f64;
+        let lookup = |table: &[f32], s: f64| {
+            table[((s.clamp(0.0, 1.0) * scale + 0.5) as usize).min(SCATTER_TABLE_SIZE - 1)]
+        };
+        let mut out = vec![0.0f32; n];
+        let mut bits = 0u64;
+        for (i, v) in out.iter_mut().enumerate() {
+            // Each sample uses 24 random bits: two samples per 64-bit draw.
+            bits = if i & 1 == 0 {
+                self.rng.next_u64()
+            } else {
+                bits >> 24
+            };
+            let normal = self.normal_table[((bits >> 12) & TABLE_MASK) as usize];
+            let mut x = water + noise_std * normal + motor_pattern * (1.0 + cs) + self.extra[i];
+            if i >= first {
+                let inv_r = self.inv_range[i];
+                let sin_grazing = foot_m * inv_r;
+                let scatter = if flat {
+                    // Over a flat seabed the depression and grazing angles are equal.
+                    lookup(&self.flat_scatter_table, sin_grazing)
+                } else {
+                    let r = 1.0 / inv_r;
+                    let y = (-altitude * slope
+                        + ((1.0 + slope * slope) * r * r - altitude * altitude)
+                            .max(0.0)
+                            .sqrt())
+                        / (1.0 + slope * slope);
+                    let sin_depression = (altitude + slope * y) * inv_r;
+                    self.gain(sin_depression) as f32 * sin_grazing as f32
+                        + lookup(&self.specular_table, sin_grazing)
+                };
+                let speckle = self.speckle_table[(bits & TABLE_MASK) as usize];
+                x += scatter * self.seabed_level[i] * self.shade[i] * speckle;
+            }
+            let (c2, s2) = (cs * rot_c - sn * rot_s, sn * rot_c + cs * rot_s);
+            cs = c2;
+            sn = s2;
+            *v = ((x.clamp(0.0, 1.0) * QUANTIZATION_LEVELS + 0.5) as u8) as f32
+                * (1.0 / QUANTIZATION_LEVELS);
         }
         SonarPing {
             side,

@@ -146,7 +146,7 @@ pub fn simulate_pass(
 
 /// Grey level of an intensity: a fixed gain and a gamma that opens up the dark water column.
 fn grey(v: f32) -> u8 {
-    const DISPLAY_WHITE: f32 = 0.6;
+    const DISPLAY_WHITE: f32 = 0.8;
     const GAMMA: f32 = 0.6;
     ((v / DISPLAY_WHITE).clamp(0.0, 1.0).powf(GAMMA) * 255.0 + 0.5) as u8
 }
