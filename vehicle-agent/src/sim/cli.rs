@@ -1,10 +1,11 @@
 //! `vehicle-agent sim ...`: simulator tools for people: sidescan waterfall pictures, the list of
-//! built-in scenarios, and a checker for scenario files.
+//! built-in scenarios, a checker for scenario files and the vehicle's performance figures.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 
+use super::dynamics::{min_turn_radius_m, steady_speed_mps, VehicleParams};
 use super::scenario::Scenario;
 use super::waterfall::{write_waterfall, PassOptions};
 
@@ -37,6 +38,8 @@ pub enum SimCommand {
     },
     /// List the built-in scenarios.
     Scenarios,
+    /// Print the simulated vehicle's steady speeds and minimum turn radius.
+    Vehicle,
     /// Validate a scenario file; prints the key and the problem if it is bad.
     Check {
         /// Path to a scenario TOML file (or a built-in name).
@@ -86,6 +89,17 @@ impl SimCommand {
                             f.lines, f.line_length_m, f.spacing_m, f.heading_deg, f.rope_depth_m, s.environment.seabed_depth_m
                         );
                     }
+                }
+                Ok(())
+            }
+            SimCommand::Vehicle => {
+                let p = VehicleParams::default();
+                for rpm in [300.0, 600.0, 1000.0, 1525.0, 2000.0] {
+                    println!(
+                        "{rpm:>6} rpm: {:.2} m/s, min turn radius {:.1} m",
+                        steady_speed_mps(&p, rpm),
+                        min_turn_radius_m(&p, rpm)
+                    );
                 }
                 Ok(())
             }

@@ -323,6 +323,39 @@ impl VehicleState {
     }
 }
 
+/// Steady forward speed through the water at an rpm, level and neutral, m/s (simulated 60 s).
+pub fn steady_speed_mps(p: &VehicleParams, rpm: f64) -> f64 {
+    settle(p, rpm, 0.0).u_mps
+}
+
+/// Steady turn radius at an rpm with the thrust vector fully to one side, m (simulated 60 s).
+pub fn min_turn_radius_m(p: &VehicleParams, rpm: f64) -> f64 {
+    let s = settle(p, rpm, THRUST_VECTOR_LIMIT_RAD);
+    s.u_mps.hypot(s.v_mps) / s.r_radps.abs().max(1e-9)
+}
+
+fn settle(p: &VehicleParams, rpm: f64, yaw_rad: f64) -> VehicleState {
+    const SETTLE_STEP_S: f64 = 0.01;
+    let mut s = VehicleState::at_rest(0.0, 0.0, 10.0, 0.0, p.hull_radius_m);
+    let sea = Surroundings {
+        current_n_mps: 0.0,
+        current_e_mps: 0.0,
+        seabed_depth_m: 100.0,
+        thrust_factor: 1.0,
+    };
+    let cmd = clamp_command(&ActuatorCommand {
+        rpm,
+        thrust_yaw_rad: yaw_rad,
+        thrust_pitch_rad: 0.0,
+        vbs_fraction: 0.5,
+        sonar_on: false,
+    });
+    for _ in 0..6000 {
+        s.step(&cmd, p, &sea, SETTLE_STEP_S);
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
