@@ -66,7 +66,7 @@ pub struct VehicleView {
 #[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FleetUpdate {
-    Vehicle { vehicle: VehicleView },
+    Vehicle { vehicle: Box<VehicleView> },
     Map { map: FarmMap },
     Event { event: VehicleEvent },
 }
@@ -153,7 +153,9 @@ impl Fleet {
             record.last_seen_unix_s = Some(unix_now_s());
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Merge a telemetry message.
@@ -176,7 +178,9 @@ impl Fleet {
             record.telemetry = Some(telemetry);
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Whether a telemetry sample at vehicle time `t_s` should go to the durable track (one
@@ -220,7 +224,9 @@ impl Fleet {
             record.mission = Some(status);
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Merge a farm map.

@@ -115,6 +115,15 @@ pub struct MissionRecord {
     pub issued_by: String,
 }
 
+/// The farm map a vehicle made on one visit (one plan revision).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FarmMapVisit {
+    pub plan_id: Option<String>,
+    pub revision: Option<i64>,
+    pub time_unix_s: f64,
+    pub map: serde_json::Value,
+}
+
 /// The database, behind a mutex (SQLite serialises writers anyway; every call is short).
 pub struct Store {
     conn: Mutex<Connection>,
@@ -278,22 +287,19 @@ impl Store {
         Ok(())
     }
 
-    /// The farm maps of every visit of `vehicle`, oldest first, as (plan id, revision, time, map).
-    pub fn farm_maps(
-        &self,
-        vehicle: &str,
-    ) -> Result<Vec<(Option<String>, Option<i64>, f64, serde_json::Value)>, StoreError> {
+    /// The farm maps of every visit of `vehicle`, oldest first.
+    pub fn farm_maps(&self, vehicle: &str) -> Result<Vec<FarmMapVisit>, StoreError> {
         let conn = self.lock();
         let mut stmt =
             conn.prepare("SELECT plan_id, revision, time_unix_s, map FROM farm_maps WHERE vehicle_id = ?1 ORDER BY id")?;
         let rows = stmt.query_map(params![vehicle], |r| {
             let map: String = r.get(3)?;
-            Ok((
-                r.get(0)?,
-                r.get(1)?,
-                r.get(2)?,
-                serde_json::from_str(&map).unwrap_or(serde_json::Value::Null),
-            ))
+            Ok(FarmMapVisit {
+                plan_id: r.get(0)?,
+                revision: r.get(1)?,
+                time_unix_s: r.get(2)?,
+                map: serde_json::from_str(&map).unwrap_or(serde_json::Value::Null),
+            })
         })?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
@@ -412,7 +418,7 @@ mod tests {
         );
         let maps = store.farm_maps("a").expect("maps");
         assert_eq!(maps.len(), 1, "one map per visit");
-        assert_eq!(maps[0].3, json!({"buoys": [1]}));
+        assert_eq!(maps[0].map, json!({"buoys": [1]}));
         assert_eq!(
             store.known_vehicles().expect("known"),
             vec!["a".to_string()]
