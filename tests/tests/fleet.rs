@@ -192,6 +192,19 @@ fn commands_need_the_token_and_are_acknowledged_by_the_vehicle() {
     )
     .expect("http");
     assert_eq!(wrong.status, 422, "{}", wrong.body);
+    let huge = format!(r#"{{"command": "{}"}}"#, "x".repeat(300 * 1024));
+    let too_big = http(
+        fleet.http_port,
+        "POST",
+        "/api/vehicles/charlie/commands",
+        Some("test-token"),
+        Some(&huge),
+    )
+    .expect("http");
+    assert_eq!(too_big.status, 413, "{}", too_big.body);
+    let openapi = http(fleet.http_port, "GET", "/api/openapi.json", None, None).expect("http");
+    assert_eq!(openapi.status, 200);
+    assert!(openapi.json()["paths"]["/api/vehicles/{id}/mission"]["put"].is_object());
     assert_eq!(
         http(fleet.http_port, "GET", "/api/vehicles/nobody", None, None)
             .expect("http")

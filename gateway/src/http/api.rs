@@ -456,3 +456,66 @@ pub async fn put_mission(
     }
     Ok(Json(reply))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protocol::{BuoyEstimate, LineEstimate, MapPoint};
+
+    #[test]
+    fn farm_geojson_has_buoy_points_and_line_strings_in_lon_lat_order() {
+        let point = |lat: f64, lon: f64| MapPoint {
+            lat,
+            lon,
+            north_m: 0.0,
+            east_m: 0.0,
+        };
+        let map = FarmMap {
+            vehicle_id: "a".into(),
+            time_unix_s: 1.0,
+            buoys: vec![BuoyEstimate {
+                id: 3,
+                lat: 58.1,
+                lon: 11.2,
+                north_m: 1.0,
+                east_m: 2.0,
+                cov_ne_m2: [[0.04, 0.0], [0.0, 0.09]],
+                count: 17,
+            }],
+            lines: vec![LineEstimate {
+                id: 0,
+                start: point(58.1, 11.2),
+                end: point(58.2, 11.3),
+                heading_deg: 6.0,
+                lateral_std_m: 0.2,
+                buoy_ids: vec![3],
+            }],
+            rope_fit: None,
+        };
+        let geo = farm_geojson(&map);
+        assert_eq!(geo["type"], "FeatureCollection");
+        let features = geo["features"].as_array().expect("features");
+        assert_eq!(features.len(), 2);
+        assert_eq!(features[0]["geometry"]["type"], "Point");
+        assert_eq!(features[0]["geometry"]["coordinates"], json!([11.2, 58.1]));
+        assert_eq!(
+            features[0]["properties"]["cov_ne_m2"],
+            json!([[0.04, 0.0], [0.0, 0.09]])
+        );
+        assert_eq!(features[1]["geometry"]["type"], "LineString");
+        assert_eq!(
+            features[1]["geometry"]["coordinates"],
+            json!([[11.2, 58.1], [11.3, 58.2]])
+        );
+    }
+
+    #[test]
+    fn operator_names_are_sanitised() {
+        let mut headers = HeaderMap::new();
+        assert_eq!(operator_of(&headers), "operator");
+        headers.insert(OPERATOR_HEADER, "alice@boat".parse().expect("header"));
+        assert_eq!(operator_of(&headers), "alice@boat");
+        headers.insert(OPERATOR_HEADER, "bob; DROP TABLE".parse().expect("header"));
+        assert_eq!(operator_of(&headers), "operator");
+    }
+}
