@@ -6,6 +6,7 @@
 pub mod auth;
 pub mod fleet;
 pub mod http;
+pub mod neptus;
 pub mod router;
 pub mod simulated;
 
@@ -45,6 +46,8 @@ pub struct Args {
     /// Name of this gateway in the audit trail.
     #[arg(long, default_value = "shore")]
     pub name: String,
+    #[command(flatten)]
+    pub neptus: neptus::NeptusArgs,
 }
 
 /// Run the gateway until Ctrl-C.
@@ -63,6 +66,20 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
 
     let (stop_tx, stop_rx) = watch::channel(false);
     let vehicles = simulated::start(args.sim, &args.zenoh_listen, stop_rx.clone()).await?;
+    let neptus = if args.neptus.no_neptus {
+        None
+    } else {
+        Some(
+            neptus::start(
+                args.neptus.clone(),
+                fleet.clone(),
+                session.clone(),
+                args.name.clone(),
+                stop_rx.clone(),
+            )
+            .await?,
+        )
+    };
 
     let state = http::AppState {
         fleet: fleet.clone(),
@@ -95,6 +112,9 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     signal.abort();
     for vehicle in vehicles {
         let _ = vehicle.await;
+    }
+    if let Some(neptus) = neptus {
+        let _ = neptus.await;
     }
     watcher.abort();
     let _ = session.close().await;

@@ -8,6 +8,7 @@ pub mod bt;
 pub mod control;
 pub mod hardware;
 pub mod link;
+pub mod logbook;
 pub mod mission;
 pub mod nav;
 pub mod onboard;

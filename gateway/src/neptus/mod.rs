@@ -1,0 +1,159 @@
+//! The Neptus bridge: each vehicle of the fleet appears to Neptus as its own IMC system over UDP.
+//!
+//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `plandb`, `features`
+//! and `addresses` as its plain-data parts); `shell` owns the UDP sockets, the clock and the Zenoh
+//! queries. Nothing outside `shell` and `vehicle_client` does IO.
+
+pub mod addresses;
+pub mod core;
+pub mod features;
+pub mod plan;
+pub mod plandb;
+pub mod shell;
+pub mod vehicle_client;
+
+#[cfg(test)]
+mod core_tests;
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+
+pub use self::core::{BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest};
+pub use self::shell::start;
+
+/// Neptus's multicast discovery group (imc.md).
+pub const MULTICAST_GROUP: Ipv4Addr = Ipv4Addr::new(224, 0, 75, 69);
+
+/// An inclusive range of UDP ports, written `FIRST-LAST` or `PORT`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PortRange {
+    pub first: u16,
+    pub last: u16,
+}
+
+impl PortRange {
+    /// Every port of the range.
+    pub fn ports(self) -> impl Iterator<Item = u16> {
+        self.first..=self.last
+    }
+}
+
+/// Parse `--neptus-announce-ports`.
+pub fn parse_port_range(text: &str) -> Result<PortRange, String> {
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<u16>()
+            .map_err(|e| format!("{s:?} is not a port: {e}"))
+    };
+    let (first, last) = match text.split_once('-') {
+        Some((a, b)) => (parse(a)?, parse(b)?),
+        None => {
+            let p = parse(text)?;
+            (p, p)
+        }
+    };
+    if first == 0 || last < first || last - first > 64 {
+        return Err(format!(
+            "{text:?}: expected FIRST-LAST with 0 < FIRST <= LAST and at most 65 ports"
+        ));
+    }
+    Ok(PortRange { first, last })
+}
+
+/// Command-line options of the Neptus bridge (flattened into the gateway's).
+#[derive(Debug, Clone, clap::Args)]
+pub struct NeptusArgs {
+    /// Do not start the Neptus (IMC over UDP) bridge.
+    #[arg(long)]
+    pub no_neptus: bool,
+    /// Address the vehicles' IMC sockets bind to.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub neptus_bind: IpAddr,
+    /// UDP port of the first vehicle's IMC socket; the next vehicles take the next free ports.
+    /// 0 gives every vehicle an ephemeral port.
+    #[arg(long, default_value_t = 6002)]
+    pub neptus_port_base: u16,
+    /// Address put in the Announce's `imc+udp://` service (default: the bind address, or
+    /// 127.0.0.1 when binding to all interfaces).
+    #[arg(long)]
+    pub neptus_advertise: Option<IpAddr>,
+    /// A Neptus console's address to announce to, besides 127.0.0.1 (repeat for several).
+    #[arg(long = "neptus-console")]
+    pub neptus_consoles: Vec<IpAddr>,
+    /// UDP ports Announce goes to on each console address.
+    #[arg(long, default_value = "30100-30104", value_parser = parse_port_range)]
+    pub neptus_announce_ports: PortRange,
+    /// Also announce on Neptus's multicast group 224.0.75.69 (off unless asked for).
+    #[arg(long)]
+    pub neptus_multicast: bool,
+}
+
+impl NeptusArgs {
+    /// Where Announce goes: every announce port of 127.0.0.1 and of each console (and of the
+    /// multicast group when enabled), without duplicates.
+    pub fn announce_targets(&self) -> Vec<SocketAddr> {
+        let mut hosts: Vec<IpAddr> = vec![IpAddr::V4(Ipv4Addr::LOCALHOST)];
+        hosts.extend(self.neptus_consoles.iter().copied());
+        if self.neptus_multicast {
+            hosts.push(IpAddr::V4(MULTICAST_GROUP));
+        }
+        let mut targets = Vec::new();
+        for host in hosts {
+            for port in self.neptus_announce_ports.ports() {
+                let target = SocketAddr::new(host, port);
+                if !targets.contains(&target) {
+                    targets.push(target);
+                }
+            }
+        }
+        targets
+    }
+
+    /// The address announced for a socket bound to `bound`.
+    pub fn advertised(&self, bound: SocketAddr) -> SocketAddr {
+        let ip = self.neptus_advertise.unwrap_or(if bound.ip().is_unspecified() {
+            IpAddr::V4(Ipv4Addr::LOCALHOST)
+        } else {
+            bound.ip()
+        });
+        SocketAddr::new(ip, bound.port())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        neptus: NeptusArgs,
+    }
+
+    #[test]
+    fn defaults_announce_to_loopback_only_and_ranges_parse() {
+        let cli = Cli::parse_from(["x"]);
+        let targets = cli.neptus.announce_targets();
+        assert_eq!(targets.len(), 5);
+        assert!(targets.iter().all(|t| t.ip().is_loopback()));
+        assert_eq!(targets[0].port(), 30100);
+        let cli = Cli::parse_from([
+            "x",
+            "--neptus-announce-ports",
+            "40000-40001",
+            "--neptus-console",
+            "10.0.0.5",
+            "--neptus-multicast",
+        ]);
+        let targets = cli.neptus.announce_targets();
+        assert_eq!(targets.len(), 6);
+        assert!(targets.contains(&"224.0.75.69:40001".parse().unwrap()));
+        assert!(parse_port_range("30104-30100").is_err());
+        assert!(parse_port_range("0").is_err());
+        assert_eq!(parse_port_range("7").unwrap(), PortRange { first: 7, last: 7 });
+        assert_eq!(
+            cli.neptus.advertised("0.0.0.0:6002".parse().unwrap()),
+            "127.0.0.1:6002".parse().unwrap()
+        );
+    }
+}
