@@ -7,6 +7,7 @@
 pub mod bt;
 pub mod control;
 pub mod hardware;
+pub mod kinematic;
 pub mod link;
 pub mod logbook;
 pub mod mission;
@@ -15,7 +16,6 @@ pub mod onboard;
 pub mod perception;
 pub mod pose;
 pub mod sim;
-pub mod skeleton;
 
 /// The local frame of a scenario's farm origin.
 ///
