@@ -7,8 +7,8 @@ use std::net::SocketAddr;
 
 use imc::{
     decode_header, split_packets, Announce, ByteOrder, CcuEvent, DecodeError, EntityList,
-    EntityListOp, EstimatedState, Header, Heartbeat, Message, OpMode, Packet, PlanControl,
-    PlanControlOp, PlanControlState, PlanDB, PlanDbOp, PlanOutcome, PlanSpecification, PlanState,
+    EntityListOp, EstimatedState, Header, Heartbeat, Message, MessageType, OpMode, Packet,
+    PlanControl, PlanControlOp, PlanControlState, PlanDB, PlanDbOp, PlanOutcome, PlanState,
     RequestType, SystemType, TextMessage, VehicleState, ADDRESS_ANNOUNCE, ADDRESS_BROADCAST,
     ADDRESS_NULL, ENTITY_UNKNOWN, HEADER_LEN,
 };
@@ -70,7 +70,10 @@ pub enum Output {
     Send { to: SocketAddr, bytes: Vec<u8> },
     /// Ask the vehicle; answer with [`VehicleBridge::handle_answer`] and the same ticket, always
     /// (a timeout or an unreachable vehicle is [`VehicleAnswer::Failed`]).
-    Ask { ticket: u64, request: VehicleRequest },
+    Ask {
+        ticket: u64,
+        request: VehicleRequest,
+    },
 }
 
 /// A request for the vehicle's queryables.
@@ -138,6 +141,8 @@ struct Console {
     last_heartbeat_s: Option<f64>,
     last_state_s: Option<f64>,
     last_vehicle_state_s: Option<f64>,
+    /// Whether this console has had a PlanControlState yet (a new console gets one at once).
+    had_plan_state: bool,
     /// Features already sent to this console, by id, with their first point.
     features_sent: BTreeMap<String, (f64, f64, usize)>,
     last_map_resend_s: f64,
@@ -167,18 +172,11 @@ enum Reply {
     },
 }
 
-/// One step of an operation: a request, and whether its failure ends the operation.
-#[derive(Debug, Clone, PartialEq)]
-struct Step {
-    request: VehicleRequest,
-    may_fail: bool,
-}
-
 /// An operator request being carried out with the vehicle, one step at a time.
 #[derive(Debug, Clone, PartialEq)]
 struct Operation {
     reply: Reply,
-    steps: VecDeque<Step>,
+    steps: VecDeque<VehicleRequest>,
     /// The plan to remember as running once every step succeeded (START).
     starts: Option<ConvertedPlan>,
     /// An Abort came while this was waiting for the vehicle: it ends with the current step.
@@ -204,7 +202,12 @@ pub struct VehicleBridge {
     stats: BridgeStats,
 }
 
-fn plan_db_reply(request: &PlanDB, r#type: RequestType, arg: Option<Message>, info: &str) -> PlanDB {
+fn plan_db_reply(
+    request: &PlanDB,
+    r#type: RequestType,
+    arg: Option<Message>,
+    info: &str,
+) -> PlanDB {
     PlanDB {
         r#type,
         op: request.op,
@@ -230,7 +233,12 @@ fn request_prefix(payload: &[u8], order: ByteOrder) -> Option<(u8, u8, u16, Stri
     let request_id = u16_at(2)?;
     let len = usize::from(u16_at(4)?);
     let text = payload.get(6..6 + len)?;
-    Some((r#type, op, request_id, String::from_utf8_lossy(text).into_owned()))
+    Some((
+        r#type,
+        op,
+        request_id,
+        String::from_utf8_lossy(text).into_owned(),
+    ))
 }
 
 impl VehicleBridge {
@@ -313,7 +321,14 @@ impl VehicleBridge {
         }
     }
 
-    fn send_to_peer(&mut self, out: &mut Vec<Output>, to: Peer, entity: u8, t_s: f64, message: impl Into<Message>) {
+    fn send_to_peer(
+        &mut self,
+        out: &mut Vec<Output>,
+        to: Peer,
+        entity: u8,
+        t_s: f64,
+        message: impl Into<Message>,
+    ) {
         let header = self.header(entity, to.address, to.entity, t_s);
         self.send(out, to.socket, header, message);
     }
@@ -357,10 +372,15 @@ impl VehicleBridge {
         if !matches!(error, DecodeError::Field { .. }) {
             return;
         }
-        let Ok(head) = decode_header(bytes) else { return };
+        let Ok(head) = decode_header(bytes) else {
+            return;
+        };
         let end = HEADER_LEN + usize::from(head.size);
-        let Some(payload) = bytes.get(HEADER_LEN..end) else { return };
-        let Some((r#type, op, request_id, plan_id)) = request_prefix(payload, head.byte_order) else {
+        let Some(payload) = bytes.get(HEADER_LEN..end) else {
+            return;
+        };
+        let Some((r#type, op, request_id, plan_id)) = request_prefix(payload, head.byte_order)
+        else {
             return;
         };
         if RequestType(r#type) != RequestType::REQUEST || head.header.dst != self.config.address {
@@ -403,8 +423,13 @@ impl VehicleBridge {
     fn handle_packet(&mut self, packet: Packet, from: SocketAddr, t_s: f64, out: &mut Vec<Output>) {
         self.stats.received += 1;
         let h = packet.header;
-        let for_us = [self.config.address, ADDRESS_BROADCAST, ADDRESS_NULL, ADDRESS_ANNOUNCE]
-            .contains(&h.dst);
+        let for_us = [
+            self.config.address,
+            ADDRESS_BROADCAST,
+            ADDRESS_NULL,
+            ADDRESS_ANNOUNCE,
+        ]
+        .contains(&h.dst);
         if !for_us || h.src == self.config.address {
             self.stats.misaddressed += 1;
             return;
@@ -422,6 +447,7 @@ impl VehicleBridge {
             last_heartbeat_s: None,
             last_state_s: None,
             last_vehicle_state_s: None,
+            had_plan_state: false,
             features_sent: BTreeMap::new(),
             last_map_resend_s: t_s,
         });
@@ -462,7 +488,10 @@ impl VehicleBridge {
         let reply = match db.op {
             PlanDbOp::SET => match db.arg.as_deref() {
                 Some(Message::PlanSpecification(spec)) => {
-                    match self.plans.set(&db.plan_id, spec.clone(), t_s, peer.address, &sname) {
+                    match self
+                        .plans
+                        .set(&db.plan_id, spec.clone(), t_s, peer.address, &sname)
+                    {
                         Ok(stored) => {
                             let info = stored.info.clone();
                             plan_db_reply(&db, RequestType::SUCCESS, Some(info.into()), "")
@@ -493,9 +522,12 @@ impl VehicleBridge {
                     &format!("no plan {:?}", db.plan_id),
                 ),
             },
-            PlanDbOp::GET_STATE | PlanDbOp::GET_DSTATE => {
-                plan_db_reply(&db, RequestType::SUCCESS, Some(self.plans.state().into()), "")
-            }
+            PlanDbOp::GET_STATE | PlanDbOp::GET_DSTATE => plan_db_reply(
+                &db,
+                RequestType::SUCCESS,
+                Some(self.plans.state().into()),
+                "",
+            ),
             PlanDbOp::DEL => {
                 if self.plans.delete(&db.plan_id, t_s, peer.address, &sname) {
                     plan_db_reply(&db, RequestType::SUCCESS, None, "")
@@ -522,7 +554,14 @@ impl VehicleBridge {
         self.send_to_peer(out, peer, ENTITY_PLAN, t_s, reply);
     }
 
-    fn plan_control_failure(&mut self, pc: &PlanControl, peer: Peer, info: &str, t_s: f64, out: &mut Vec<Output>) {
+    fn plan_control_failure(
+        &mut self,
+        pc: &PlanControl,
+        peer: Peer,
+        info: &str,
+        t_s: f64,
+        out: &mut Vec<Output>,
+    ) {
         let reply = PlanControl {
             r#type: RequestType::FAILURE,
             op: pc.op,
@@ -550,7 +589,11 @@ impl VehicleBridge {
             Some(other) => {
                 let maneuver = imc::Maneuver::try_from(other.clone())
                     .map_err(|m| format!("arg {} is neither a plan nor a maneuver", m.name()))?;
-                let id = if pc.plan_id.is_empty() { "neptus-maneuver" } else { &pc.plan_id };
+                let id = if pc.plan_id.is_empty() {
+                    "neptus-maneuver"
+                } else {
+                    &pc.plan_id
+                };
                 convert(&single_maneuver_plan(id, maneuver)).map_err(|e| e.to_string())
             }
             None => self
@@ -561,45 +604,31 @@ impl VehicleBridge {
         }
     }
 
-    fn running(&self) -> bool {
-        self.view.as_ref().is_some_and(|v| {
-            matches!(v.mode, VehicleMode::Executing | VehicleMode::Paused)
-                || v.mission
-                    .as_ref()
-                    .is_some_and(|m| matches!(m.state, MissionState::Running | MissionState::Paused))
-        })
-    }
-
-    fn handle_plan_control(&mut self, pc: PlanControl, peer: Peer, t_s: f64, out: &mut Vec<Output>) {
-        let command = |kind| Step {
-            request: VehicleRequest::Command(kind),
-            may_fail: false,
-        };
+    fn handle_plan_control(
+        &mut self,
+        pc: PlanControl,
+        peer: Peer,
+        t_s: f64,
+        out: &mut Vec<Output>,
+    ) {
         let (steps, starts) = match pc.op {
             PlanControlOp::START | PlanControlOp::LOAD => {
                 let plan = match self.plan_to_run(&pc) {
                     Ok(plan) => plan,
                     Err(why) => return self.plan_control_failure(&pc, peer, &why, t_s, out),
                 };
-                let mut steps = VecDeque::new();
-                if pc.op == PlanControlOp::START && self.running() {
-                    // START while running replaces: stop the old plan first; if it has ended
-                    // by itself meanwhile, the stop's refusal does not matter.
-                    steps.push_back(Step {
-                        request: VehicleRequest::Command(CommandKind::Stop),
-                        may_fail: true,
-                    });
-                }
-                steps.push_back(Step {
-                    request: VehicleRequest::Plan(plan.plan.clone()),
-                    may_fail: false,
-                });
+                // START while a plan runs replaces it: the vehicle swaps a running plan for an
+                // accepted one and runs it from its beginning; its start then confirms.
+                let mut steps = VecDeque::from([VehicleRequest::Plan(plan.plan.clone())]);
                 if pc.op == PlanControlOp::START {
-                    steps.push_back(command(CommandKind::Start));
+                    steps.push_back(VehicleRequest::Command(CommandKind::Start));
                 }
                 (steps, Some(plan))
             }
-            PlanControlOp::STOP => (VecDeque::from([command(CommandKind::Stop)]), None),
+            PlanControlOp::STOP => (
+                VecDeque::from([VehicleRequest::Command(CommandKind::Stop)]),
+                None,
+            ),
             other => {
                 let why = format!("PlanControl op {} is not supported", other.0);
                 return self.plan_control_failure(&pc, peer, &why, t_s, out);
@@ -612,7 +641,15 @@ impl VehicleBridge {
             plan_id: pc.plan_id.clone(),
             flags: pc.flags,
         };
-        self.enqueue(Operation { reply, steps, starts: starts.filter(|_| pc.op == PlanControlOp::START), aborted: false }, out);
+        self.enqueue(
+            Operation {
+                reply,
+                steps,
+                starts: starts.filter(|_| pc.op == PlanControlOp::START),
+                aborted: false,
+            },
+            out,
+        );
     }
 
     fn handle_text(&mut self, text: &str, peer: Peer, t_s: f64, out: &mut Vec<Output>) {
@@ -631,11 +668,16 @@ impl VehicleBridge {
                     to: peer,
                     command: kind.name().to_string(),
                 };
-                let steps = VecDeque::from([Step {
-                    request: VehicleRequest::Command(kind),
-                    may_fail: false,
-                }]);
-                self.enqueue(Operation { reply, steps, starts: None, aborted: false }, out);
+                let steps = VecDeque::from([VehicleRequest::Command(kind)]);
+                self.enqueue(
+                    Operation {
+                        reply,
+                        steps,
+                        starts: None,
+                        aborted: false,
+                    },
+                    out,
+                );
             }
             None if verb == "stats" || verb == "status" => {
                 let s = self.stats;
@@ -648,9 +690,8 @@ impl VehicleBridge {
             }
             None => {
                 self.stats.ignored += 1;
-                let text = format!(
-                    "unknown command {text:?} (pause, resume, clear emergency, stats)"
-                );
+                let text =
+                    format!("unknown command {text:?} (pause, resume, clear emergency, stats)");
                 self.reply_text(peer, &text, t_s, out);
             }
         }
@@ -705,10 +746,10 @@ impl VehicleBridge {
         if self.in_flight.is_some() {
             return;
         }
-        let Some(step) = self.operations.front().and_then(|op| op.steps.front()) else {
+        let Some(request) = self.operations.front().and_then(|op| op.steps.front()) else {
             return;
         };
-        let request = step.request.clone();
+        let request = request.clone();
         let ticket = self.ticket();
         self.in_flight = Some(ticket);
         out.push(Output::Ask { ticket, request });
@@ -727,12 +768,11 @@ impl VehicleBridge {
         let Some(mut op) = self.operations.pop_front() else {
             return out;
         };
-        let step = op.steps.pop_front();
+        op.steps.pop_front();
         let (accepted, words) = answer.outcome();
-        let may_fail = step.is_some_and(|s| s.may_fail);
         if op.aborted {
             self.finish(op, false, "interrupted by an Abort", t_s, &mut out);
-        } else if !accepted && !may_fail {
+        } else if !accepted {
             self.finish(op, false, &words, t_s, &mut out);
         } else if op.steps.is_empty() {
             self.finish(op, true, &words, t_s, &mut out);
@@ -743,7 +783,14 @@ impl VehicleBridge {
         out
     }
 
-    fn finish(&mut self, op: Operation, success: bool, words: &str, t_s: f64, out: &mut Vec<Output>) {
+    fn finish(
+        &mut self,
+        op: Operation,
+        success: bool,
+        words: &str,
+        t_s: f64,
+        out: &mut Vec<Output>,
+    ) {
         if success {
             if let Some(plan) = op.starts {
                 self.started.insert(plan.plan.plan_id.clone(), plan);
@@ -758,7 +805,11 @@ impl VehicleBridge {
                 flags,
             } => {
                 let reply = PlanControl {
-                    r#type: if success { RequestType::SUCCESS } else { RequestType::FAILURE },
+                    r#type: if success {
+                        RequestType::SUCCESS
+                    } else {
+                        RequestType::FAILURE
+                    },
                     op,
                     request_id,
                     plan_id,
@@ -803,7 +854,12 @@ impl VehicleBridge {
             Some((last_t, last)) => {
                 t_s - last_t >= PLAN_STATE_PERIOD_S
                     || (last.state, &last.plan_id, &last.man_id, last.last_outcome)
-                        != (plan_state.state, &plan_state.plan_id, &plan_state.man_id, plan_state.last_outcome)
+                        != (
+                            plan_state.state,
+                            &plan_state.plan_id,
+                            &plan_state.man_id,
+                            plan_state.last_outcome,
+                        )
             }
         };
         if plan_state_due {
@@ -811,7 +867,7 @@ impl VehicleBridge {
         }
         let sockets: Vec<SocketAddr> = self.consoles.keys().copied().collect();
         for socket in sockets {
-            self.tick_console(socket, t_s, plan_state_due.then_some(&plan_state), &mut out);
+            self.tick_console(socket, t_s, &plan_state, plan_state_due, &mut out);
         }
         out
     }
@@ -845,10 +901,13 @@ impl VehicleBridge {
         &mut self,
         socket: SocketAddr,
         t_s: f64,
-        plan_state: Option<&PlanControlState>,
+        plan_state: &PlanControlState,
+        plan_state_due: bool,
         out: &mut Vec<Output>,
     ) {
-        let Some(c) = self.consoles.get(&socket).cloned() else { return };
+        let Some(c) = self.consoles.get(&socket).cloned() else {
+            return;
+        };
         let peer = Peer {
             socket,
             address: c.address,
@@ -871,19 +930,28 @@ impl VehicleBridge {
             let state = self.vehicle_state(t_s);
             self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, state);
         }
-        if let Some(state) = plan_state {
-            self.send_to_peer(out, peer, ENTITY_PLAN, t_s, state.clone());
+        if plan_state_due || !c.had_plan_state {
+            updated.had_plan_state = true;
+            self.send_to_peer(out, peer, ENTITY_PLAN, t_s, plan_state.clone());
         }
         if t_s - c.last_map_resend_s >= MAP_RESEND_PERIOD_S {
             updated.last_map_resend_s = t_s;
             updated.features_sent.clear();
         }
         for event in self.map.as_ref().map(map_events).unwrap_or_default() {
-            let Some(Message::MapFeature(feature)) = event.arg.as_deref() else { continue };
+            let Some(Message::MapFeature(feature)) = event.arg.as_deref() else {
+                continue;
+            };
             let key = feature
                 .feature
                 .first()
-                .map(|p| (p.lat.to_degrees(), p.lon.to_degrees(), feature.feature.len()))
+                .map(|p| {
+                    (
+                        p.lat.to_degrees(),
+                        p.lon.to_degrees(),
+                        feature.feature.len(),
+                    )
+                })
                 .unwrap_or((0.0, 0.0, 0));
             let moved = updated.features_sent.get(&event.id).is_none_or(|old| {
                 (old.0 - key.0).abs() > FEATURE_MOVE_DEG
@@ -933,17 +1001,21 @@ impl VehicleBridge {
     /// following runs (or is paused), BLOCKED in an emergency, READY otherwise; maneuver ids are
     /// Neptus's own when the plan came from Neptus.
     fn plan_control_state(&mut self) -> PlanControlState {
-        let status = self.view.as_ref().and_then(|v| v.mission.clone()).unwrap_or(MissionStatus {
-            vehicle_id: self.config.vehicle_id.clone(),
-            time_unix_s: 0.0,
-            plan_id: None,
-            revision: 0,
-            hash: None,
-            state: MissionState::None,
-            progress: 0.0,
-            current: None,
-            paused_at: None,
-        });
+        let status = self
+            .view
+            .as_ref()
+            .and_then(|v| v.mission.clone())
+            .unwrap_or(MissionStatus {
+                vehicle_id: self.config.vehicle_id.clone(),
+                time_unix_s: 0.0,
+                plan_id: None,
+                revision: 0,
+                hash: None,
+                state: MissionState::None,
+                progress: 0.0,
+                current: None,
+                paused_at: None,
+            });
         let mut state = plan_control_state(&status, self.last_outcome);
         let mode = self.view.as_ref().map(|v| v.mode).unwrap_or_default();
         if matches!(mode, VehicleMode::Executing | VehicleMode::Paused) {
@@ -987,9 +1059,21 @@ impl VehicleBridge {
         VehicleState {
             op_mode,
             error_count: u8::from(emergency),
-            error_ents: if emergency { "Kelpie Bridge".into() } else { String::new() },
-            maneuver_type: if op_mode == OpMode::MANEUVER { plan.man_type } else { 0xFFFF },
-            maneuver_stime: if op_mode == OpMode::MANEUVER { t_s } else { -1.0 },
+            error_ents: if emergency {
+                "Kelpie Bridge".into()
+            } else {
+                String::new()
+            },
+            maneuver_type: if op_mode == OpMode::MANEUVER {
+                plan.man_type
+            } else {
+                0xFFFF
+            },
+            maneuver_stime: if op_mode == OpMode::MANEUVER {
+                t_s
+            } else {
+                -1.0
+            },
             maneuver_eta: VehicleState::ETA_UNKNOWN,
             control_loops: 0,
             flags: 0,
@@ -1002,4 +1086,3 @@ impl VehicleBridge {
         }
     }
 }
-

@@ -4,7 +4,9 @@
 use std::net::SocketAddr;
 
 use imc::*;
-use protocol::{CommandAck, CommandKind, MissionReply, MissionState, MissionStatus, PlanPoint, VehicleMode};
+use protocol::{
+    CommandAck, CommandKind, MissionReply, MissionState, MissionStatus, PlanPoint, VehicleMode,
+};
 
 use super::core::*;
 use super::features::tests::farm;
@@ -125,7 +127,10 @@ fn heartbeat(b: &mut VehicleBridge, t: f64) -> Vec<Output> {
 fn two_gotos() -> PlanSpecification {
     spec(
         "two-gotos",
-        vec![("1", goto(58.2505, 11.45, 2.0)), ("2", goto(58.251, 11.451, 2.0))],
+        vec![
+            ("1", goto(58.2505, 11.45, 2.0)),
+            ("2", goto(58.251, 11.451, 2.0)),
+        ],
     )
 }
 
@@ -153,7 +158,10 @@ fn plan_control(op: PlanControlOp, request_id: u16, plan_id: &str) -> PlanContro
 }
 
 fn only_reply<T>(out: &[Output], pick: impl Fn(Message) -> Option<T>) -> T {
-    let mut replies: Vec<T> = sent(out).into_iter().filter_map(|p| pick(p.message)).collect();
+    let mut replies: Vec<T> = sent(out)
+        .into_iter()
+        .filter_map(|p| pick(p.message))
+        .collect();
     assert_eq!(replies.len(), 1, "exactly one reply");
     replies.remove(0)
 }
@@ -187,13 +195,22 @@ fn announces_every_10_s_to_the_five_ports_with_its_udp_service() {
     for (to, p) in &announces {
         assert!(to.ip().is_loopback() && (30100..=30104).contains(&to.port()));
         assert_eq!((p.header.src, p.header.dst), (VEHICLE, ADDRESS_ANNOUNCE));
-        let Message::Announce(a) = &p.message else { panic!("not an Announce") };
+        let Message::Announce(a) = &p.message else {
+            panic!("not an Announce")
+        };
         assert_eq!(a.sys_name, "sim-1");
         assert_eq!(a.sys_type, SystemType::UUV);
-        assert!(a.services.contains("imc+udp://127.0.0.1:6002/"), "{}", a.services);
+        assert!(
+            a.services.contains("imc+udp://127.0.0.1:6002/"),
+            "{}",
+            a.services
+        );
         assert!((a.lat - 58.25_f64.to_radians()).abs() < 1e-9);
     }
-    assert!(b.tick(T0 + 9.9).is_empty(), "nothing else before a console appears");
+    assert!(
+        b.tick(T0 + 9.9).is_empty(),
+        "nothing else before a console appears"
+    );
     assert_eq!(b.tick(T0 + 10.0).len(), 5);
 }
 
@@ -213,7 +230,10 @@ fn a_heartbeating_console_gets_enough_to_count_the_vehicle_connected() {
     let count = |name: &str| packets.iter().filter(|p| p.message.name() == name).count();
     assert!(count("Heartbeat") >= 3, "1 Hz heartbeat");
     let states = count("EstimatedState");
-    assert!((10..=15).contains(&states), "EstimatedState at 2-5 Hz: {states} in 3 s");
+    assert!(
+        (10..=15).contains(&states),
+        "EstimatedState at 2-5 Hz: {states} in 3 s"
+    );
     assert!(count("VehicleState") >= 3 && count("PlanControlState") >= 3);
     let state = packets
         .iter()
@@ -225,7 +245,9 @@ fn a_heartbeating_console_gets_enough_to_count_the_vehicle_connected() {
     assert_eq!((state.x, state.y, state.z), (0.0, 0.0, 0.0));
     assert!((state.lat - 58.25_f64.to_radians()).abs() < 1e-9);
     assert_eq!(state.depth, 2.0);
-    assert!(packets.iter().all(|p| p.header.dst == CONSOLE && p.header.src == VEHICLE));
+    assert!(packets
+        .iter()
+        .all(|p| p.header.dst == CONSOLE && p.header.src == VEHICLE));
 }
 
 #[test]
@@ -233,13 +255,23 @@ fn plan_db_set_get_info_state_delete_and_clear_echo_the_request() {
     let mut b = bridge();
     let spec = two_gotos();
     let out = b.handle_datagram(
-        &from_console(plan_db(PlanDbOp::SET, 11, "two-gotos", Some(spec.clone().into()))),
+        &from_console(plan_db(
+            PlanDbOp::SET,
+            11,
+            "two-gotos",
+            Some(spec.clone().into()),
+        )),
         console_addr(),
         T0,
     );
     let reply = only_reply(&out, db_reply);
     assert_eq!(
-        (reply.r#type, reply.op, reply.request_id, reply.plan_id.as_str()),
+        (
+            reply.r#type,
+            reply.op,
+            reply.request_id,
+            reply.plan_id.as_str()
+        ),
         (RequestType::SUCCESS, PlanDbOp::SET, 11, "two-gotos")
     );
     let out = b.handle_datagram(
@@ -248,15 +280,23 @@ fn plan_db_set_get_info_state_delete_and_clear_echo_the_request() {
         T0,
     );
     let reply = only_reply(&out, db_reply);
-    let Some(Message::PlanDBInformation(info)) = reply.arg.as_deref() else { panic!("{reply:?}") };
-    assert_eq!(info.md5, plan_md5(&spec).unwrap().to_vec(), "the md5 Neptus checks");
+    let Some(Message::PlanDBInformation(info)) = reply.arg.as_deref() else {
+        panic!("{reply:?}")
+    };
+    assert_eq!(
+        info.md5,
+        plan_md5(&spec).unwrap().to_vec(),
+        "the md5 Neptus checks"
+    );
     let out = b.handle_datagram(
         &from_console(plan_db(PlanDbOp::GET_STATE, 13, "", None)),
         console_addr(),
         T0,
     );
     let reply = only_reply(&out, db_reply);
-    let Some(Message::PlanDBState(state)) = reply.arg.as_deref() else { panic!("{reply:?}") };
+    let Some(Message::PlanDBState(state)) = reply.arg.as_deref() else {
+        panic!("{reply:?}")
+    };
     assert_eq!(state.plan_count, 1);
     assert_eq!(state.md5, plan_db_md5(&state.plans_info).to_vec());
     let out = b.handle_datagram(
@@ -265,7 +305,10 @@ fn plan_db_set_get_info_state_delete_and_clear_echo_the_request() {
         T0,
     );
     let reply = only_reply(&out, db_reply);
-    assert_eq!(reply.arg.as_deref(), Some(&Message::PlanSpecification(spec.clone())));
+    assert_eq!(
+        reply.arg.as_deref(),
+        Some(&Message::PlanSpecification(spec.clone()))
+    );
     // A mismatched id is refused with the reason.
     let out = b.handle_datagram(
         &from_console(plan_db(PlanDbOp::SET, 15, "other", Some(spec.into()))),
@@ -298,7 +341,12 @@ fn plan_db_set_get_info_state_delete_and_clear_echo_the_request() {
 
 fn store_two_gotos(b: &mut VehicleBridge) {
     b.handle_datagram(
-        &from_console(plan_db(PlanDbOp::SET, 1, "two-gotos", Some(two_gotos().into()))),
+        &from_console(plan_db(
+            PlanDbOp::SET,
+            1,
+            "two-gotos",
+            Some(two_gotos().into()),
+        )),
         console_addr(),
         T0,
     );
@@ -315,7 +363,9 @@ fn start_puts_the_plan_then_starts_it_and_answers_with_the_same_request_id() {
     );
     let ask = asks(&out);
     assert!(sent(&out).is_empty(), "no answer before the vehicle's");
-    let (ticket, VehicleRequest::Plan(plan)) = &ask[0] else { panic!("{ask:?}") };
+    let (ticket, VehicleRequest::Plan(plan)) = &ask[0] else {
+        panic!("{ask:?}")
+    };
     assert_eq!(plan.plan_id, "two-gotos");
     let out = b.handle_answer(*ticket, plan_accepted("two-gotos"), T0 + 0.1);
     let ask = asks(&out);
@@ -324,11 +374,19 @@ fn start_puts_the_plan_then_starts_it_and_answers_with_the_same_request_id() {
     let out = b.handle_answer(ask[0].0, ack(CommandKind::Start, true, "started"), T0 + 0.2);
     let reply = only_reply(&out, pc_reply);
     assert_eq!(
-        (reply.r#type, reply.op, reply.request_id, reply.plan_id.as_str()),
+        (
+            reply.r#type,
+            reply.op,
+            reply.request_id,
+            reply.plan_id.as_str()
+        ),
         (RequestType::SUCCESS, PlanControlOp::START, 77, "two-gotos")
     );
     // While the vehicle runs leg 1, Neptus sees EXECUTING on maneuver "2".
-    b.update_vehicle(Some(view(VehicleMode::Executing, Some(running("two-gotos", 1)))), None);
+    b.update_vehicle(
+        Some(view(VehicleMode::Executing, Some(running("two-gotos", 1)))),
+        None,
+    );
     heartbeat(&mut b, T0 + 0.3);
     let state = sent(&b.tick(T0 + 0.3))
         .into_iter()
@@ -352,11 +410,18 @@ fn a_refused_start_is_a_failure_with_the_vehicle_s_reason() {
         T0,
     );
     let ticket = asks(&out)[0].0;
-    let out = b.handle_answer(ticket, VehicleAnswer::Failed("vehicle did not answer within 3 s".into()), T0);
+    let out = b.handle_answer(
+        ticket,
+        VehicleAnswer::Failed("vehicle did not answer within 3 s".into()),
+        T0,
+    );
     let reply = only_reply(&out, pc_reply);
     assert_eq!((reply.r#type, reply.request_id), (RequestType::FAILURE, 5));
     assert!(reply.info.contains("did not answer"), "{}", reply.info);
-    assert!(asks(&out).is_empty(), "the start command is not sent after a refused plan");
+    assert!(
+        asks(&out).is_empty(),
+        "the start command is not sent after a refused plan"
+    );
     // Unknown plans fail at once.
     let out = b.handle_datagram(
         &from_console(plan_control(PlanControlOp::START, 6, "nope")),
@@ -371,20 +436,26 @@ fn a_refused_start_is_a_failure_with_the_vehicle_s_reason() {
 fn start_while_running_replaces_and_stop_stops() {
     let mut b = bridge();
     store_two_gotos(&mut b);
-    b.update_vehicle(Some(view(VehicleMode::Executing, Some(running("old", 0)))), None);
+    b.update_vehicle(
+        Some(view(VehicleMode::Executing, Some(running("old", 0)))),
+        None,
+    );
     let out = b.handle_datagram(
         &from_console(plan_control(PlanControlOp::START, 8, "two-gotos")),
         console_addr(),
         T0,
     );
-    let (t1, r1) = asks(&out)[0].clone();
-    assert_eq!(r1, VehicleRequest::Command(CommandKind::Stop));
-    // The old plan had just ended: the stop's refusal does not matter.
-    let (t2, r2) = asks(&b.handle_answer(t1, ack(CommandKind::Stop, false, "already stopped"), T0))[0].clone();
-    assert!(matches!(r2, VehicleRequest::Plan(_)));
+    let (t2, r2) = asks(&out)[0].clone();
+    assert!(
+        matches!(r2, VehicleRequest::Plan(_)),
+        "the new plan replaces the running one"
+    );
     let (t3, r3) = asks(&b.handle_answer(t2, plan_accepted("two-gotos"), T0))[0].clone();
     assert_eq!(r3, VehicleRequest::Command(CommandKind::Start));
-    let reply = only_reply(&b.handle_answer(t3, ack(CommandKind::Start, true, "go"), T0), pc_reply);
+    let reply = only_reply(
+        &b.handle_answer(t3, ack(CommandKind::Start, true, "go"), T0),
+        pc_reply,
+    );
     assert_eq!(reply.r#type, RequestType::SUCCESS);
     let out = b.handle_datagram(
         &from_console(plan_control(PlanControlOp::STOP, 9, "")),
@@ -393,8 +464,14 @@ fn start_while_running_replaces_and_stop_stops() {
     );
     let (t4, r4) = asks(&out)[0].clone();
     assert_eq!(r4, VehicleRequest::Command(CommandKind::Stop));
-    let reply = only_reply(&b.handle_answer(t4, ack(CommandKind::Stop, true, "stopped"), T0), pc_reply);
-    assert_eq!((reply.r#type, reply.op, reply.request_id), (RequestType::SUCCESS, PlanControlOp::STOP, 9));
+    let reply = only_reply(
+        &b.handle_answer(t4, ack(CommandKind::Stop, true, "stopped"), T0),
+        pc_reply,
+    );
+    assert_eq!(
+        (reply.r#type, reply.op, reply.request_id),
+        (RequestType::SUCCESS, PlanControlOp::STOP, 9)
+    );
 }
 
 #[test]
@@ -416,9 +493,16 @@ fn requests_wait_their_turn_and_abort_jumps_the_queue() {
     let out = b.handle_datagram(&from_console(Abort {}), console_addr(), T0);
     let ask = asks(&out);
     assert_eq!(ask.len(), 1);
-    assert_eq!(ask[0].1, VehicleRequest::Command(CommandKind::Abort), "abort is sent at once");
+    assert_eq!(
+        ask[0].1,
+        VehicleRequest::Command(CommandKind::Abort),
+        "abort is sent at once"
+    );
     let refused = only_reply(&out, pc_reply);
-    assert_eq!((refused.request_id, refused.r#type), (2, RequestType::FAILURE));
+    assert_eq!(
+        (refused.request_id, refused.r#type),
+        (2, RequestType::FAILURE)
+    );
     // The interrupted start ends at its current step, as a failure.
     let out = b.handle_answer(first, plan_accepted("two-gotos"), T0);
     let reply = only_reply(&out, pc_reply);
@@ -428,30 +512,44 @@ fn requests_wait_their_turn_and_abort_jumps_the_queue() {
     b.update_vehicle(Some(view(VehicleMode::Emergency, None)), None);
     heartbeat(&mut b, T0 + 1.0);
     let packets = sent(&b.tick(T0 + 1.0));
-    let blocked = packets.iter().any(|p| {
-        matches!(&p.message, Message::PlanControlState(s) if s.state == PlanState::BLOCKED)
-    });
-    let error = packets.iter().any(|p| {
-        matches!(&p.message, Message::VehicleState(s) if s.op_mode == OpMode::ERROR)
-    });
+    let blocked = packets.iter().any(
+        |p| matches!(&p.message, Message::PlanControlState(s) if s.state == PlanState::BLOCKED),
+    );
+    let error = packets
+        .iter()
+        .any(|p| matches!(&p.message, Message::VehicleState(s) if s.op_mode == OpMode::ERROR));
     assert!(blocked && error, "{packets:?}");
 }
 
 #[test]
 fn pause_and_resume_are_text_commands_answered_in_text() {
     let mut b = bridge();
-    let text = |t: &str| TextMessage { origin: "ccu".into(), text: t.into() };
+    let text = |t: &str| TextMessage {
+        origin: "ccu".into(),
+        text: t.into(),
+    };
     let out = b.handle_datagram(&from_console(text("pause")), console_addr(), T0);
     let (ticket, request) = asks(&out)[0].clone();
     assert_eq!(request, VehicleRequest::Command(CommandKind::Pause));
-    let out = b.handle_answer(ticket, ack(CommandKind::Pause, true, "holding position"), T0);
+    let out = b.handle_answer(
+        ticket,
+        ack(CommandKind::Pause, true, "holding position"),
+        T0,
+    );
     let reply = only_reply(&out, |m| match m {
         Message::TextMessage(t) => Some(t.text),
         _ => None,
     });
     assert!(reply.starts_with("pause: done"), "{reply}");
-    let out = b.handle_datagram(&from_console(text("resume two-gotos 2")), console_addr(), T0);
-    assert_eq!(asks(&out)[0].1, VehicleRequest::Command(CommandKind::Resume));
+    let out = b.handle_datagram(
+        &from_console(text("resume two-gotos 2")),
+        console_addr(),
+        T0,
+    );
+    assert_eq!(
+        asks(&out)[0].1,
+        VehicleRequest::Command(CommandKind::Resume)
+    );
     let out = b.handle_datagram(&from_console(text("dance")), console_addr(), T0);
     assert!(asks(&out).is_empty());
 }
@@ -470,7 +568,12 @@ fn malformed_datagrams_are_counted_and_dropped_and_the_bridge_keeps_serving() {
     assert_eq!(b.stats().received, 0);
     // A PlanDB SET carrying a maneuver the codec does not know (Loiter, 453) is still refused
     // with its request id, so Neptus does not wait.
-    let mut set = from_console(plan_db(PlanDbOp::SET, 42, "loiter", Some(two_gotos().into())));
+    let mut set = from_console(plan_db(
+        PlanDbOp::SET,
+        42,
+        "loiter",
+        Some(two_gotos().into()),
+    ));
     let goto_id = 450u16.to_le_bytes();
     let at = set
         .windows(2)
@@ -481,11 +584,17 @@ fn malformed_datagrams_are_counted_and_dropped_and_the_bridge_keeps_serving() {
     let crc = crc16(&set[..body_end]).to_le_bytes();
     set[body_end..].copy_from_slice(&crc);
     let reply = only_reply(&b.handle_datagram(&set, console_addr(), T0), db_reply);
-    assert_eq!((reply.r#type, reply.request_id, reply.plan_id.as_str()), (RequestType::FAILURE, 42, "loiter"));
+    assert_eq!(
+        (reply.r#type, reply.request_id, reply.plan_id.as_str()),
+        (RequestType::FAILURE, 42, "loiter")
+    );
     assert_eq!(b.stats().malformed, 5);
     // Still serving.
     let out = b.handle_datagram(
-        &from_console(EntityList { op: EntityListOp::QUERY, list: String::new() }),
+        &from_console(EntityList {
+            op: EntityListOp::QUERY,
+            list: String::new(),
+        }),
         console_addr(),
         T0,
     );
@@ -501,7 +610,10 @@ fn malformed_datagrams_are_counted_and_dropped_and_the_bridge_keeps_serving() {
 fn mapped_buoys_and_lines_reach_the_console_once_and_again_when_they_move() {
     let mut b = bridge();
     heartbeat(&mut b, T0);
-    b.update_vehicle(Some(view(VehicleMode::Executing, None)), Some(farm("sim-1", 58.25)));
+    b.update_vehicle(
+        Some(view(VehicleMode::Executing, None)),
+        Some(farm("sim-1", 58.25)),
+    );
     let features = |out: &[Output]| {
         sent(out)
             .into_iter()
@@ -509,12 +621,23 @@ fn mapped_buoys_and_lines_reach_the_console_once_and_again_when_they_move() {
             .count()
     };
     assert_eq!(features(&b.tick(T0)), 2, "one buoy POI and one line");
-    assert_eq!(features(&b.tick(T0 + 1.0)), 0, "unchanged features are not repeated");
-    b.update_vehicle(Some(view(VehicleMode::Executing, None)), Some(farm("sim-1", 58.2501)));
+    assert_eq!(
+        features(&b.tick(T0 + 1.0)),
+        0,
+        "unchanged features are not repeated"
+    );
+    b.update_vehicle(
+        Some(view(VehicleMode::Executing, None)),
+        Some(farm("sim-1", 58.2501)),
+    );
     heartbeat(&mut b, T0 + 2.0);
     assert_eq!(features(&b.tick(T0 + 2.0)), 1, "the buoy moved 11 m");
     heartbeat(&mut b, T0 + 31.0);
-    assert_eq!(features(&b.tick(T0 + 31.0)), 2, "everything again after 30 s");
+    assert_eq!(
+        features(&b.tick(T0 + 31.0)),
+        2,
+        "everything again after 30 s"
+    );
 }
 
 #[test]

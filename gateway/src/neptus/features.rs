@@ -98,16 +98,24 @@ pub(crate) mod tests {
     fn buoys_are_pois_and_lines_are_two_point_lines() {
         let events = map_events(&farm("sim-1", 58.25));
         assert_eq!(events.len(), 2);
-        assert!(events.iter().all(|e| e.r#type == CcuEventType::MAP_FEATURE_ADDED));
+        assert!(events
+            .iter()
+            .all(|e| e.r#type == CcuEventType::MAP_FEATURE_ADDED));
         let feature = |e: &CcuEvent| match e.arg.as_deref() {
             Some(imc::Message::MapFeature(f)) => f.clone(),
             other => panic!("not a MapFeature: {other:?}"),
         };
         let buoy = feature(&events[0]);
-        assert_eq!((buoy.id.as_str(), buoy.feature_type), ("sim-1-buoy-3", FeatureType::POI));
+        assert_eq!(
+            (buoy.id.as_str(), buoy.feature_type),
+            ("sim-1-buoy-3", FeatureType::POI)
+        );
         assert!((buoy.feature[0].lat - 58.25_f64.to_radians()).abs() < 1e-12);
         let line = feature(&events[1]);
-        assert_eq!((line.feature_type, line.feature.len()), (FeatureType::LINE, 2));
+        assert_eq!(
+            (line.feature_type, line.feature.len()),
+            (FeatureType::LINE, 2)
+        );
         assert_eq!(events[1].id, "sim-1-line-0");
     }
 }

@@ -17,7 +17,9 @@ mod core_tests;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 
-pub use self::core::{BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest};
+pub use self::core::{
+    BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest,
+};
 pub use self::shell::start;
 
 /// Neptus's multicast discovery group (imc.md).
@@ -110,11 +112,13 @@ impl NeptusArgs {
 
     /// The address announced for a socket bound to `bound`.
     pub fn advertised(&self, bound: SocketAddr) -> SocketAddr {
-        let ip = self.neptus_advertise.unwrap_or(if bound.ip().is_unspecified() {
-            IpAddr::V4(Ipv4Addr::LOCALHOST)
-        } else {
-            bound.ip()
-        });
+        let ip = self
+            .neptus_advertise
+            .unwrap_or(if bound.ip().is_unspecified() {
+                IpAddr::V4(Ipv4Addr::LOCALHOST)
+            } else {
+                bound.ip()
+            });
         SocketAddr::new(ip, bound.port())
     }
 }
@@ -150,7 +154,10 @@ mod tests {
         assert!(targets.contains(&"224.0.75.69:40001".parse().unwrap()));
         assert!(parse_port_range("30104-30100").is_err());
         assert!(parse_port_range("0").is_err());
-        assert_eq!(parse_port_range("7").unwrap(), PortRange { first: 7, last: 7 });
+        assert_eq!(
+            parse_port_range("7").unwrap(),
+            PortRange { first: 7, last: 7 }
+        );
         assert_eq!(
             cli.neptus.advertised("0.0.0.0:6002".parse().unwrap()),
             "127.0.0.1:6002".parse().unwrap()

@@ -10,8 +10,8 @@ use protocol::{MissionPlan, PlanBody, Waypoint};
 
 /// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
 pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
-/// Speed taken as 100 % when a maneuver gives its speed in percent: SAM's 2.5 m/s at 1525 rpm.
-pub const FULL_SPEED_MPS: f64 = 2.5;
+/// Speed taken as 100 % when a maneuver gives its speed in percent: the vehicle's speed limit.
+pub const FULL_SPEED_MPS: f64 = vehicle_agent::mission::SAM_MAX_SPEED_MPS;
 
 /// Why a Neptus plan cannot become a Kelpie plan.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -185,9 +185,12 @@ fn waypoints_of(
 /// Convert a Neptus plan: start at `start_man_id` (the first maneuver when empty), follow the
 /// first transition out of each maneuver until none is left.
 pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
-    let first = spec.maneuvers.first().ok_or_else(|| PlanError::NoManeuvers {
-        plan_id: spec.plan_id.clone(),
-    })?;
+    let first = spec
+        .maneuvers
+        .first()
+        .ok_or_else(|| PlanError::NoManeuvers {
+            plan_id: spec.plan_id.clone(),
+        })?;
     let by_id: BTreeMap<&str, &imc::PlanManeuver> = spec
         .maneuvers
         .iter()
@@ -284,7 +287,10 @@ pub(crate) mod tests {
             .collect();
         PlanSpecification {
             plan_id: plan_id.into(),
-            start_man_id: maneuvers.first().map(|m| m.0.to_string()).unwrap_or_default(),
+            start_man_id: maneuvers
+                .first()
+                .map(|m| m.0.to_string())
+                .unwrap_or_default(),
             maneuvers: maneuvers
                 .into_iter()
                 .map(|(id, m)| PlanManeuver {
@@ -309,7 +315,10 @@ pub(crate) mod tests {
     fn two_gotos_become_two_waypoints_in_transition_order() {
         let mut s = spec(
             "two",
-            vec![("a", goto(58.25, 11.45, 2.0)), ("b", goto(58.26, 11.46, 3.0))],
+            vec![
+                ("a", goto(58.25, 11.45, 2.0)),
+                ("b", goto(58.26, 11.46, 3.0)),
+            ],
         );
         // Declared out of order: only the transitions decide.
         s.maneuvers.reverse();
@@ -320,7 +329,10 @@ pub(crate) mod tests {
         assert!((w[0].lat - 58.25).abs() < 1e-12 && (w[1].lon - 11.46).abs() < 1e-12);
         assert_eq!((w[0].depth_m, w[1].depth_m), (2.0, 3.0));
         assert!((w[0].speed_mps - 1.2).abs() < 1e-6);
-        assert_eq!(c.maneuver_of_waypoint, vec![("a".into(), 450), ("b".into(), 450)]);
+        assert_eq!(
+            c.maneuver_of_waypoint,
+            vec![("a".into(), 450), ("b".into(), 450)]
+        );
         assert_eq!(c.maneuver_of_leg(7), Some(&("b".to_string(), 450)));
     }
 
@@ -334,8 +346,16 @@ pub(crate) mod tests {
             speed: 1525.0,
             speed_units: SpeedUnits::RPM,
             points: vec![
-                PathPoint { x: 0.0, y: 0.0, z: 0.0 },
-                PathPoint { x: 100.0, y: 50.0, z: 1.0 },
+                PathPoint {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                PathPoint {
+                    x: 100.0,
+                    y: 50.0,
+                    z: 1.0,
+                },
             ],
             ..Default::default()
         });
@@ -354,10 +374,16 @@ pub(crate) mod tests {
         let w = waypoints(&c);
         assert_eq!(w.len(), 3);
         let (n, e) = LocalFrame::new(58.25, 11.45).to_local(w[1].lat, w[1].lon);
-        assert!((n - 100.0).abs() < 1e-6 && (e - 50.0).abs() < 1e-6, "{n} {e}");
+        assert!(
+            (n - 100.0).abs() < 1e-6 && (e - 50.0).abs() < 1e-6,
+            "{n} {e}"
+        );
         assert_eq!(w[1].depth_m, 3.0);
-        assert!((w[0].speed_mps - 2.5).abs() < 1e-9, "1525 rpm is SAM's 2.5 m/s");
-        assert!((w[2].speed_mps - 1.25).abs() < 1e-9);
+        assert!(
+            (w[0].speed_mps - 2.5).abs() < 1e-9,
+            "1525 rpm is SAM's 2.5 m/s"
+        );
+        assert!((w[2].speed_mps - 0.5 * FULL_SPEED_MPS).abs() < 1e-9);
         assert_eq!(c.maneuver_of_waypoint[2], ("sk".into(), 461));
     }
 
@@ -367,7 +393,10 @@ pub(crate) mod tests {
             convert(&spec("e", vec![])),
             Err(PlanError::NoManeuvers { .. })
         ));
-        let mut looped = spec("l", vec![("a", goto(58.0, 11.0, 1.0)), ("b", goto(58.1, 11.0, 1.0))]);
+        let mut looped = spec(
+            "l",
+            vec![("a", goto(58.0, 11.0, 1.0)), ("b", goto(58.1, 11.0, 1.0))],
+        );
         looped.transitions.push(PlanTransition {
             source_man: "b".into(),
             dest_man: "a".into(),
@@ -380,7 +409,10 @@ pub(crate) mod tests {
             dest_man: "zz".into(),
             ..Default::default()
         });
-        assert!(matches!(convert(&dangling), Err(PlanError::UnknownTarget { .. })));
+        assert!(matches!(
+            convert(&dangling),
+            Err(PlanError::UnknownTarget { .. })
+        ));
         let mut alt = goto(58.0, 11.0, 5.0);
         if let Maneuver::Goto(g) = &mut alt {
             g.z_units = ZUnits::ALTITUDE;
@@ -393,9 +425,15 @@ pub(crate) mod tests {
         if let Maneuver::Goto(g) = &mut nan {
             g.lat = f64::NAN;
         }
-        assert!(matches!(convert(&spec("n", vec![("a", nan)])), Err(PlanError::BadValue { .. })));
+        assert!(matches!(
+            convert(&spec("n", vec![("a", nan)])),
+            Err(PlanError::BadValue { .. })
+        ));
         let mut start = spec("s", vec![("a", goto(58.0, 11.0, 1.0))]);
         start.start_man_id = "nope".into();
-        assert!(matches!(convert(&start), Err(PlanError::UnknownStart { .. })));
+        assert!(matches!(
+            convert(&start),
+            Err(PlanError::UnknownStart { .. })
+        ));
     }
 }

@@ -133,7 +133,10 @@ mod tests {
     fn set_checks_ids_and_content_and_state_lists_every_plan() {
         let mut db = PlanDb::default();
         let a = spec("a", vec![("1", goto(58.0, 11.0, 2.0))]);
-        assert_eq!(db.set("", a.clone(), 1.0, 0x4001, "ccu"), Err(StoreError::EmptyId));
+        assert_eq!(
+            db.set("", a.clone(), 1.0, 0x4001, "ccu"),
+            Err(StoreError::EmptyId)
+        );
         assert!(matches!(
             db.set("b", a.clone(), 1.0, 0x4001, "ccu"),
             Err(StoreError::IdMismatch { .. })
@@ -142,10 +145,20 @@ mod tests {
             db.set("e", spec("e", vec![]), 1.0, 0x4001, "ccu"),
             Err(StoreError::NotConvertible(_))
         ));
-        let info = db.set("a", a.clone(), 1.0, 0x4001, "ccu").unwrap().info.clone();
+        let info = db
+            .set("a", a.clone(), 1.0, 0x4001, "ccu")
+            .unwrap()
+            .info
+            .clone();
         assert_eq!(info.md5, imc::plan_md5(&a).unwrap().to_vec());
-        db.set("b", spec("b", vec![("1", goto(58.1, 11.0, 2.0))]), 2.0, 0x4001, "ccu")
-            .unwrap();
+        db.set(
+            "b",
+            spec("b", vec![("1", goto(58.1, 11.0, 2.0))]),
+            2.0,
+            0x4001,
+            "ccu",
+        )
+        .unwrap();
         let state = db.state();
         assert_eq!(state.plan_count, 2);
         assert_eq!(state.change_time, 2.0);

@@ -64,7 +64,9 @@ pub async fn start(
 async fn bind(args: &NeptusArgs, taken: &BTreeSet<u16>) -> std::io::Result<UdpSocket> {
     if args.neptus_port_base != 0 {
         for offset in 0..PORT_TRIES {
-            let Some(port) = args.neptus_port_base.checked_add(offset) else { break };
+            let Some(port) = args.neptus_port_base.checked_add(offset) else {
+                break;
+            };
             if taken.contains(&port) {
                 continue;
             }
@@ -115,7 +117,9 @@ async fn supervise(
                     continue;
                 }
             };
-            let Ok(local) = socket.local_addr() else { continue };
+            let Ok(local) = socket.local_addr() else {
+                continue;
+            };
             if args.neptus_multicast {
                 let _ = socket.set_multicast_ttl_v4(MULTICAST_TTL);
             }

@@ -9,11 +9,12 @@ use zenoh::Session;
 
 use super::core::{VehicleAnswer, VehicleRequest};
 
-/// How long a vehicle has to answer (the HTTP API's `VEHICLE_ANSWER_TIMEOUT`, 3 s, well inside
-/// the ~10 s Neptus waits for a PlanControl reply).
+/// How long a vehicle has to answer: the HTTP API's 3 s, well inside the ~10 s Neptus waits for a
+/// PlanControl reply.
 pub const ANSWER_TIMEOUT: Duration = Duration::from_secs(3);
 
 /// Send `payload` to the vehicle's queryable `topic`; the first reply's bytes, or why none came.
+/// (The same exchange as `http::api::ask_vehicle`, which is private to the HTTP module.)
 pub async fn ask_vehicle(
     session: &Session,
     id: &str,

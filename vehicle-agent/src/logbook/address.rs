@@ -16,9 +16,9 @@ const FNV_PRIME: u32 = 0x0100_0193;
 /// The address `id` gets unless another vehicle already holds it: FNV-1a of the id folded into
 /// 0x2000-0x3FFF. Stable across runs, machines and Rust versions.
 pub fn preferred_address(id: &str) -> u16 {
-    let hash = id
-        .bytes()
-        .fold(FNV_OFFSET, |h, b| (h ^ u32::from(b)).wrapping_mul(FNV_PRIME));
+    let hash = id.bytes().fold(FNV_OFFSET, |h, b| {
+        (h ^ u32::from(b)).wrapping_mul(FNV_PRIME)
+    });
     // The remainder is below VEHICLE_ADDRESS_COUNT (0x2000), so the sum fits in u16.
     VEHICLE_ADDRESS_FIRST + (hash % VEHICLE_ADDRESS_COUNT) as u16
 }
@@ -39,9 +39,18 @@ mod tests {
 
     #[test]
     fn addresses_are_stable_and_in_the_vehicle_range() {
-        for id in ["sim-1", "sim-2", "alpha", "", "a-very-long-vehicle-name-0123456789"] {
+        for id in [
+            "sim-1",
+            "sim-2",
+            "alpha",
+            "",
+            "a-very-long-vehicle-name-0123456789",
+        ] {
             let a = preferred_address(id);
-            assert!((VEHICLE_ADDRESS_FIRST..=VEHICLE_ADDRESS_LAST).contains(&a), "{id}: {a:#x}");
+            assert!(
+                (VEHICLE_ADDRESS_FIRST..=VEHICLE_ADDRESS_LAST).contains(&a),
+                "{id}: {a:#x}"
+            );
             assert_eq!(a, preferred_address(id));
         }
         // FNV-1a("a") = 0xE40C292C, a published test vector; 0xE40C292C % 0x2000 = 0x92C.

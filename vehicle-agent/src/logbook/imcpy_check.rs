@@ -40,7 +40,10 @@ fn synthetic_run(dir: &Path) -> LogCounts {
         hash: None,
         state: MissionState::Running,
         progress: 0.0,
-        current: Some(PlanPoint::Waypoint { leg: 0, along_m: 0.0 }),
+        current: Some(PlanPoint::Waypoint {
+            leg: 0,
+            along_m: 0.0,
+        }),
         paused_at: None,
     };
     for step in 0..=600 {
@@ -63,7 +66,15 @@ fn synthetic_run(dir: &Path) -> LogCounts {
         if step % 2 == 0 {
             for side in [Side::Port, Side::Starboard] {
                 let samples = (0..500).map(|i| ((i + step) % 50) as f32 / 50.0).collect();
-                log.log_sonar(t, &SonarPing { side, range_m: 40.0, samples }).unwrap();
+                log.log_sonar(
+                    t,
+                    &SonarPing {
+                        side,
+                        range_m: 40.0,
+                        samples,
+                    },
+                )
+                .unwrap();
             }
         }
     }
@@ -100,12 +111,19 @@ fn imcpy_parses_the_mission_log_and_finds_estimated_state_and_sidescan() {
         "imcpy could not parse the log: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON from the peer");
+    let report: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("JSON from the peer");
     assert_eq!(report["first"], "LoggingControl", "{report}");
     let counts_seen = &report["counts"];
-    assert_eq!(counts_seen["EstimatedState"], counts.estimated_states, "{report}");
+    assert_eq!(
+        counts_seen["EstimatedState"], counts.estimated_states,
+        "{report}"
+    );
     assert_eq!(counts_seen["SonarData"], 301, "{report}");
-    assert_eq!(counts_seen["PlanControlState"], counts.plan_states, "{report}");
+    assert_eq!(
+        counts_seen["PlanControlState"], counts.plan_states,
+        "{report}"
+    );
     assert_eq!(counts_seen["LogBookEntry"], 1, "{report}");
     let ping = &report["sonar"][0];
     assert_eq!(ping["type"], 0, "SIDESCAN");
@@ -113,7 +131,13 @@ fn imcpy_parses_the_mission_log_and_finds_estimated_state_and_sidescan() {
     assert_eq!(ping["max_range"], 40);
     let last = &report["positions"][5];
     let (lat, lon) = LocalFrame::new(58.249721, 11.44624).to_geo(0.0, 60.0);
-    assert!((last[0].as_f64().unwrap() - lat.to_radians()).abs() < 1e-9, "{report}");
-    assert!((last[1].as_f64().unwrap() - lon.to_radians()).abs() < 1e-9, "{report}");
+    assert!(
+        (last[0].as_f64().unwrap() - lat.to_radians()).abs() < 1e-9,
+        "{report}"
+    );
+    assert!(
+        (last[1].as_f64().unwrap() - lon.to_radians()).abs() < 1e-9,
+        "{report}"
+    );
     assert_eq!(last[2], 2.0);
 }

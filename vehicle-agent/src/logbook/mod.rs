@@ -197,9 +197,7 @@ impl<W: Write> MissionLog<W> {
         let state = plan_control_state(status, outcome);
         let due = match &self.last_plan_state {
             None => true,
-            Some((last_t, last)) => {
-                *last != state || t_s - last_t >= PLAN_STATE_PERIOD_S
-            }
+            Some((last_t, last)) => *last != state || t_s - last_t >= PLAN_STATE_PERIOD_S,
         };
         if due {
             self.write(t_s, state.clone())?;
@@ -277,12 +275,9 @@ impl<W: Write> MissionLog<W> {
             self.write_single(t_s, &ping)?;
         }
         let mut inner = self.writer.finish_gz()?;
-        inner.flush().map_err(|source| {
-            LogbookError::Lsf(LsfError::Io {
-                offset: 0,
-                source,
-            })
-        })?;
+        inner
+            .flush()
+            .map_err(|source| LogbookError::Lsf(LsfError::Io { offset: 0, source }))?;
         Ok(inner)
     }
 }
@@ -383,7 +378,10 @@ mod tests {
             hash: None,
             state,
             progress,
-            current: Some(PlanPoint::Waypoint { leg: 1, along_m: 3.0 }),
+            current: Some(PlanPoint::Waypoint {
+                leg: 1,
+                along_m: 3.0,
+            }),
             paused_at: None,
         }
     }
@@ -412,15 +410,23 @@ mod tests {
         assert_eq!((s.x, s.y, s.z), (0.0, 0.0, 0.0));
         assert_eq!(s.depth, 2.5);
         assert_eq!(s.alt, -1.0, "unknown altitude is negative");
-        assert!(s.vx.abs() < 1e-6 && (s.vy - 1.2).abs() < 1e-6, "heading east moves east");
+        assert!(
+            s.vx.abs() < 1e-6 && (s.vy - 1.2).abs() < 1e-6,
+            "heading east moves east"
+        );
     }
 
     #[test]
     fn plan_state_is_logged_on_change_and_every_second_only() {
-        let mut log = MissionLog::start(Vec::new(), LogConfig::new("sim-1", frame(), 1.7e9)).unwrap();
+        let mut log =
+            MissionLog::start(Vec::new(), LogConfig::new("sim-1", frame(), 1.7e9)).unwrap();
         for i in 0..50 {
             let t = f64::from(i) * 0.1;
-            let state = if i < 20 { MissionState::Running } else { MissionState::Completed };
+            let state = if i < 20 {
+                MissionState::Running
+            } else {
+                MissionState::Completed
+            };
             log.log_mission(t, &status(state, 0.5)).unwrap();
         }
         // Running at 0, 1, 2 s (period), Completed at 2.0 s (change), then 3.0, 4.0 s.
@@ -437,14 +443,26 @@ mod tests {
         assert_eq!(states[0].man_id, "wp-1");
         assert_eq!(states[0].plan_progress, 50.0);
         let last = states.last().unwrap();
-        assert_eq!((last.state, last.last_outcome), (PlanState::READY, PlanOutcome::SUCCESS));
+        assert_eq!(
+            (last.state, last.last_outcome),
+            (PlanState::READY, PlanOutcome::SUCCESS)
+        );
     }
 
     #[test]
     fn log_starts_with_logging_control_and_pairs_pings_by_time() {
-        let mut log = MissionLog::start(Vec::new(), LogConfig::new("sim-1", frame(), 1.7e9)).unwrap();
-        let port = SonarPing { side: Side::Port, range_m: 30.0, samples: vec![0.5; 10] };
-        let starboard = SonarPing { side: Side::Starboard, range_m: 30.0, samples: vec![0.5; 10] };
+        let mut log =
+            MissionLog::start(Vec::new(), LogConfig::new("sim-1", frame(), 1.7e9)).unwrap();
+        let port = SonarPing {
+            side: Side::Port,
+            range_m: 30.0,
+            samples: vec![0.5; 10],
+        };
+        let starboard = SonarPing {
+            side: Side::Starboard,
+            range_m: 30.0,
+            samples: vec![0.5; 10],
+        };
         log.log_sonar(0.0, &port).unwrap();
         log.log_sonar(0.0, &starboard).unwrap();
         log.log_sonar(0.2, &port).unwrap(); // partner never comes
@@ -475,13 +493,19 @@ mod tests {
             .collect();
         assert_eq!(pings.len(), 3, "one joined ping and two lone sides");
         assert!(pings.iter().all(|d| d.data.len() == 20));
-        assert_eq!(pings[1].data[10..], [0; 10], "the lone port ping has a zero starboard");
+        assert_eq!(
+            pings[1].data[10..],
+            [0; 10],
+            "the lone port ping has a zero starboard"
+        );
         let states = packets
             .iter()
             .filter(|p| matches!(p.message, Message::EstimatedState(_)))
             .count();
         assert_eq!(states, 1);
-        assert!(packets.iter().all(|p| p.header.src == address::preferred_address("sim-1")));
+        assert!(packets
+            .iter()
+            .all(|p| p.header.src == address::preferred_address("sim-1")));
         let entry = packets
             .iter()
             .find_map(|p| match &p.message {
@@ -489,6 +513,9 @@ mod tests {
                 _ => None,
             })
             .unwrap();
-        assert_eq!((entry.r#type, entry.text.as_str()), (LogBookType::CRITICAL, "leak"));
+        assert_eq!(
+            (entry.r#type, entry.text.as_str()),
+            (LogBookType::CRITICAL, "leak")
+        );
     }
 }

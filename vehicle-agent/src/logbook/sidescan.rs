@@ -50,16 +50,25 @@ pub fn sonar_data(
     starboard: Option<&SonarPing>,
 ) -> Result<SonarData, SidescanError> {
     if let Some(p) = port.filter(|p| p.side != Side::Port) {
-        return Err(SidescanError::WrongSide { side: p.side, slot: "port" });
+        return Err(SidescanError::WrongSide {
+            side: p.side,
+            slot: "port",
+        });
     }
     if let Some(s) = starboard.filter(|s| s.side != Side::Starboard) {
-        return Err(SidescanError::WrongSide { side: s.side, slot: "starboard" });
+        return Err(SidescanError::WrongSide {
+            side: s.side,
+            slot: "starboard",
+        });
     }
     let port_len = port.map(|p| p.samples.len());
     let starboard_len = starboard.map(|s| s.samples.len());
     let samples = match (port_len, starboard_len) {
         (Some(p), Some(s)) if p != s => {
-            return Err(SidescanError::UnequalSamples { port: p, starboard: s })
+            return Err(SidescanError::UnequalSamples {
+                port: p,
+                starboard: s,
+            })
         }
         (Some(n), _) | (None, Some(n)) => n,
         (None, None) => 0,
@@ -105,7 +114,11 @@ mod tests {
     use super::*;
 
     fn ping(side: Side, samples: Vec<f32>) -> SonarPing {
-        SonarPing { side, range_m: 40.0, samples }
+        SonarPing {
+            side,
+            range_m: 40.0,
+            samples,
+        }
     }
 
     #[test]
@@ -127,7 +140,10 @@ mod tests {
         let port = ping(Side::Port, vec![1.0; 3]);
         assert_eq!(
             sonar_data(Some(&port), Some(&starboard)),
-            Err(SidescanError::UnequalSamples { port: 3, starboard: 4 })
+            Err(SidescanError::UnequalSamples {
+                port: 3,
+                starboard: 4
+            })
         );
         assert!(matches!(
             sonar_data(Some(&starboard), None),
@@ -135,6 +151,9 @@ mod tests {
         ));
         let mut bad = ping(Side::Port, vec![0.1]);
         bad.range_m = f64::NAN;
-        assert!(matches!(sonar_data(Some(&bad), None), Err(SidescanError::BadRange { .. })));
+        assert!(matches!(
+            sonar_data(Some(&bad), None),
+            Err(SidescanError::BadRange { .. })
+        ));
     }
 }

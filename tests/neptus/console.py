@@ -1,0 +1,387 @@
+"""A Neptus console emulated on imcpy (DUNE's own C++ IMC codec), driven by tests/tests/neptus.rs.
+
+It listens for Announce on 127.0.0.1 ANNOUNCE..ANNOUNCE+4, heartbeats every vehicle it finds at 1 Hz
+from its own UDP socket, and checks what Neptus relies on: the vehicle counts as connected (3
+messages in 3 s), PlanDB SET / GET_INFO (md5 of the plan's payload) / GET_STATE, PlanControl
+START (EXECUTING, EstimatedState moving toward the first Goto), pause / resume text commands,
+STOP, malformed datagrams dropped while the bridge keeps serving, and Abort (BLOCKED).
+
+usage: console.py --announce-base PORT --vehicles N --service-ports FIRST-LAST [--scenario full|discover]
+Prints one JSON object; exits 1 with {"ok": false, "error": ...} on the first failed check.
+"""
+
+import argparse
+import hashlib
+import json
+import math
+import select
+import socket
+import sys
+import time
+
+import imcpy
+
+CONSOLE_ADDRESS = 0x4001
+CONSOLE_NAME = "kelpie-test-ccu"
+NOT_CONNECTING = {"Announce", "EntityList"}
+# How long to wait for busy announce ports (held by another run of the test).
+BIND_WAIT_S = 60.0
+
+
+class Failure(Exception):
+    pass
+
+
+class Vehicle:
+    def __init__(self, address, name, host, port):
+        self.address = address
+        self.name = name
+        self.target = (host, port)
+        self.inbox = []  # (receive time, message)
+
+    def received(self, kind=None, since=0.0):
+        return [m for (t, m) in self.inbox if t >= since and (kind is None or type(m).__name__ == kind)]
+
+
+class Console:
+    def __init__(self, announce_base, service_ports):
+        self.announce = []
+        deadline = time.time() + BIND_WAIT_S
+        for port in range(announce_base, announce_base + 5):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            while True:
+                try:
+                    s.bind(("127.0.0.1", port))
+                    break
+                except OSError as e:
+                    # Another console (a parallel run of the test) holds it: take turns.
+                    if time.time() > deadline:
+                        raise Failure("cannot listen for Announce on 127.0.0.1:%d (%s); is Neptus running?" % (port, e))
+                    time.sleep(0.2)
+            self.announce.append(s)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.service_ports = service_ports
+        self.vehicles = {}
+        self.last_heartbeat = 0.0
+        self.request_id = 100
+        self.ignored_announces = 0
+
+    # -- transport -------------------------------------------------------------------------
+    def send(self, vehicle, msg):
+        msg.src = CONSOLE_ADDRESS
+        msg.src_ent = 0xFF
+        msg.dst = vehicle.address
+        msg.dst_ent = 0xFF
+        msg.set_timestamp_now()
+        self.sock.sendto(bytes(imcpy.Packet.serialize(msg)), vehicle.target)
+
+    def send_raw(self, vehicle, data):
+        self.sock.sendto(data, vehicle.target)
+
+    def on_announce(self, data):
+        msg = imcpy.Packet.deserialize(data)
+        if not isinstance(msg, imcpy.Announce):
+            return
+        for service in msg.services.split(";"):
+            if service.startswith("imc+udp://"):
+                hostport = service[len("imc+udp://"):].rstrip("/")
+                host, port = hostport.rsplit(":", 1)
+                port = int(port)
+                if not (self.service_ports[0] <= port <= self.service_ports[1]):
+                    self.ignored_announces += 1  # another gateway on this machine
+                    return
+                if msg.src not in self.vehicles:
+                    self.vehicles[msg.src] = Vehicle(msg.src, msg.sys_name, host, port)
+
+    def pump(self, seconds):
+        deadline = time.time() + seconds
+        while True:
+            now = time.time()
+            if now - self.last_heartbeat >= 1.0:
+                self.last_heartbeat = now
+                for v in self.vehicles.values():
+                    hb = imcpy.Heartbeat()
+                    self.send(v, hb)
+            if now >= deadline:
+                return
+            ready, _, _ = select.select(self.announce + [self.sock], [], [], min(0.05, deadline - now))
+            for s in ready:
+                data, _ = s.recvfrom(65536)
+                if s is self.sock:
+                    try:
+                        msg = imcpy.Packet.deserialize(data)
+                    except Exception as e:
+                        raise Failure("imcpy cannot parse a datagram from the bridge: %s" % e)
+                    v = self.vehicles.get(msg.src)
+                    if v is not None:
+                        v.inbox.append((time.time(), msg))
+                else:
+                    self.on_announce(data)
+
+    def wait_for(self, what, timeout, probe):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            value = probe()
+            if value:
+                return value
+            self.pump(0.05)
+        raise Failure("timed out after %.0f s waiting for %s" % (timeout, what))
+
+    def next_request_id(self):
+        self.request_id += 1
+        return self.request_id
+
+    def reply(self, vehicle, kind, request_id, since, timeout=10.0):
+        def probe():
+            for m in vehicle.received(kind, since):
+                if m.request_id == request_id and int(m.type) != 0:
+                    return m
+            return None
+        return self.wait_for("%s reply %d from %s" % (kind, request_id, vehicle.name), timeout, probe)
+
+    def text_reply(self, vehicle, prefix, since):
+        def probe():
+            for m in vehicle.received("TextMessage", since):
+                if m.text.startswith(prefix):
+                    return m.text
+            return None
+        return self.wait_for("a %r reply from %s" % (prefix, vehicle.name), 10.0, probe)
+
+    def plan_state(self, vehicle, since, accept, what, timeout=15.0):
+        def probe():
+            for m in vehicle.received("PlanControlState", since):
+                if accept(m):
+                    return m
+            return None
+        return self.wait_for("%s from %s" % (what, vehicle.name), timeout, probe)
+
+
+def goto(lat, lon, depth):
+    g = imcpy.Goto()
+    g.timeout = 1000
+    g.lat = lat
+    g.lon = lon
+    g.z = depth
+    g.z_units = 1  # DEPTH
+    g.speed = 1.5
+    g.speed_units = 0  # m/s
+    return g
+
+
+def two_goto_plan(plan_id, lat, lon):
+    """Two Gotos: 60 m north of the vehicle, then 60 m north-east of that."""
+    m_per_rad = 6371000.0
+    north = 60.0 / m_per_rad
+    east = 60.0 / (m_per_rad * math.cos(lat))
+    spec = imcpy.PlanSpecification()
+    spec.plan_id = plan_id
+    spec.start_man_id = "1"
+    for man_id, (la, lo) in (("1", (lat + north, lon)), ("2", (lat + 2 * north, lon + east))):
+        pm = imcpy.PlanManeuver()
+        pm.maneuver_id = man_id
+        pm.data = goto(la, lo, 1.5)
+        spec.maneuvers.append(pm)
+    t = imcpy.PlanTransition()
+    t.source_man = "1"
+    t.dest_man = "2"
+    t.conditions = "ManeuverIsDone"
+    spec.transitions.append(t)
+    return spec, (lat + north, lon)
+
+
+def distance_m(lat1, lon1, lat2, lon2):
+    dn = (lat2 - lat1) * 6371000.0
+    de = (lon2 - lon1) * 6371000.0 * math.cos(lat1)
+    return math.hypot(dn, de)
+
+
+def check_connected(console, v):
+    """Neptus counts a vehicle as connected after 3 messages (not Announce or EntityList) in 3 s."""
+    start = time.time()
+    console.pump(3.0)
+    counted = [m for m in v.received(since=start) if type(m).__name__ not in NOT_CONNECTING]
+    if len(counted) < 3:
+        raise Failure("%s sent only %d messages in 3 s" % (v.name, len(counted)))
+    kinds = sorted({type(m).__name__ for m in counted})
+    states = v.received("EstimatedState", since=start)
+    rate = len(states) / 3.0
+    if not (2.0 <= rate <= 5.5):
+        raise Failure("%s: EstimatedState at %.1f Hz, not 2-5 Hz" % (v.name, rate))
+    s = states[-1]
+    if (s.x, s.y, s.z) != (0.0, 0.0, 0.0):
+        raise Failure("%s: EstimatedState offsets x,y,z = %r, expected zeros" % (v.name, (s.x, s.y, s.z)))
+    return {"messages_in_3s": len(counted), "kinds": kinds, "estimated_state_hz": rate}
+
+
+def check_plan_db(console, v, spec):
+    since = time.time()
+    rid = console.next_request_id()
+    db = imcpy.PlanDB()
+    db.type = 0
+    db.op = 0  # SET
+    db.request_id = rid
+    db.plan_id = spec.plan_id
+    db.arg = spec
+    console.send(v, db)
+    r = console.reply(v, "PlanDB", rid, since)
+    if int(r.type) != 1 or int(r.op) != 0 or r.plan_id != spec.plan_id:
+        raise Failure("%s: PlanDB SET answered type %d op %d plan %r: %s" % (v.name, int(r.type), int(r.op), r.plan_id, r.info))
+    expected = hashlib.md5(bytes(spec.serialize_fields())).hexdigest()
+    rid = console.next_request_id()
+    db = imcpy.PlanDB()
+    db.type = 0
+    db.op = 3  # GET_INFO
+    db.request_id = rid
+    db.plan_id = spec.plan_id
+    console.send(v, db)
+    r = console.reply(v, "PlanDB", rid, since)
+    if int(r.type) != 1 or not isinstance(r.arg, imcpy.PlanDBInformation):
+        raise Failure("%s: GET_INFO failed: %s" % (v.name, r.info))
+    got = bytes(r.arg.md5).hex()
+    if got != expected:
+        raise Failure("%s: plan not synchronized: md5 %s, payload md5 %s" % (v.name, got, expected))
+    rid = console.next_request_id()
+    db = imcpy.PlanDB()
+    db.type = 0
+    db.op = 5  # GET_STATE
+    db.request_id = rid
+    console.send(v, db)
+    r = console.reply(v, "PlanDB", rid, since)
+    if int(r.type) != 1 or not isinstance(r.arg, imcpy.PlanDBState):
+        raise Failure("%s: GET_STATE failed: %s" % (v.name, r.info))
+    listed = [p.plan_id for p in r.arg.plans_info]
+    if spec.plan_id not in listed:
+        raise Failure("%s: GET_STATE does not list %s: %r" % (v.name, spec.plan_id, listed))
+    db_md5 = hashlib.md5(b"".join(bytes(p.md5) for p in r.arg.plans_info)).hexdigest()
+    if bytes(r.arg.md5).hex() != db_md5:
+        raise Failure("%s: PlanDBState md5 is not the md5 of the plans' md5s" % v.name)
+    return {"md5": got, "plans_listed": listed}
+
+
+def plan_control(console, v, op, plan_id):
+    since = time.time()
+    rid = console.next_request_id()
+    pc = imcpy.PlanControl()
+    pc.type = 0
+    pc.op = op
+    pc.request_id = rid
+    pc.plan_id = plan_id
+    console.send(v, pc)
+    r = console.reply(v, "PlanControl", rid, since)
+    return r, since
+
+
+def text(console, v, words):
+    since = time.time()
+    t = imcpy.TextMessage()
+    t.origin = CONSOLE_NAME
+    t.text = words
+    console.send(v, t)
+    return since
+
+
+def check_mission(console, v, spec, first_goto):
+    r, since = plan_control(console, v, 0, spec.plan_id)  # START
+    if int(r.type) != 1:
+        raise Failure("%s: START failed: %s" % (v.name, r.info))
+    executing = console.plan_state(
+        v, since, lambda m: int(m.state) == 3 and m.plan_id == spec.plan_id, "PlanControlState EXECUTING")
+    # EstimatedState moves toward the first Goto.
+    started = time.time()
+    console.pump(6.0)
+    states = v.received("EstimatedState", since=started)
+    d0 = distance_m(states[0].lat, states[0].lon, *first_goto)
+    d1 = distance_m(states[-1].lat, states[-1].lon, *first_goto)
+    if not d1 < d0 - 2.0:
+        raise Failure("%s: not moving toward the first Goto (%.1f m -> %.1f m)" % (v.name, d0, d1))
+    since = text(console, v, "pause")
+    paused = console.text_reply(v, "pause:", since)
+    if not paused.startswith("pause: done"):
+        raise Failure("%s: pause refused: %s" % (v.name, paused))
+    since = text(console, v, "resume %s 1" % spec.plan_id)
+    resumed = console.text_reply(v, "resume:", since)
+    if not resumed.startswith("resume: done"):
+        raise Failure("%s: resume refused: %s" % (v.name, resumed))
+    r, since = plan_control(console, v, 1, "")  # STOP
+    if int(r.type) != 1:
+        raise Failure("%s: STOP failed: %s" % (v.name, r.info))
+    console.plan_state(v, since, lambda m: int(m.state) == 1, "PlanControlState READY after STOP")
+    return {"man_id": executing.man_id, "approach_m": [round(d0, 1), round(d1, 1)],
+            "pause": paused, "resume": resumed}
+
+
+def check_malformed(console, v):
+    junk = [b"", b"not imc at all", b"\x54\xfe" + b"\x00" * 10, bytes(range(256)) * 3]
+    hb = imcpy.Heartbeat()
+    hb.src, hb.dst, hb.src_ent, hb.dst_ent = CONSOLE_ADDRESS, v.address, 0xFF, 0xFF
+    bad_crc = bytearray(imcpy.Packet.serialize(hb))
+    bad_crc[-1] ^= 0xFF
+    junk.append(bytes(bad_crc))
+    for j in junk:
+        console.send_raw(v, j)
+    since = text(console, v, "stats")
+    stats = console.text_reply(v, "received=", since)
+    fields = dict(kv.split("=") for kv in stats.split())
+    if int(fields["malformed"]) < len(junk):
+        raise Failure("%s: %d malformed datagrams sent, bridge counted %s" % (v.name, len(junk), fields["malformed"]))
+    # Still serving: EntityList QUERY is answered.
+    since = time.time()
+    q = imcpy.EntityList()
+    q.op = 1
+    q.list = ""
+    console.send(v, q)
+    report = console.wait_for("EntityList REPORT from %s" % v.name, 5.0,
+                              lambda: [m for m in v.received("EntityList", since) if int(m.op) == 0])
+    return {"sent": len(junk), "stats": stats, "entities": report[0].list}
+
+
+def check_abort(console, v):
+    since = time.time()
+    console.send(v, imcpy.Abort())
+    console.plan_state(v, since, lambda m: int(m.state) == 0, "PlanControlState BLOCKED after Abort")
+    vs = console.wait_for("VehicleState ERROR from %s" % v.name, 5.0,
+                          lambda: [m for m in v.received("VehicleState", since) if int(m.op_mode) == 2])
+    return {"blocked": True, "last_error": vs[-1].last_error}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--announce-base", type=int, required=True)
+    ap.add_argument("--vehicles", type=int, required=True)
+    ap.add_argument("--service-ports", required=True)
+    ap.add_argument("--scenario", choices=["full", "discover"], default="full")
+    args = ap.parse_args()
+    first, last = (int(p) for p in args.service_ports.split("-"))
+    result = {"ok": False}
+    try:
+        console = Console(args.announce_base, (first, last))
+        console.wait_for("Announce from %d vehicles" % args.vehicles, 40.0,
+                         lambda: len(console.vehicles) >= args.vehicles)
+        vehicles = sorted(console.vehicles.values(), key=lambda v: v.name)
+        result["vehicles"] = {v.name: {"address": v.address, "port": v.target[1]} for v in vehicles}
+        addresses = [v.address for v in vehicles]
+        if len(set(addresses)) != len(addresses) or not all(0x2000 <= a <= 0x3FFF for a in addresses):
+            raise Failure("addresses %r are not distinct values in 0x2000-0x3FFF" % addresses)
+        for v in vehicles:
+            result["vehicles"][v.name]["connected"] = check_connected(console, v)
+        if args.scenario == "full":
+            for v in vehicles:
+                state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
+                spec, first_goto = two_goto_plan("two-gotos-" + v.name, state.lat, state.lon)
+                r = result["vehicles"][v.name]
+                r["plan_db"] = check_plan_db(console, v, spec)
+                r["mission"] = check_mission(console, v, spec, first_goto)
+                r["malformed"] = check_malformed(console, v)
+                r["abort"] = check_abort(console, v)
+        result["ignored_announces"] = console.ignored_announces
+        result["ok"] = True
+    except Failure as e:
+        result["error"] = str(e)
+    json.dump(result, sys.stdout)
+    sys.stdout.write("\n")
+    sys.exit(0 if result["ok"] else 1)
+
+
+if __name__ == "__main__":
+    main()

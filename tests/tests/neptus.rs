@@ -1,0 +1,167 @@
+//! The Neptus bridge end to end: `gateway --sim 2` on loopback and a Neptus console emulated in
+//! Python on imcpy (`tests/neptus/console.py`), which checks discovery, connection, plan upload and
+//! sync, start / pause / resume / stop, malformed datagrams and Abort for both vehicles.
+
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard};
+use serde_json::Value;
+
+/// Ports Neptus listens for Announce on by default.
+const DEFAULT_ANNOUNCE_BASE: u16 = 30100;
+/// Vehicle IMC ports a test's gateway may use, from its base.
+const SERVICE_PORT_SPAN: u16 = 64;
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(
+            p.exists(),
+            "KELPIE_PYTHON={} does not exist: the Python peers are missing (run the README's test command)",
+            p.display()
+        );
+        return p;
+    }
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
+    assert!(
+        venv.exists(),
+        "the Python peers are missing: set KELPIE_PYTHON to a Python with imcpy, or run the README's \
+         test command (it creates {})",
+        venv.display()
+    );
+    venv
+}
+
+/// `count` consecutive UDP ports on 127.0.0.1 that were all free a moment ago.
+fn free_udp_range(count: u16) -> u16 {
+    for _ in 0..200 {
+        let base = UdpSocket::bind("127.0.0.1:0")
+            .and_then(|s| s.local_addr())
+            .map(|a| a.port())
+            .expect("an ephemeral UDP port");
+        if base.checked_add(count).is_none() {
+            continue;
+        }
+        let held: Vec<_> = (base..base + count)
+            .map(|p| UdpSocket::bind(("127.0.0.1", p)))
+            .collect();
+        if held.iter().all(Result::is_ok) {
+            return base;
+        }
+    }
+    panic!("no {count} consecutive free UDP ports on 127.0.0.1");
+}
+
+struct Gateway {
+    _child: ChildGuard,
+    service_base: u16,
+    data: PathBuf,
+}
+
+impl Drop for Gateway {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.data);
+    }
+}
+
+fn start_gateway(sim: usize, announce: Option<u16>) -> Gateway {
+    let http_port = free_port();
+    let service_base = free_udp_range(SERVICE_PORT_SPAN);
+    let data = std::env::temp_dir().join(format!("kelpie-neptus-{}-{http_port}", std::process::id()));
+    let mut args = vec![
+        "--http".to_string(),
+        format!("127.0.0.1:{http_port}"),
+        "--zenoh-listen".into(),
+        format!("tcp/127.0.0.1:{}", free_port()),
+        "--data-dir".into(),
+        data.display().to_string(),
+        "--token".into(),
+        "test-token".into(),
+        "--sim".into(),
+        sim.to_string(),
+        "--neptus-port-base".into(),
+        service_base.to_string(),
+    ];
+    if let Some(base) = announce {
+        args.push("--neptus-announce-ports".into());
+        args.push(format!("{base}-{}", base + 4));
+    }
+    let child = ChildGuard::spawn("gateway", binary("gateway"), &args);
+    let up = wait_for(Duration::from_secs(30), || {
+        http(http_port, "GET", "/api/vehicles", None, None).ok()
+    });
+    assert!(up.is_some(), "the gateway's HTTP API did not come up");
+    Gateway {
+        _child: child,
+        service_base,
+        data,
+    }
+}
+
+fn run_console(announce_base: u16, gateway: &Gateway, vehicles: usize, scenario: &str) -> Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("neptus/console.py");
+    let out = Command::new(python())
+        .arg(&script)
+        .args(["--announce-base", &announce_base.to_string()])
+        .args(["--vehicles", &vehicles.to_string()])
+        .args([
+            "--service-ports",
+            &format!(
+                "{}-{}",
+                gateway.service_base,
+                gateway.service_base + SERVICE_PORT_SPAN - 1
+            ),
+        ])
+        .args(["--scenario", scenario])
+        .output()
+        .expect("running the Python console");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: Value = serde_json::from_str(stdout.trim()).unwrap_or_else(|e| {
+        panic!(
+            "the console printed no JSON ({e}): {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert!(
+        out.status.success() && report["ok"] == true,
+        "the Neptus console's checks failed: {report:#}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    report
+}
+
+#[test]
+fn neptus_console_plans_starts_stops_and_aborts_two_vehicles() {
+    // A free announce range, so this test never fights another gateway or a real Neptus.
+    let announce = free_udp_range(5);
+    let gateway = start_gateway(2, Some(announce));
+    let report = run_console(announce, &gateway, 2, "full");
+    let vehicles = report["vehicles"].as_object().expect("vehicles");
+    assert_eq!(vehicles.len(), 2, "{report:#}");
+    let addresses: Vec<u64> = vehicles
+        .values()
+        .map(|v| v["address"].as_u64().expect("address"))
+        .collect();
+    assert_ne!(addresses[0], addresses[1], "each vehicle is its own IMC system");
+    let ports: Vec<u64> = vehicles.values().map(|v| v["port"].as_u64().unwrap()).collect();
+    assert_ne!(ports[0], ports[1], "each vehicle has its own UDP socket");
+    for (name, v) in vehicles {
+        assert!(v["connected"]["messages_in_3s"].as_u64().unwrap() >= 3, "{name}: {v:#}");
+        assert!(v["plan_db"]["md5"].as_str().unwrap().len() == 32, "{name}: {v:#}");
+        assert_eq!(v["mission"]["man_id"], "1", "{name} runs the first Goto first: {v:#}");
+        assert!(v["malformed"]["entities"].as_str().unwrap().contains("Navigation"));
+        assert_eq!(v["abort"]["blocked"], true, "{name}: {v:#}");
+    }
+}
+
+#[test]
+fn neptus_console_on_the_default_ports_sees_both_vehicles_connect() {
+    // Ports 30100-30104 are machine-wide: the console waits (up to a minute) until it can bind
+    // them, so runs of this test from several checkouts take turns instead of failing.
+    let gateway = start_gateway(2, None);
+    let report = run_console(DEFAULT_ANNOUNCE_BASE, &gateway, 2, "discover");
+    assert_eq!(report["vehicles"].as_object().map(|v| v.len()), Some(2), "{report:#}");
+}
