@@ -70,7 +70,8 @@ impl Drop for Gateway {
 fn start_gateway(sim: usize, announce: Option<u16>) -> Gateway {
     let http_port = free_port();
     let service_base = free_udp_range(SERVICE_PORT_SPAN);
-    let data = std::env::temp_dir().join(format!("kelpie-neptus-{}-{http_port}", std::process::id()));
+    let data =
+        std::env::temp_dir().join(format!("kelpie-neptus-{}-{http_port}", std::process::id()));
     let mut args = vec![
         "--http".to_string(),
         format!("127.0.0.1:{http_port}"),
@@ -145,14 +146,32 @@ fn neptus_console_plans_starts_stops_and_aborts_two_vehicles() {
         .values()
         .map(|v| v["address"].as_u64().expect("address"))
         .collect();
-    assert_ne!(addresses[0], addresses[1], "each vehicle is its own IMC system");
-    let ports: Vec<u64> = vehicles.values().map(|v| v["port"].as_u64().unwrap()).collect();
+    assert_ne!(
+        addresses[0], addresses[1],
+        "each vehicle is its own IMC system"
+    );
+    let ports: Vec<u64> = vehicles
+        .values()
+        .map(|v| v["port"].as_u64().unwrap())
+        .collect();
     assert_ne!(ports[0], ports[1], "each vehicle has its own UDP socket");
     for (name, v) in vehicles {
-        assert!(v["connected"]["messages_in_3s"].as_u64().unwrap() >= 3, "{name}: {v:#}");
-        assert!(v["plan_db"]["md5"].as_str().unwrap().len() == 32, "{name}: {v:#}");
-        assert_eq!(v["mission"]["man_id"], "1", "{name} runs the first Goto first: {v:#}");
-        assert!(v["malformed"]["entities"].as_str().unwrap().contains("Navigation"));
+        assert!(
+            v["connected"]["messages_in_3s"].as_u64().unwrap() >= 3,
+            "{name}: {v:#}"
+        );
+        assert!(
+            v["plan_db"]["md5"].as_str().unwrap().len() == 32,
+            "{name}: {v:#}"
+        );
+        assert_eq!(
+            v["mission"]["man_id"], "1",
+            "{name} runs the first Goto first: {v:#}"
+        );
+        assert!(v["malformed"]["entities"]
+            .as_str()
+            .unwrap()
+            .contains("Navigation"));
         assert_eq!(v["abort"]["blocked"], true, "{name}: {v:#}");
     }
 }
@@ -163,5 +182,9 @@ fn neptus_console_on_the_default_ports_sees_both_vehicles_connect() {
     // them, so runs of this test from several checkouts take turns instead of failing.
     let gateway = start_gateway(2, None);
     let report = run_console(DEFAULT_ANNOUNCE_BASE, &gateway, 2, "discover");
-    assert_eq!(report["vehicles"].as_object().map(|v| v.len()), Some(2), "{report:#}");
+    assert_eq!(
+        report["vehicles"].as_object().map(|v| v.len()),
+        Some(2),
+        "{report:#}"
+    );
 }

@@ -34,6 +34,9 @@ pub const POSE_LOG_PERIOD_S: f64 = 0.1;
 pub const PLAN_STATE_PERIOD_S: f64 = 1.0;
 /// Port and starboard pings this close in time are one ping of the sonar, s.
 pub const PING_PAIR_WINDOW_S: f64 = 0.05;
+/// Slack on the periods above, so times that are multiples of a step (0.1 s added up) are not
+/// skipped by rounding.
+const TIME_SLACK_S: f64 = 1e-6;
 /// Entity of the log's records (the vehicle system itself).
 const LOG_ENTITY: u8 = ENTITY_SYSTEM;
 
@@ -158,7 +161,7 @@ impl<W: Write> MissionLog<W> {
     pub fn log_pose(&mut self, t_s: f64, pose: &PoseEstimate) -> Result<(), LogbookError> {
         if self
             .last_pose_t_s
-            .is_some_and(|last| t_s - last < POSE_LOG_PERIOD_S)
+            .is_some_and(|last| t_s - last < POSE_LOG_PERIOD_S - TIME_SLACK_S)
         {
             return Ok(());
         }
@@ -197,7 +200,16 @@ impl<W: Write> MissionLog<W> {
         let state = plan_control_state(status, outcome);
         let due = match &self.last_plan_state {
             None => true,
-            Some((last_t, last)) => *last != state || t_s - last_t >= PLAN_STATE_PERIOD_S,
+            Some((last_t, last)) => {
+                (last.state, &last.plan_id, &last.man_id, last.last_outcome)
+                    != (
+                        state.state,
+                        &state.plan_id,
+                        &state.man_id,
+                        state.last_outcome,
+                    )
+                    || t_s - last_t >= PLAN_STATE_PERIOD_S - TIME_SLACK_S
+            }
         };
         if due {
             self.write(t_s, state.clone())?;

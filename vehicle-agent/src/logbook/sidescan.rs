@@ -76,13 +76,13 @@ pub fn sonar_data(
     if samples > MAX_SAMPLES_PER_SIDE {
         return Err(SidescanError::TooLong { samples });
     }
-    let range_m = port
-        .map(|p| p.range_m)
-        .into_iter()
-        .chain(starboard.map(|s| s.range_m))
-        .fold(0.0_f64, f64::max);
-    if !range_m.is_finite() || !(0.0..=f64::from(u16::MAX)).contains(&range_m) {
-        return Err(SidescanError::BadRange { range_m });
+    let ranges = [port.map(|p| p.range_m), starboard.map(|s| s.range_m)];
+    let mut range_m = 0.0_f64;
+    for r in ranges.into_iter().flatten() {
+        if !r.is_finite() || !(0.0..=f64::from(u16::MAX)).contains(&r) {
+            return Err(SidescanError::BadRange { range_m: r });
+        }
+        range_m = range_m.max(r);
     }
     let mut data = Vec::with_capacity(2 * samples);
     match port {
