@@ -9,6 +9,7 @@ pub mod control;
 pub mod hardware;
 pub mod kinematic;
 pub mod link;
+pub mod logbook;
 pub mod mission;
 pub mod nav;
 pub mod onboard;
