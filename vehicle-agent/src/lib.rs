@@ -4,9 +4,11 @@
 //! readings and time in, commands out. `sim` is the simulated hardware behind [`hardware::Hardware`];
 //! `link` is the only async code, the shell that talks Zenoh.
 
+pub mod autonomy;
 pub mod bt;
 pub mod control;
 pub mod hardware;
+pub mod harness;
 pub mod link;
 pub mod mission;
 pub mod nav;

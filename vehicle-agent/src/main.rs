@@ -27,6 +27,8 @@ enum Command {
     /// Guidance and control tools.
     #[command(subcommand)]
     Control(control::cli::ControlCommand),
+    /// Run one whole mission of the full stack against the simulator, as fast as possible.
+    Simulate(vehicle_agent::harness::cli::SimulateArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -36,5 +38,6 @@ fn main() -> anyhow::Result<()> {
         Command::Sim(cmd) => cmd.run(),
         Command::Sss(cmd) => cmd.run(),
         Command::Control(cmd) => cmd.run(),
+        Command::Simulate(args) => vehicle_agent::harness::cli::simulate(args),
     }
 }

@@ -1,0 +1,147 @@
+//! The on-board brain's parameters in one place: sensor rates for the watchdogs, safety limits,
+//! inspection geometry and the tick rates. Plain data with documented defaults; no logic.
+
+use crate::control::AutopilotConfig;
+use crate::hardware::SensorKind;
+use crate::mission::{OperatingArea, VehicleLimits, SAM_MAX_DEPTH_M};
+use crate::nav::NavConfig;
+
+/// SAM's behaviour tree ticked at 3 Hz; Kelpie ticks at 10 Hz so a breach is acted on within 0.1 s.
+pub const DEFAULT_BT_RATE_HZ: f64 = 10.0;
+
+/// Expected data flow of one sensor: a reading at least every `timeout_s` once armed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorWatch {
+    pub sensor: SensorKind,
+    /// Nominal rate, Hz (for reports).
+    pub rate_hz: f64,
+    /// Longest gap tolerated, s.
+    pub timeout_s: f64,
+}
+
+/// Limits whose breach is an emergency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetyLimits {
+    /// Deepest the vehicle may go, m (SAM's tree: 20 m).
+    pub max_depth_m: f64,
+    /// Lowest altitude above the seabed, m.
+    pub min_altitude_m: f64,
+    /// Battery fraction kept in reserve for the way home.
+    pub battery_reserve: f64,
+    /// Where the vehicle may be; `None` means anywhere.
+    pub area: Option<OperatingArea>,
+    /// Entanglement: commanding at least this rpm ...
+    pub entangled_min_rpm: f64,
+    /// ... for this long ...
+    pub entangled_window_s: f64,
+    /// ... while the estimate moves less than this is an entanglement, m.
+    pub entangled_min_progress_m: f64,
+}
+
+impl Default for SafetyLimits {
+    fn default() -> Self {
+        Self {
+            max_depth_m: SAM_MAX_DEPTH_M,
+            min_altitude_m: 1.5,
+            battery_reserve: 0.15,
+            area: None,
+            entangled_min_rpm: 300.0,
+            entangled_window_s: 30.0,
+            entangled_min_progress_m: 3.0,
+        }
+    }
+}
+
+/// How the inspection mission flies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InspectionTuning {
+    /// Distance kept outside the prior farm's outline while circling it, m.
+    pub survey_margin_m: f64,
+    /// Depth while transiting and circling, m (above the ropes).
+    pub survey_depth_m: f64,
+    /// Straight run before each line's start, m.
+    pub lead_in_m: f64,
+    /// Run past each line's end before turning, m.
+    pub overrun_m: f64,
+    /// Tightest turn radius, m (the autopilot's 0.3 rad/s at about 1 m/s gives 3.3 m).
+    pub min_turn_radius_m: f64,
+    /// Rope detections farther than this from the expected rope are ignored, m.
+    pub rope_gate_m: f64,
+    /// Largest angle between a rope fit and the expected line that is still believed, rad.
+    pub rope_max_angle_rad: f64,
+    /// How far the circuit's heading may deviate from the prior, rad.
+    pub map_heading_tolerance_rad: f64,
+    /// Arrival radius for transit points, m.
+    pub arrival_m: f64,
+    /// Longest wait for a GPS fix before setting off anyway, s.
+    pub gps_wait_s: f64,
+    /// Position uncertainty that counts as a good fix, m.
+    pub gps_good_std_m: f64,
+}
+
+impl Default for InspectionTuning {
+    fn default() -> Self {
+        Self {
+            survey_margin_m: 12.0,
+            survey_depth_m: 1.0,
+            lead_in_m: 8.0,
+            overrun_m: 4.0,
+            min_turn_radius_m: 3.5,
+            rope_gate_m: 2.5,
+            rope_max_angle_rad: 20f64.to_radians(),
+            map_heading_tolerance_rad: 15f64.to_radians(),
+            arrival_m: 3.0,
+            gps_wait_s: 120.0,
+            gps_good_std_m: 3.0,
+        }
+    }
+}
+
+/// Everything the brain is configured with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutonomyConfig {
+    pub vehicle_id: String,
+    pub nav: NavConfig,
+    pub autopilot: AutopilotConfig,
+    /// What plans are validated against.
+    pub limits: VehicleLimits,
+    pub safety: SafetyLimits,
+    pub watches: Vec<SensorWatch>,
+    pub inspection: InspectionTuning,
+    pub bt_rate_hz: f64,
+}
+
+impl AutonomyConfig {
+    /// A SAM-like vehicle: the simulator's sensor rates, SAM's limits.
+    pub fn sam(vehicle_id: impl Into<String>) -> Self {
+        Self {
+            vehicle_id: vehicle_id.into(),
+            nav: NavConfig::default(),
+            autopilot: AutopilotConfig::default(),
+            limits: VehicleLimits::sam(),
+            safety: SafetyLimits::default(),
+            watches: default_watches(),
+            inspection: InspectionTuning::default(),
+            bt_rate_hz: DEFAULT_BT_RATE_HZ,
+        }
+    }
+}
+
+/// SAM's sensor rates (sam-system.md: IMU 20-50 Hz, DVL 5 Hz, pressure 5 Hz) with a timeout of
+/// several periods, at least 1 s; GPS is absent under water, so it has no watchdog.
+pub fn default_watches() -> Vec<SensorWatch> {
+    let watch = |sensor, rate_hz: f64, periods: f64| SensorWatch {
+        sensor,
+        rate_hz,
+        timeout_s: (periods / rate_hz).max(1.0),
+    };
+    vec![
+        watch(SensorKind::Imu, 50.0, 10.0),
+        watch(SensorKind::Compass, 10.0, 10.0),
+        watch(SensorKind::Dvl, 5.0, 10.0),
+        watch(SensorKind::Depth, 5.0, 5.0),
+        watch(SensorKind::Leak, 1.0, 3.0),
+        watch(SensorKind::Battery, 1.0, 5.0),
+        watch(SensorKind::Sonar, 10.0, 10.0),
+    ]
+}

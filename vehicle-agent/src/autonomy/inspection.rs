@@ -1,0 +1,601 @@
+//! The inspection mission, the paper's ten steps as a state machine: GPS fix at the surface,
+//! transit, circle the farm mapping buoys, then each line in turn (rope following once the rope
+//! is seen, 180-degree turns, the next line predicted from the map or the previous rope and the
+//! spacing), return and surface. It steers through [`Steer`]; it never reads truth or a clock.
+
+use protocol::{PlanPoint, Side};
+
+use crate::control::{line_turn, LosGuidance, PathFollower};
+use crate::mission::LocalInspection;
+use crate::perception::{offset_path, BuoyClusterer, FarmMap, MapBuoy, VbgmmConfig};
+use crate::pose::{wrap_angle, PoseEstimate};
+
+use super::config::InspectionTuning;
+use super::perceive::{RopeWatch, Sidescan};
+use super::steer::Steer;
+
+/// A rope fit is believed once it holds this many inliers (SAM: more than 15 detections).
+pub const MIN_ROPE_INLIERS: usize = 15;
+/// A rope fit whose inliers straddle less than this is too short to steer by, m.
+pub const MIN_ROPE_SPAN_M: f64 = 4.0;
+/// Depth below which the vehicle counts as surfaced, m.
+pub const SURFACED_DEPTH_M: f64 = 0.3;
+/// Share of the plan's progress given to each phase before and after the lines.
+const PROGRESS_BEFORE_LINES: f64 = 0.2;
+const PROGRESS_AFTER_LINES: f64 = 0.05;
+
+/// A straight farm line, ends ordered along the farm heading (north_m, east_m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineGeom {
+    pub start: [f64; 2],
+    pub end: [f64; 2],
+}
+
+impl LineGeom {
+    pub fn length_m(&self) -> f64 {
+        (self.end[0] - self.start[0]).hypot(self.end[1] - self.start[1])
+    }
+    pub fn heading_rad(&self) -> f64 {
+        (self.end[1] - self.start[1]).atan2(self.end[0] - self.start[0])
+    }
+    /// Shifted by `d_m` to starboard of its heading.
+    pub fn shifted(&self, d_m: f64) -> LineGeom {
+        let h = self.heading_rad();
+        let (dn, de) = (-h.sin() * d_m, h.cos() * d_m);
+        LineGeom {
+            start: [self.start[0] + dn, self.start[1] + de],
+            end: [self.end[0] + dn, self.end[1] + de],
+        }
+    }
+}
+
+/// Where the mission is.
+#[derive(Debug, Clone)]
+enum Phase {
+    GpsFix {
+        since_s: Option<f64>,
+    },
+    Transit,
+    Survey {
+        corner: usize,
+    },
+    Approach {
+        line: usize,
+    },
+    Follow {
+        line: usize,
+        on_rope: bool,
+    },
+    Turn {
+        line: usize,
+        path: Box<PathFollower>,
+    },
+    Return,
+    Surface,
+    Done,
+}
+
+/// What the mission asks for this tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionStep {
+    pub steer: Steer,
+    pub point: PlanPoint,
+    pub progress: f64,
+    pub complete: bool,
+    /// Following a detected rope (the tree's line-following branch).
+    pub on_rope: bool,
+    /// The sidescan is needed.
+    pub sonar_on: bool,
+}
+
+/// One inspection run.
+#[derive(Debug, Clone)]
+pub struct Inspection {
+    plan: LocalInspection,
+    tuning: InspectionTuning,
+    phase: Phase,
+    home: Option<[f64; 2]>,
+    corners: Vec<[f64; 2]>,
+    lines: Vec<LineGeom>,
+    /// Lines refined by their rope fits, for predicting the next.
+    followed: Vec<Option<LineGeom>>,
+    /// Along-track progress on each line's track, m.
+    along_m: Vec<f64>,
+    mapped: Option<Vec<(MapBuoy, usize)>>,
+    los: LosGuidance,
+}
+
+impl Inspection {
+    /// A run of `plan` starting now.
+    pub fn new(plan: LocalInspection, tuning: InspectionTuning) -> Self {
+        let lines: Vec<LineGeom> = plan
+            .lines
+            .iter()
+            .map(|l| LineGeom {
+                start: [l.start.north_m, l.start.east_m],
+                end: [l.end.north_m, l.end.east_m],
+            })
+            .collect();
+        let corners = survey_corners(&plan, tuning.survey_margin_m);
+        let n = lines.len();
+        Self {
+            plan,
+            tuning,
+            phase: Phase::GpsFix { since_s: None },
+            home: None,
+            corners,
+            lines,
+            followed: vec![None; n],
+            along_m: vec![0.0; n],
+            mapped: None,
+            los: LosGuidance::default(),
+        }
+    }
+
+    /// The buoys as mapped by the circuit (cluster means), once it is done.
+    pub fn mapped_buoys(&self) -> Option<&[(MapBuoy, usize)]> {
+        self.mapped.as_deref()
+    }
+
+    /// The lines the run steers by (prior, then map, then refined by ropes).
+    pub fn lines(&self) -> Vec<LineGeom> {
+        self.lines
+            .iter()
+            .zip(&self.followed)
+            .map(|(l, f)| f.unwrap_or(*l))
+            .collect()
+    }
+
+    /// Whether the run is following a detected rope.
+    pub fn on_rope(&self) -> bool {
+        matches!(self.phase, Phase::Follow { on_rope: true, .. })
+    }
+
+    /// One tick at `t_s`.
+    pub fn step(&mut self, t_s: f64, pose: &PoseEstimate, sss: &mut Sidescan) -> MissionStep {
+        let home = *self.home.get_or_insert([pose.north_m, pose.east_m]);
+        let tu = self.tuning;
+        let depth = self.plan.depth_m;
+        let speed = self.plan.speed_mps;
+        loop {
+            let phase = self.phase.clone();
+            match phase {
+                Phase::GpsFix { since_s } => {
+                    let since = since_s.unwrap_or(t_s);
+                    self.phase = Phase::GpsFix {
+                        since_s: Some(since),
+                    };
+                    let good = pose.position_std_m() <= tu.gps_good_std_m && t_s - since >= 5.0;
+                    if good || t_s - since >= tu.gps_wait_s {
+                        self.phase = Phase::Transit;
+                        continue;
+                    }
+                    return self.out(Steer::Surface, phase_point("gps_fix"), 0.0, false);
+                }
+                Phase::Transit => {
+                    let target = self.corners[0];
+                    if dist(pose, target) <= tu.arrival_m {
+                        self.phase = Phase::Survey { corner: 0 };
+                        sss.collect_buoys = true;
+                        continue;
+                    }
+                    let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
+                    return self.out(steer, phase_point("transit"), 0.02, false);
+                }
+                Phase::Survey { corner } => {
+                    let k = self.corners.len().saturating_sub(1).max(1);
+                    let (a, b) = (
+                        self.corners[corner.min(k - 1)],
+                        self.corners[(corner + 1).min(k)],
+                    );
+                    let los =
+                        self.los
+                            .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m);
+                    let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                    if los.along_m >= len - tu.arrival_m {
+                        if corner + 1 >= k {
+                            self.build_map(sss);
+                            self.phase = Phase::Approach { line: 0 };
+                        } else {
+                            self.phase = Phase::Survey { corner: corner + 1 };
+                        }
+                        continue;
+                    }
+                    let steer = Steer::Go {
+                        heading_rad: los.heading_setpoint_rad,
+                        depth_m: tu.survey_depth_m,
+                        speed_mps: speed,
+                        sonar_on: true,
+                    };
+                    let p = PROGRESS_BEFORE_LINES
+                        * (corner as f64 + (los.along_m / len).clamp(0.0, 1.0))
+                        / k as f64;
+                    return self.out(steer, phase_point("survey"), p, true);
+                }
+                Phase::Approach { line } => {
+                    let (from, to) = self.track(line);
+                    let dir = unit(from, to);
+                    let lead = [
+                        from[0] - dir[0] * tu.lead_in_m,
+                        from[1] - dir[1] * tu.lead_in_m,
+                    ];
+                    if dist(pose, lead) <= tu.arrival_m {
+                        self.start_line(line, sss);
+                        continue;
+                    }
+                    let steer = self.goto(pose, lead, depth, speed, true);
+                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                }
+                Phase::Follow { line, on_rope } => {
+                    let (from, to) = self.track(line);
+                    let len = (to[0] - from[0]).hypot(to[1] - from[1]);
+                    let on_track = self.los.segment(
+                        (from[0], from[1]),
+                        (to[0], to[1]),
+                        pose.north_m,
+                        pose.east_m,
+                    );
+                    self.along_m[line] = on_track.along_m.clamp(0.0, len);
+                    if on_track.along_m >= len + tu.overrun_m {
+                        sss.rope_watch = None;
+                        self.finish_line(line, sss);
+                        continue;
+                    }
+                    let rope = self.rope_track(line, sss);
+                    let now_on_rope = rope.is_some();
+                    if now_on_rope != on_rope {
+                        self.phase = Phase::Follow {
+                            line,
+                            on_rope: now_on_rope,
+                        };
+                    }
+                    let los = match rope {
+                        Some((a, b)) => {
+                            self.los
+                                .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m)
+                        }
+                        None => on_track,
+                    };
+                    let steer = Steer::Go {
+                        heading_rad: los.heading_setpoint_rad,
+                        depth_m: depth,
+                        speed_mps: speed,
+                        sonar_on: true,
+                    };
+                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                }
+                Phase::Turn { line, mut path } => {
+                    let los = path.update(pose.north_m, pose.east_m);
+                    if path.finished(tu.arrival_m) {
+                        self.start_line(line, sss);
+                        continue;
+                    }
+                    let steer = Steer::Go {
+                        heading_rad: los.heading_setpoint_rad,
+                        depth_m: depth,
+                        speed_mps: speed,
+                        sonar_on: true,
+                    };
+                    self.phase = Phase::Turn { line, path };
+                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                }
+                Phase::Return => {
+                    if dist(pose, home) <= tu.arrival_m {
+                        self.phase = Phase::Surface;
+                        continue;
+                    }
+                    let steer = self.goto(pose, home, tu.survey_depth_m, speed, false);
+                    return self.out(
+                        steer,
+                        phase_point("return"),
+                        1.0 - PROGRESS_AFTER_LINES,
+                        false,
+                    );
+                }
+                Phase::Surface => {
+                    if pose.depth_m <= SURFACED_DEPTH_M {
+                        self.phase = Phase::Done;
+                        continue;
+                    }
+                    return self.out(
+                        Steer::Surface,
+                        phase_point("surface"),
+                        1.0 - 0.5 * PROGRESS_AFTER_LINES,
+                        false,
+                    );
+                }
+                Phase::Done => {
+                    let mut step = self.out(Steer::Surface, phase_point("surface"), 1.0, false);
+                    step.complete = true;
+                    return step;
+                }
+            }
+        }
+    }
+
+    fn out(&self, steer: Steer, point: PlanPoint, progress: f64, sonar_on: bool) -> MissionStep {
+        MissionStep {
+            steer,
+            point,
+            progress: progress.clamp(0.0, 1.0),
+            complete: false,
+            on_rope: self.on_rope(),
+            sonar_on,
+        }
+    }
+
+    fn goto(
+        &self,
+        pose: &PoseEstimate,
+        to: [f64; 2],
+        depth_m: f64,
+        speed_mps: f64,
+        sonar_on: bool,
+    ) -> Steer {
+        Steer::Go {
+            heading_rad: (to[1] - pose.east_m).atan2(to[0] - pose.north_m),
+            depth_m,
+            speed_mps,
+            sonar_on,
+        }
+    }
+
+    /// Line `i` travels along the farm heading when even, against it when odd.
+    fn forward(line: usize) -> bool {
+        line % 2 == 0
+    }
+
+    /// The believed line `i`: the map's, else the previous line's rope moved by the spacing.
+    fn expected(&self, line: usize) -> LineGeom {
+        if self.mapped.is_none() && line > 0 {
+            if let Some(prev) = self.followed[line - 1] {
+                return prev.shifted(self.plan.spacing_m);
+            }
+        }
+        self.lines[line]
+    }
+
+    /// The track for line `i` (standoff to starboard of the farm heading), in travel order.
+    fn track(&self, line: usize) -> ([f64; 2], [f64; 2]) {
+        let t = self.expected(line).shifted(self.plan.standoff_m);
+        if Self::forward(line) {
+            (t.start, t.end)
+        } else {
+            (t.end, t.start)
+        }
+    }
+
+    fn start_line(&mut self, line: usize, sss: &mut Sidescan) {
+        sss.clear_rope();
+        let l = self.expected(line);
+        let (start, end) = if Self::forward(line) {
+            (l.start, l.end)
+        } else {
+            (l.end, l.start)
+        };
+        sss.rope_watch = Some(RopeWatch {
+            start,
+            end,
+            // Starboard of the farm heading: the rope is to port going along it, to starboard against.
+            side: if Self::forward(line) {
+                Side::Port
+            } else {
+                Side::Starboard
+            },
+            depth_m: self.plan.rope_depth_m,
+            gate_m: self.tuning.rope_gate_m,
+        });
+        self.phase = Phase::Follow {
+            line,
+            on_rope: false,
+        };
+    }
+
+    /// The offset path from the rope fit, when it is believable.
+    fn rope_track(&mut self, line: usize, sss: &Sidescan) -> Option<([f64; 2], [f64; 2])> {
+        let fit = sss.rope_fit()?;
+        let span = (fit.end[0] - fit.start[0]).hypot(fit.end[1] - fit.start[1]);
+        let expected = self.expected(line);
+        let travel = if Self::forward(line) {
+            expected.heading_rad()
+        } else {
+            wrap_angle(expected.heading_rad() + std::f64::consts::PI)
+        };
+        if fit.n < MIN_ROPE_INLIERS
+            || span < MIN_ROPE_SPAN_M
+            || wrap_angle(fit.heading_rad() - travel).abs() > self.tuning.rope_max_angle_rad
+        {
+            return None;
+        }
+        let side = if Self::forward(line) {
+            Side::Starboard
+        } else {
+            Side::Port
+        };
+        let path = offset_path(&fit, self.plan.standoff_m, side);
+        // Remember the rope as a farm line (ends ordered along the farm heading).
+        let on_rope = |p: [f64; 2]| {
+            let d = fit.direction;
+            let s = (p[0] - fit.point[0]) * d[0] + (p[1] - fit.point[1]) * d[1];
+            [fit.point[0] + s * d[0], fit.point[1] + s * d[1]]
+        };
+        self.followed[line] = Some(LineGeom {
+            start: on_rope(expected.start),
+            end: on_rope(expected.end),
+        });
+        Some((path.start, path.end))
+    }
+
+    fn finish_line(&mut self, line: usize, sss: &mut Sidescan) {
+        self.along_m[line] = self.expected(line).length_m();
+        let next = line + 1;
+        if next >= self.lines.len() {
+            // The final buoy map uses the lines' detections too (buoys pass close by).
+            self.cluster_buoys(sss);
+            sss.collect_buoys = false;
+            self.phase = Phase::Return;
+            return;
+        }
+        let (_, end) = self.track(line);
+        let heading = {
+            let (a, b) = self.track(line);
+            (b[1] - a[1]).atan2(b[0] - a[0])
+        };
+        let dir = [heading.cos(), heading.sin()];
+        let turn_from = [
+            end[0] + dir[0] * self.tuning.overrun_m,
+            end[1] + dir[1] * self.tuning.overrun_m,
+        ];
+        let spacing = {
+            let (a, _) = self.track(next);
+            crate::autonomy::perceive::distance_to_line(self.track(line).0, self.track(line).1, a)
+        };
+        let turn_right = Self::forward(line);
+        match line_turn(
+            turn_from[0],
+            turn_from[1],
+            heading,
+            spacing.max(0.5),
+            turn_right,
+            self.tuning.min_turn_radius_m,
+        ) {
+            Ok(path) => {
+                self.phase = Phase::Turn {
+                    line: next,
+                    path: Box::new(PathFollower::new(path, self.los)),
+                }
+            }
+            Err(_) => self.phase = Phase::Approach { line: next },
+        }
+    }
+
+    /// Cluster every buoy detection so far into the buoy map; false when there is nothing to map.
+    fn cluster_buoys(&mut self, sss: &Sidescan) -> bool {
+        let expected_buoys = self.plan.lines.iter().map(|l| l.buoys.len()).sum::<usize>();
+        let clusterer = BuoyClusterer {
+            config: VbgmmConfig::default(),
+            max_components: expected_buoys.max(1),
+        };
+        let Ok(mixture) = clusterer.fit(sss.buoy_points()) else {
+            return false;
+        };
+        let buoys: Vec<(MapBuoy, usize)> = mixture
+            .components
+            .iter()
+            .map(|c| (MapBuoy::from(c), c.count.round().max(0.0) as usize))
+            .collect();
+        let any = !buoys.is_empty();
+        self.mapped = Some(buoys);
+        any
+    }
+
+    /// Cluster the circuit's buoy detections and fit the farm's lines through them.
+    fn build_map(&mut self, sss: &Sidescan) {
+        if !self.cluster_buoys(sss) {
+            return;
+        }
+        let buoys: Vec<MapBuoy> = self.mapped.iter().flatten().map(|(b, _)| *b).collect();
+        let Ok(fit) = FarmMap::fit(
+            &buoys,
+            self.plan.heading_rad,
+            self.tuning.map_heading_tolerance_rad,
+            self.lines.len(),
+        ) else {
+            return;
+        };
+        if fit.lines.len() != self.lines.len() {
+            return;
+        }
+        let flipped =
+            wrap_angle(fit.heading_rad - self.plan.heading_rad).abs() > std::f64::consts::FRAC_PI_2;
+        let mut lines: Vec<LineGeom> = fit
+            .lines
+            .iter()
+            .map(|l| {
+                let g = LineGeom {
+                    start: l.start,
+                    end: l.end,
+                };
+                if flipped {
+                    LineGeom {
+                        start: g.end,
+                        end: g.start,
+                    }
+                } else {
+                    g
+                }
+            })
+            .collect();
+        if flipped {
+            lines.reverse();
+        }
+        // A line shorter than half the prior's length lost buoys: keep the prior's length, centred.
+        for (i, l) in lines.iter_mut().enumerate() {
+            let prior = self.lines[i];
+            if l.length_m() < 0.5 * prior.length_m() {
+                let mid = [(l.start[0] + l.end[0]) / 2.0, (l.start[1] + l.end[1]) / 2.0];
+                let h = l.heading_rad();
+                let half = prior.length_m() / 2.0;
+                *l = LineGeom {
+                    start: [mid[0] - half * h.cos(), mid[1] - half * h.sin()],
+                    end: [mid[0] + half * h.cos(), mid[1] + half * h.sin()],
+                };
+            }
+        }
+        self.lines = lines;
+    }
+
+    fn line_point(&self, line: usize) -> PlanPoint {
+        PlanPoint::Line {
+            line,
+            side: Side::Starboard,
+            along_m: self.along_m[line],
+        }
+    }
+
+    fn line_progress(&self, line: usize) -> f64 {
+        let n = self.lines.len().max(1) as f64;
+        let frac = (self.along_m[line] / self.expected(line).length_m().max(1e-6)).clamp(0.0, 1.0);
+        PROGRESS_BEFORE_LINES
+            + (1.0 - PROGRESS_BEFORE_LINES - PROGRESS_AFTER_LINES) * (line as f64 + frac) / n
+    }
+}
+
+fn phase_point(name: &str) -> PlanPoint {
+    PlanPoint::Phase {
+        name: name.to_string(),
+    }
+}
+
+fn dist(pose: &PoseEstimate, p: [f64; 2]) -> f64 {
+    (p[0] - pose.north_m).hypot(p[1] - pose.east_m)
+}
+
+fn unit(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    let (dn, de) = (b[0] - a[0], b[1] - a[1]);
+    let l = dn.hypot(de).max(1e-9);
+    [dn / l, de / l]
+}
+
+/// The circuit round the prior farm at `margin_m`, starting at the corner before line 0's start.
+fn survey_corners(plan: &LocalInspection, margin_m: f64) -> Vec<[f64; 2]> {
+    let h = plan.heading_rad;
+    let (along, across) = ([h.cos(), h.sin()], [-h.sin(), h.cos()]);
+    let half_len = plan.line_length_m / 2.0 + margin_m;
+    let half_width = (plan.lines.len().saturating_sub(1)) as f64 * plan.spacing_m / 2.0 + margin_m;
+    let c = [plan.center.north_m, plan.center.east_m];
+    let at = |a: f64, x: f64| {
+        [
+            c[0] + a * along[0] + x * across[0],
+            c[1] + a * along[1] + x * across[1],
+        ]
+    };
+    // Clockwise seen from above with the farm to starboard.
+    vec![
+        at(-half_len, -half_width),
+        at(half_len, -half_width),
+        at(half_len, half_width),
+        at(-half_len, half_width),
+        at(-half_len, -half_width),
+    ]
+}

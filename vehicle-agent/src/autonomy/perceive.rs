@@ -1,0 +1,124 @@
+//! The sidescan chain on board: detect in each ping, project detections through the navigation
+//! estimate, collect buoy positions for the map and gated rope positions for the rope tracker.
+//! It sees pings and the estimate only, never the simulator's truth.
+
+use crate::hardware::{Side, SonarPing};
+use crate::perception::{
+    project, RopeLine, RopeTracker, RopeTrackerConfig, SidescanConfig, SidescanDetector,
+};
+use crate::pose::PoseEstimate;
+
+/// Most buoy detections kept (a long mission cannot grow without bound).
+pub const MAX_BUOY_POINTS: usize = 20_000;
+
+/// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RopeWatch {
+    pub start: [f64; 2],
+    pub end: [f64; 2],
+    /// The side of the vehicle the rope is on.
+    pub side: Side,
+    pub depth_m: f64,
+    /// Detections farther than this from the expected line are dropped, m.
+    pub gate_m: f64,
+}
+
+/// The sidescan pipeline's state.
+#[derive(Debug, Clone)]
+pub struct Sidescan {
+    detector: SidescanDetector,
+    buoys: Vec<[f64; 2]>,
+    rope: RopeTracker,
+    /// Collect buoy detections.
+    pub collect_buoys: bool,
+    /// Feed rope detections near this line to the tracker.
+    pub rope_watch: Option<RopeWatch>,
+    pings: u64,
+    rope_hits: u64,
+}
+
+impl Default for Sidescan {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Sidescan {
+    pub fn new() -> Self {
+        Self {
+            detector: SidescanDetector::new(SidescanConfig::default()),
+            buoys: Vec::new(),
+            rope: RopeTracker::new(RopeTrackerConfig::default()),
+            collect_buoys: false,
+            rope_watch: None,
+            pings: 0,
+            rope_hits: 0,
+        }
+    }
+
+    /// Process one ping taken at `pose`; a ping the detector refuses is skipped.
+    pub fn ping(&mut self, ping: &SonarPing, pose: &PoseEstimate) {
+        self.pings += 1;
+        let Ok(found) = self.detector.detect(ping) else {
+            return;
+        };
+        let seabed = pose.altitude_m.map(|a| a + pose.depth_m);
+        if self.collect_buoys && self.buoys.len() < MAX_BUOY_POINTS {
+            if let Some(d) = found.buoy {
+                // The detection marks the buoy's near edge; its centre is half the detector's
+                // segment width farther out.
+                let mut centre = d;
+                centre.slant_range_m +=
+                    0.5 * self.detector.config.buoy_width as f64 * ping.resolution_m();
+                if let Some((n, e)) = project(&centre, ping.side, pose, 0.0, seabed) {
+                    self.buoys.push([n, e]);
+                }
+            }
+        }
+        if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
+            if watch.side == ping.side {
+                if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
+                    if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
+                        self.rope.push(n, e);
+                        self.rope_hits += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Buoy detections so far, local frame.
+    pub fn buoy_points(&self) -> &[[f64; 2]] {
+        &self.buoys
+    }
+
+    /// The current rope fit, if enough detections agree.
+    pub fn rope_fit(&self) -> Option<RopeLine> {
+        self.rope.fit()
+    }
+
+    /// Rope detections held by the tracker.
+    pub fn rope_detections(&self) -> usize {
+        self.rope.len()
+    }
+
+    /// Forget the rope (a new line).
+    pub fn clear_rope(&mut self) {
+        self.rope.clear();
+    }
+
+    /// Pings processed and rope detections accepted, for reports.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.pings, self.rope_hits)
+    }
+}
+
+/// Perpendicular distance from `p` to the infinite line through `a` and `b`.
+pub fn distance_to_line(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let (dn, de) = (b[0] - a[0], b[1] - a[1]);
+    let len = dn.hypot(de);
+    if len < 1e-9 {
+        return (p[0] - a[0]).hypot(p[1] - a[1]);
+    }
+    ((p[0] - a[0]) * de - (p[1] - a[1]) * dn).abs() / len
+}

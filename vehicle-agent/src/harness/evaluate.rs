@@ -1,0 +1,165 @@
+//! Scoring a run against the simulator's truth: inspected fraction of each line within the
+//! standoff band, cross-track error against the true rope's offset path while following, depth
+//! error on the lines, buoy map error and navigation error. Reads truth; never steers.
+
+use protocol::{FarmMap, PlanPoint};
+
+use crate::pose::PoseEstimate;
+use crate::sim::Truth;
+
+use super::report::LineReport;
+
+/// A pass counts when the true lateral distance to the rope is within the standoff +- this, m.
+pub const STANDOFF_BAND_M: f64 = 1.0;
+/// Coverage is kept in bins of this length along each rope, m.
+pub const COVERAGE_BIN_M: f64 = 0.25;
+/// A mapped buoy matches a true one within this distance, m.
+pub const BUOY_MATCH_M: f64 = 3.0;
+/// A line counts as inspected when this share of it was passed within the band (the issue: 90 %).
+pub const INSPECTED_FRACTION: f64 = 0.9;
+
+#[derive(Debug, Clone, Default)]
+struct LineScore {
+    length_m: f64,
+    bins: Vec<bool>,
+    xtrack_sq: f64,
+    xtrack_n: u64,
+}
+
+/// Running scores of one mission.
+#[derive(Debug, Clone)]
+pub struct Evaluator {
+    standoff_m: f64,
+    line_depth_m: f64,
+    lines: Vec<LineScore>,
+    depth_sq: f64,
+    depth_n: u64,
+    pub nav_error_max_m: f64,
+    pub nav_error_final_m: f64,
+    pub rope_following_s: f64,
+}
+
+impl Evaluator {
+    /// Scores for the farm in `truth`, for a vehicle keeping `standoff_m` at `line_depth_m`.
+    pub fn new(truth: &Truth, standoff_m: f64, line_depth_m: f64) -> Self {
+        let lines = truth
+            .ropes()
+            .iter()
+            .map(|r| {
+                let length_m = r.length_m();
+                LineScore {
+                    length_m,
+                    bins: vec![false; (length_m / COVERAGE_BIN_M).ceil().max(1.0) as usize],
+                    ..LineScore::default()
+                }
+            })
+            .collect();
+        Self {
+            standoff_m,
+            line_depth_m,
+            lines,
+            depth_sq: 0.0,
+            depth_n: 0,
+            nav_error_max_m: 0.0,
+            nav_error_final_m: 0.0,
+            rope_following_s: 0.0,
+        }
+    }
+
+    /// Score one control step of `dt_s`.
+    pub fn observe(
+        &mut self,
+        truth: &Truth,
+        estimate: &PoseEstimate,
+        point: Option<&PlanPoint>,
+        following: bool,
+        dt_s: f64,
+    ) {
+        let (n, e) = (truth.pose.north_m, truth.pose.east_m);
+        let nav = (estimate.north_m - n).hypot(estimate.east_m - e);
+        self.nav_error_max_m = self.nav_error_max_m.max(nav);
+        self.nav_error_final_m = nav;
+        for (i, score) in self.lines.iter_mut().enumerate() {
+            let Some((along, lateral)) = truth.rope_offset(i, n, e) else {
+                continue;
+            };
+            if along < 0.0 || along > score.length_m {
+                continue;
+            }
+            if (lateral.abs() - self.standoff_m).abs() <= STANDOFF_BAND_M {
+                let bin = ((along / COVERAGE_BIN_M) as usize).min(score.bins.len() - 1);
+                score.bins[bin] = true;
+            }
+        }
+        if let Some(PlanPoint::Line { line, .. }) = point {
+            self.depth_sq += (truth.pose.depth_m - self.line_depth_m).powi(2);
+            self.depth_n += 1;
+            if following {
+                self.rope_following_s += dt_s;
+                if let (Some(score), Some((along, lateral))) =
+                    (self.lines.get_mut(*line), truth.rope_offset(*line, n, e))
+                {
+                    if (0.0..=score.length_m).contains(&along) {
+                        score.xtrack_sq += (lateral.abs() - self.standoff_m).powi(2);
+                        score.xtrack_n += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Per-line reports.
+    pub fn lines(&self) -> Vec<LineReport> {
+        self.lines
+            .iter()
+            .enumerate()
+            .map(|(id, s)| LineReport {
+                id,
+                length_m: s.length_m,
+                inspected_fraction: s.bins.iter().filter(|b| **b).count() as f64
+                    / s.bins.len() as f64,
+                xtrack_rms_m: (s.xtrack_n > 0).then(|| (s.xtrack_sq / s.xtrack_n as f64).sqrt()),
+            })
+            .collect()
+    }
+
+    /// Cross-track RMS over every line while following.
+    pub fn xtrack_rms_m(&self) -> Option<f64> {
+        let (sq, n) = self
+            .lines
+            .iter()
+            .fold((0.0, 0u64), |(sq, n), s| (sq + s.xtrack_sq, n + s.xtrack_n));
+        (n > 0).then(|| (sq / n as f64).sqrt())
+    }
+
+    /// Depth RMS against the line depth while on the lines.
+    pub fn depth_rms_m(&self) -> Option<f64> {
+        (self.depth_n > 0).then(|| (self.depth_sq / self.depth_n as f64).sqrt())
+    }
+}
+
+/// (buoys present, buoys matched, RMSE of the matched) of a map against the truth.
+pub fn score_buoys(truth: &Truth, map: Option<&FarmMap>) -> (usize, usize, Option<f64>) {
+    let present: Vec<_> = truth.buoys().iter().filter(|b| b.present).collect();
+    let Some(map) = map else {
+        return (present.len(), 0, None);
+    };
+    let mut sq = 0.0;
+    let mut matched = 0;
+    for b in &present {
+        let nearest = map
+            .buoys
+            .iter()
+            .map(|m| (m.north_m - b.north_m).hypot(m.east_m - b.east_m))
+            .fold(f64::INFINITY, f64::min);
+        if nearest <= BUOY_MATCH_M {
+            matched += 1;
+            sq += nearest * nearest;
+        }
+    }
+    (
+        present.len(),
+        matched,
+        (matched > 0).then(|| (sq / matched as f64).sqrt()),
+    )
+}

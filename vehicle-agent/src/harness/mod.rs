@@ -1,0 +1,12 @@
+//! The simulation harness: runs the brain against `sim::SimWorld` at a fixed step as fast as the
+//! CPU allows, applies scripted operator commands, scores the run against the simulator's truth
+//! and writes the report. It is the only autonomy-side code that reads truth, and only to score.
+
+pub mod cli;
+pub mod evaluate;
+pub mod report;
+pub mod run;
+
+pub use evaluate::{Evaluator, STANDOFF_BAND_M};
+pub use report::{EmergencyReport, LineReport, Outcome, Report};
+pub use run::{inspection_plan, run_mission, waypoint_plan, RunOptions, ScriptAction, ScriptItem};

@@ -1,0 +1,76 @@
+//! The JSON report of one simulated mission: outcome, per-line inspection, tracking, mapping and
+//! navigation figures, emergencies and the operator's exchanges. Plain serialisable data.
+
+use serde::{Deserialize, Serialize};
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Completed,
+    Emergency,
+    Aborted,
+    Timeout,
+}
+
+/// One farm line's score.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineReport {
+    pub id: usize,
+    pub length_m: f64,
+    /// Share of the rope's length passed within the standoff band.
+    pub inspected_fraction: f64,
+    /// Cross-track error against the true rope's offset path while following it, m.
+    pub xtrack_rms_m: Option<f64>,
+}
+
+/// One emergency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EmergencyReport {
+    pub t_s: f64,
+    pub reason: String,
+    /// When the vehicle's GPS antenna was first out of the water afterwards.
+    pub surfaced_t_s: Option<f64>,
+    /// First command after the emergency was raised: seconds after it, and whether it surfaces.
+    pub first_surface_command_t_s: Option<f64>,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub scenario: String,
+    pub seed: u64,
+    pub outcome: Outcome,
+    pub mission_complete: bool,
+    pub sim_time_s: f64,
+    pub wall_time_s: f64,
+    /// sim_time_s / wall_time_s.
+    pub speedup: f64,
+    pub lines: Vec<LineReport>,
+    pub lines_total: usize,
+    pub lines_inspected: usize,
+    pub xtrack_rms_m: Option<f64>,
+    pub depth_rms_m: Option<f64>,
+    pub buoys_total: usize,
+    pub buoys_mapped: usize,
+    pub buoy_rmse_m: Option<f64>,
+    pub nav_error_max_m: f64,
+    pub nav_error_final_m: f64,
+    pub emergencies: Vec<EmergencyReport>,
+    pub surfaced: bool,
+    /// Operator exchanges: (t_s, what, accepted, reason).
+    pub operator: Vec<OperatorExchange>,
+    /// Time spent following a detected rope, s.
+    pub rope_following_s: f64,
+}
+
+/// One scripted command or plan and the vehicle's answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OperatorExchange {
+    pub t_s: f64,
+    pub what: String,
+    pub accepted: bool,
+    pub reason: Option<String>,
+    pub revision: Option<u64>,
+    pub hash: Option<String>,
+}

@@ -1,0 +1,182 @@
+//! The inspection mission of the full stack against the simulator: Kristineberg with a wrong
+//! prior (10 m off, 10 degrees turned) over ten seeds, the commercial farm, pause and resume in
+//! the middle of a line, and a replacement plan with a NaN depth that must be rejected.
+
+use protocol::{CommandKind, PlanBody};
+use vehicle_agent::harness::{
+    inspection_plan, run_mission, Outcome, Report, RunOptions, ScriptAction, ScriptItem,
+};
+use vehicle_agent::sim::Scenario;
+
+const SEEDS: [u64; 10] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10];
+
+fn kristineberg_wrong_prior() -> Scenario {
+    let mut s = Scenario::builtin("kristineberg").expect("built-in");
+    // 10 m off (6 north, 8 east) and turned by 10 degrees.
+    s.prior.offset_n_m = 6.0;
+    s.prior.offset_e_m = 8.0;
+    s.prior.heading_error_deg = 10.0;
+    s
+}
+
+fn sweep<F: Fn(u64) -> Report + Sync>(seeds: &[u64], f: F) -> Vec<Report> {
+    let mut out = Vec::new();
+    for pair in seeds.chunks(2) {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = pair
+                .iter()
+                .map(|&seed| {
+                    let f = &f;
+                    scope.spawn(move || f(seed))
+                })
+                .collect();
+            for h in handles {
+                out.push(h.join().expect("run"));
+            }
+        });
+    }
+    out
+}
+
+fn summary(r: &Report) -> String {
+    format!(
+        "seed {} {:?} t {:.0} s lines {}/{} {:?} xtrack {:?} buoys {}/{} rmse {:?} nav max {:.2} rope {:.0} s",
+        r.seed,
+        r.outcome,
+        r.sim_time_s,
+        r.lines_inspected,
+        r.lines_total,
+        r.lines.iter().map(|l| (l.inspected_fraction * 100.0).round()).collect::<Vec<_>>(),
+        r.xtrack_rms_m,
+        r.buoys_mapped,
+        r.buoys_total,
+        r.buoy_rmse_m,
+        r.nav_error_max_m,
+        r.rope_following_s
+    )
+}
+
+#[test]
+fn kristineberg_with_a_wrong_prior_is_inspected_on_every_seed() {
+    let s = kristineberg_wrong_prior();
+    let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
+    for r in &reports {
+        eprintln!("{}", summary(r));
+    }
+    for r in &reports {
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+        assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
+        assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
+        assert!(r.surfaced);
+    }
+}
+
+#[test]
+fn commercial_farm_completes_fast() {
+    let s = Scenario::builtin("commercial").expect("built-in");
+    let reports = sweep(&[1, 2], |seed| run_mission(&s, seed, RunOptions::default()));
+    for r in &reports {
+        eprintln!("{} speedup {:.0}x", summary(r), r.speedup);
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+    }
+}
+
+#[test]
+fn pause_mid_line_and_resume_continues_and_completes() {
+    let s = kristineberg_wrong_prior();
+    // First find when the vehicle is half way along line 0.
+    let reports = sweep(&SEEDS, |seed| {
+        let script = vec![
+            ScriptItem {
+                at_s: 200.0,
+                action: ScriptAction::Command(CommandKind::Pause),
+            },
+            ScriptItem {
+                at_s: 230.0,
+                action: ScriptAction::Command(CommandKind::Resume),
+            },
+        ];
+        run_mission(
+            &s,
+            seed,
+            RunOptions {
+                script,
+                ..RunOptions::default()
+            },
+        )
+    });
+    for r in &reports {
+        eprintln!("{}", summary(r));
+        let pause = r
+            .operator
+            .iter()
+            .find(|o| o.what == "pause")
+            .expect("pause sent");
+        assert!(pause.accepted, "{pause:?}");
+        assert!(
+            pause
+                .reason
+                .as_deref()
+                .is_some_and(|why| why.contains("line")),
+            "paused on a line: {pause:?}"
+        );
+        let resume = r
+            .operator
+            .iter()
+            .find(|o| o.what == "resume")
+            .expect("resume sent");
+        assert!(
+            resume.accepted
+                && resume
+                    .reason
+                    .as_deref()
+                    .is_some_and(|why| why.contains("line")),
+            "{resume:?}"
+        );
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+    }
+}
+
+#[test]
+fn replace_with_a_nan_depth_is_rejected_and_the_old_plan_continues() {
+    let s = kristineberg_wrong_prior();
+    let mut bad = inspection_plan(&s);
+    bad.plan_id = "bad".to_string();
+    if let PlanBody::Inspection(i) = &mut bad.body {
+        i.depth_m = f64::NAN;
+    }
+    let reports = sweep(&SEEDS, |seed| {
+        let script = vec![ScriptItem {
+            at_s: 150.0,
+            action: ScriptAction::Put(bad.clone()),
+        }];
+        run_mission(
+            &s,
+            seed,
+            RunOptions {
+                script,
+                ..RunOptions::default()
+            },
+        )
+    });
+    for r in &reports {
+        let put = r
+            .operator
+            .iter()
+            .find(|o| o.what == "put bad")
+            .expect("put sent");
+        assert!(!put.accepted, "{put:?}");
+        assert!(
+            put.reason
+                .as_deref()
+                .is_some_and(|why| why.to_lowercase().contains("depth")),
+            "{put:?}"
+        );
+        assert_eq!(put.revision, Some(1), "the old revision stays");
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+    }
+}
