@@ -30,7 +30,7 @@ pub type StateVector = SVector<f64, STATE_DIM>;
 pub type StateMatrix = SMatrix<f64, STATE_DIM, STATE_DIM>;
 
 /// Smallest |cos(pitch)| used in the Euler-rate equation (keeps it finite near +-90 deg pitch).
-const MIN_COS_PITCH: f64 = 0.1;
+pub(crate) const MIN_COS_PITCH: f64 = 0.1;
 
 /// The inputs that drive a prediction: body rates and attitude from the IMU/AHRS.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -49,7 +49,11 @@ fn level_rotation(roll_rad: f64, pitch_rad: f64) -> [[f64; 3]; 3] {
     let (sp, cp) = roll_rad.sin_cos();
     let (st, ct) = pitch_rad.sin_cos();
     // R = Ry(theta) * Rx(phi)
-    [[ct, st * sp, st * cp], [0.0, cp, -sp], [-st, ct * sp, ct * cp]]
+    [
+        [ct, st * sp, st * cp],
+        [0.0, cp, -sp],
+        [-st, ct * sp, ct * cp],
+    ]
 }
 
 /// Heading rate from body rates (ZYX Euler kinematics), with the yaw bias removed.
