@@ -59,6 +59,7 @@ pub struct Brain {
     pub(crate) t_s: f64,
     /// A waypoint run dives only once the estimate has a good GPS fix.
     nav_ready: bool,
+    surface_since_s: Option<f64>,
     los: LosGuidance,
 }
 
@@ -99,6 +100,7 @@ impl Autonomy {
             emergencies: Vec::new(),
             t_s: 0.0,
             nav_ready: false,
+            surface_since_s: None,
             los: LosGuidance::default(),
             mission,
             frame,
@@ -302,6 +304,12 @@ impl Autonomy {
         matches!(&self.brain.run, Some((_, Run::Inspection(i))) if i.on_rope())
     }
 
+    /// Sidescan pings processed, rope detections accepted, buoy detections held.
+    pub fn perception_counts(&self) -> (u64, u64, usize) {
+        let (pings, ropes) = self.brain.sss.counts();
+        (pings, ropes, self.brain.sss.buoy_points().len())
+    }
+
     /// The tree rendered as text, for the terminal.
     pub fn render_tree(&self) -> String {
         self.tree.render()
@@ -353,6 +361,7 @@ impl Brain {
         }
         self.sss = Sidescan::new();
         self.nav_ready = false;
+        self.surface_since_s = None;
         let run = match self.mission.local_plan() {
             Some(LocalPlan::Waypoints(legs)) => {
                 match WaypointExecutor::new(legs.clone(), ArrivalTolerance::default()) {
@@ -387,7 +396,9 @@ impl Brain {
             Run::Waypoints(exec) => {
                 if !self.nav_ready {
                     // GPS fix at the surface first (dead reckoning from a bad start never recovers).
-                    self.nav_ready = pose.position_std_m() <= self.cfg.inspection.gps_good_std_m;
+                    let since = *self.surface_since_s.get_or_insert(t_s);
+                    self.nav_ready = pose.position_std_m() <= self.cfg.inspection.gps_good_std_m
+                        && t_s - since >= self.cfg.inspection.gps_min_wait_s;
                     self.steer = Steer::Surface;
                     return Status::Running;
                 }

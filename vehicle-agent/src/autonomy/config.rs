@@ -77,6 +77,8 @@ pub struct InspectionTuning {
     pub gps_wait_s: f64,
     /// Position uncertainty that counts as a good fix, m.
     pub gps_good_std_m: f64,
+    /// Shortest time at the surface averaging fixes before diving, s.
+    pub gps_min_wait_s: f64,
 }
 
 impl Default for InspectionTuning {
@@ -92,7 +94,8 @@ impl Default for InspectionTuning {
             map_heading_tolerance_rad: 15f64.to_radians(),
             arrival_m: 3.0,
             gps_wait_s: 120.0,
-            gps_good_std_m: 3.0,
+            gps_good_std_m: 1.5,
+            gps_min_wait_s: 20.0,
         }
     }
 }

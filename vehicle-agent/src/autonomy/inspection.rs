@@ -153,7 +153,6 @@ impl Inspection {
 
     /// One tick at `t_s`.
     pub fn step(&mut self, t_s: f64, pose: &PoseEstimate, sss: &mut Sidescan) -> MissionStep {
-        let home = *self.home.get_or_insert([pose.north_m, pose.east_m]);
         let tu = self.tuning;
         let depth = self.plan.depth_m;
         let speed = self.plan.speed_mps;
@@ -165,8 +164,10 @@ impl Inspection {
                     self.phase = Phase::GpsFix {
                         since_s: Some(since),
                     };
-                    let good = pose.position_std_m() <= tu.gps_good_std_m && t_s - since >= 5.0;
+                    let good = pose.position_std_m() <= tu.gps_good_std_m && t_s - since >= tu.gps_min_wait_s;
                     if good || t_s - since >= tu.gps_wait_s {
+                        // Home is where the vehicle leaves the surface with a good fix.
+                        self.home = Some([pose.north_m, pose.east_m]);
                         self.phase = Phase::Transit;
                         continue;
                     }
@@ -280,6 +281,7 @@ impl Inspection {
                     return self.out(steer, self.line_point(line), self.line_progress(line), true);
                 }
                 Phase::Return => {
+                    let home = self.home.unwrap_or([pose.north_m, pose.east_m]);
                     if dist(pose, home) <= tu.arrival_m {
                         self.phase = Phase::Surface;
                         continue;

@@ -15,6 +15,8 @@ pub const STANDOFF_BAND_M: f64 = 1.0;
 pub const COVERAGE_BIN_M: f64 = 0.25;
 /// A mapped buoy matches a true one within this distance, m.
 pub const BUOY_MATCH_M: f64 = 3.0;
+/// The estimate counts as initialised once its position sigma is below this, m.
+pub const NAV_READY_STD_M: f64 = 3.0;
 /// A line counts as inspected when this share of it was passed within the band (the issue: 90 %).
 pub const INSPECTED_FRACTION: f64 = 0.9;
 
@@ -37,6 +39,7 @@ pub struct Evaluator {
     pub nav_error_max_m: f64,
     pub nav_error_final_m: f64,
     pub rope_following_s: f64,
+    nav_ready: bool,
 }
 
 impl Evaluator {
@@ -63,6 +66,7 @@ impl Evaluator {
             nav_error_max_m: 0.0,
             nav_error_final_m: 0.0,
             rope_following_s: 0.0,
+            nav_ready: false,
         }
     }
 
@@ -76,7 +80,9 @@ impl Evaluator {
         dt_s: f64,
     ) {
         let (n, e) = (truth.pose.north_m, truth.pose.east_m);
-        let nav = (estimate.north_m - n).hypot(estimate.east_m - e);
+        // Navigation is scored from its first good fix on (before it the filter knows nothing).
+        self.nav_ready |= estimate.position_std_m() <= NAV_READY_STD_M;
+        let nav = if self.nav_ready { (estimate.north_m - n).hypot(estimate.east_m - e) } else { 0.0 };
         self.nav_error_max_m = self.nav_error_max_m.max(nav);
         self.nav_error_final_m = nav;
         for (i, score) in self.lines.iter_mut().enumerate() {

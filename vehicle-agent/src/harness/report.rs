@@ -62,6 +62,10 @@ pub struct Report {
     pub operator: Vec<OperatorExchange>,
     /// Time spent following a detected rope, s.
     pub rope_following_s: f64,
+    /// Sidescan pings processed, rope detections accepted, buoy detections kept.
+    pub pings: u64,
+    pub rope_detections: u64,
+    pub buoy_detections: usize,
 }
 
 /// One scripted command or plan and the vehicle's answer.

@@ -10,7 +10,7 @@ use protocol::{
 
 use crate::autonomy::vehicle::CONTROL_STEP_S;
 use crate::autonomy::{AutonomyConfig, SimulatedVehicle};
-use crate::hardware::ActuatorCommand;
+use crate::hardware::{ActuatorCommand, Hardware};
 use crate::mission::OperatingArea;
 use crate::sim::Scenario;
 
@@ -259,6 +259,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     } else {
         Outcome::Timeout
     };
+    let (pings, rope_detections, buoy_detections) = vehicle.autonomy.perception_counts();
     let sim_time_s = vehicle.world.now_s();
     let wall_time_s = wall.elapsed().as_secs_f64();
     Report {
@@ -283,6 +284,9 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         surfaced: truth.at_surface,
         operator,
         rope_following_s: eval.rope_following_s,
+        pings,
+        rope_detections,
+        buoy_detections,
     }
 }
 
