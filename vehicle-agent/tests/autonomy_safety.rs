@@ -88,12 +88,12 @@ fn assert_emergency_surfacing(r: &vehicle_agent::harness::Report, fault_at_s: f6
         up - e.t_s
     );
     assert!(e.t_s >= fault_at_s);
-    assert!(r.surfaced);
+    assert!(r.surfaced, "{r:?}");
 }
 
 #[test]
 fn leak_surfaces_within_30_s_over_ten_seeds() {
-    let fault_at_s = 150.0;
+    let fault_at_s = 60.0;
     let s = with_fault(FaultKind::Leak, fault_at_s, 0.0);
     sweep(|seed| {
         let r = run_mission(
@@ -116,7 +116,7 @@ fn leak_surfaces_within_30_s_over_ten_seeds() {
 
 #[test]
 fn dvl_dropout_longer_than_its_watchdog_surfaces_naming_the_dvl() {
-    let fault_at_s = 120.0;
+    let fault_at_s = 60.0;
     let s = with_fault(FaultKind::Dropout(SensorKind::Dvl), fault_at_s, 30.0);
     sweep(|seed| {
         let r = run_mission(

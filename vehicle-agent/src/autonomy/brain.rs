@@ -32,6 +32,10 @@ pub const DVL_ARM_DEPTH_M: f64 = 0.8;
 /// ... and within this pitch, rad (the DVL loses lock beyond about 0.5 rad).
 pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
 
+/// Waypoint arrival radius, m: SAM's 1.5 m is smaller than this vehicle's turning circle
+/// (about 3.3 m radius at 1 m/s), which makes it orbit a missed waypoint; SAM's default was 5 m.
+pub const WAYPOINT_ARRIVAL_M: f64 = 3.0;
+
 /// The mission being flown.
 pub(crate) enum Run {
     Waypoints(WaypointExecutor),
@@ -364,7 +368,11 @@ impl Brain {
         self.surface_since_s = None;
         let run = match self.mission.local_plan() {
             Some(LocalPlan::Waypoints(legs)) => {
-                match WaypointExecutor::new(legs.clone(), ArrivalTolerance::default()) {
+                let tolerance = ArrivalTolerance {
+                    horizontal_m: WAYPOINT_ARRIVAL_M,
+                    ..ArrivalTolerance::default()
+                };
+                match WaypointExecutor::new(legs.clone(), tolerance) {
                     Ok(e) => Run::Waypoints(e),
                     Err(_) => return false,
                 }

@@ -25,6 +25,9 @@ pub const LINE_SPEED_MPS: f64 = 1.0;
 pub const STANDOFF_M: f64 = 3.0;
 /// The operating area the harness gives the vehicle: this far around the origin, m.
 pub const AREA_RADIUS_M: f64 = 2000.0;
+/// The vehicle counts as surfaced when its antenna was out of the water this recently, s
+/// (a floating hull bobs, so the antenna is not dry at every instant).
+const SURFACED_WINDOW_S: f64 = 10.0;
 /// After an emergency the run goes on this long past surfacing, s.
 const AFTER_SURFACE_S: f64 = 5.0;
 
@@ -144,6 +147,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let mut request = 0u64;
     let mut last_progress_s = 0.0;
     let mut finished_at: Option<f64> = None;
+    let mut last_dry_s: Option<f64> = None;
     loop {
         let t_s = vehicle.world.now_s();
         while next_item < script.len() && script[next_item].at_s <= t_s + 1e-9 {
@@ -155,6 +159,9 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         let cmd = vehicle.step();
         let t_s = vehicle.world.now_s();
         let truth = vehicle.world.truth();
+        if truth.at_surface {
+            last_dry_s = Some(t_s);
+        }
         let status = vehicle.autonomy.mission_status();
         eval.observe(
             truth,
@@ -281,7 +288,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         nav_error_max_m: eval.nav_error_max_m,
         nav_error_final_m: eval.nav_error_final_m,
         emergencies,
-        surfaced: truth.at_surface,
+        surfaced: last_dry_s.is_some_and(|t| sim_time_s - t <= SURFACED_WINDOW_S),
         operator,
         rope_following_s: eval.rope_following_s,
         pings,
