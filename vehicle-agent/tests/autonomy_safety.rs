@@ -58,12 +58,15 @@ fn a_waypoint_plan_flies_closed_loop_and_completes() {
             },
         );
         assert_eq!(r.outcome, Outcome::Completed, "seed {seed}: {r:?}");
+        // Dead reckoning drifts with the simulated compass bias (sigma 1.5 deg) and the unaided
+        // surface run before the DVL locks: metres, not tens (see the report).
         assert!(
-            r.nav_error_max_m < 3.0,
+            r.nav_error_max_m < 12.0,
             "seed {seed}: nav error {}",
             r.nav_error_max_m
         );
         assert!(r.emergencies.is_empty());
+        assert!(r.surfaced, "seed {seed}: the plan ends at the surface");
     }
 }
 

@@ -10,7 +10,6 @@ use protocol::{
 };
 
 use crate::bt::{TickClock, Tree};
-use crate::control::los::heading_for_course;
 use crate::control::LosGuidance;
 use crate::hardware::{ActuatorCommand, SensorKind, SensorReading, Stamped};
 use crate::mission::{
@@ -32,9 +31,10 @@ pub const DVL_ARM_DEPTH_M: f64 = 0.8;
 /// ... and within this pitch, rad (the DVL loses lock beyond about 0.5 rad).
 pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
 
-/// Waypoint arrival radius, m: SAM's 1.5 m is smaller than this vehicle's turning circle
-/// (about 3.3 m radius at 1 m/s), which makes it orbit a missed waypoint; SAM's default was 5 m.
-pub const WAYPOINT_ARRIVAL_M: f64 = 3.0;
+/// Waypoint arrival radius, m: SAM's configured 1.5 m is smaller than this vehicle's turning
+/// circle (about 3.3 m radius at 1 m/s, more in a current), which makes it orbit a missed
+/// waypoint; SAM's default tolerance, 5 m, does not.
+pub const WAYPOINT_ARRIVAL_M: f64 = 5.0;
 
 /// The mission being flown.
 pub(crate) enum Run {
@@ -422,7 +422,7 @@ impl Brain {
                             pose.north_m,
                             pose.east_m,
                         );
-                        heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps)
+                        los.heading_setpoint_rad
                     }
                     _ => (leg.to.east_m - pose.east_m).atan2(leg.to.north_m - pose.north_m),
                 };

@@ -89,7 +89,7 @@ impl Default for InspectionTuning {
             lead_in_m: 8.0,
             overrun_m: 4.0,
             min_turn_radius_m: 3.5,
-            rope_gate_m: 4.0,
+            rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),
             map_heading_tolerance_rad: 15f64.to_radians(),
             arrival_m: 3.0,

@@ -164,7 +164,8 @@ impl Inspection {
                     self.phase = Phase::GpsFix {
                         since_s: Some(since),
                     };
-                    let good = pose.position_std_m() <= tu.gps_good_std_m && t_s - since >= tu.gps_min_wait_s;
+                    let good = pose.position_std_m() <= tu.gps_good_std_m
+                        && t_s - since >= tu.gps_min_wait_s;
                     if good || t_s - since >= tu.gps_wait_s {
                         // Home is where the vehicle leaves the surface with a good fix.
                         self.home = Some([pose.north_m, pose.east_m]);
@@ -378,12 +379,9 @@ impl Inspection {
         sss.rope_watch = Some(RopeWatch {
             start,
             end,
-            // Starboard of the farm heading: the rope is to port going along it, to starboard against.
-            side: if Self::forward(line) {
-                Side::Port
-            } else {
-                Side::Starboard
-            },
+            // Both sides: with a wrong prior or drifted estimate the vehicle may start on the
+            // rope's other side; the track goes to the wanted side of the fit anyway.
+            side: None,
             depth_m: self.plan.rope_depth_m,
             gate_m: self.tuning.rope_gate_m,
         });

@@ -16,8 +16,9 @@ pub const MAX_BUOY_POINTS: usize = 20_000;
 pub struct RopeWatch {
     pub start: [f64; 2],
     pub end: [f64; 2],
-    /// The side of the vehicle the rope is on.
-    pub side: Side,
+    /// The side of the vehicle the rope should be on; `None` takes both (with a wrong prior or a
+    /// drifted estimate the vehicle may start on the rope's other side).
+    pub side: Option<Side>,
     pub depth_m: f64,
     /// Detections farther than this from the expected line are dropped, m.
     pub gate_m: f64,
@@ -76,7 +77,7 @@ impl Sidescan {
             }
         }
         if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
-            if watch.side == ping.side {
+            if watch.side.is_none_or(|s| s == ping.side) {
                 if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
                         self.rope.push(n, e);

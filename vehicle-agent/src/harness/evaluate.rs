@@ -82,7 +82,11 @@ impl Evaluator {
         let (n, e) = (truth.pose.north_m, truth.pose.east_m);
         // Navigation is scored from its first good fix on (before it the filter knows nothing).
         self.nav_ready |= estimate.position_std_m() <= NAV_READY_STD_M;
-        let nav = if self.nav_ready { (estimate.north_m - n).hypot(estimate.east_m - e) } else { 0.0 };
+        let nav = if self.nav_ready {
+            (estimate.north_m - n).hypot(estimate.east_m - e)
+        } else {
+            0.0
+        };
         self.nav_error_max_m = self.nav_error_max_m.max(nav);
         self.nav_error_final_m = nav;
         for (i, score) in self.lines.iter_mut().enumerate() {

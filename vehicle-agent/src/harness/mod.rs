@@ -9,4 +9,6 @@ pub mod run;
 
 pub use evaluate::{Evaluator, STANDOFF_BAND_M};
 pub use report::{EmergencyReport, LineReport, Outcome, Report};
-pub use run::{inspection_plan, run_mission, waypoint_plan, RunOptions, ScriptAction, ScriptItem};
+pub use run::{
+    inspection_plan, run_mission, waypoint_plan, PauseOnLine, RunOptions, ScriptAction, ScriptItem,
+};

@@ -28,6 +28,8 @@ pub const AREA_RADIUS_M: f64 = 2000.0;
 /// The vehicle counts as surfaced when its antenna was out of the water this recently, s
 /// (a floating hull bobs, so the antenna is not dry at every instant).
 const SURFACED_WINDOW_S: f64 = 10.0;
+/// Longest wait for the vehicle to float up after the mission ends, s.
+const MAX_FLOAT_UP_S: f64 = 120.0;
 /// After an emergency the run goes on this long past surfacing, s.
 const AFTER_SURFACE_S: f64 = 5.0;
 
@@ -58,6 +60,16 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write a CSV track here, if set.
     pub track_csv: Option<std::path::PathBuf>,
+    /// Pause once the mission is `along_m` along line `line`, resume `hold_s` later.
+    pub pause_on_line: Option<PauseOnLine>,
+}
+
+/// A pause in the middle of a line, then a resume.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PauseOnLine {
+    pub line: usize,
+    pub along_m: f64,
+    pub hold_s: f64,
 }
 
 /// The inspection plan for a scenario's farm prior.
@@ -148,6 +160,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let mut last_progress_s = 0.0;
     let mut finished_at: Option<f64> = None;
     let mut last_dry_s: Option<f64> = None;
+    let mut pause_at: Option<f64> = None;
     loop {
         let t_s = vehicle.world.now_s();
         while next_item < script.len() && script[next_item].at_s <= t_s + 1e-9 {
@@ -155,6 +168,27 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
             let id = format!("script-{request}");
             operator.push(apply(&mut vehicle, &script[next_item].action, &id, t_s));
             next_item += 1;
+        }
+        if let Some(p) = options.pause_on_line {
+            let on_line = matches!(
+                vehicle.autonomy.mission_status().current,
+                Some(protocol::PlanPoint::Line { line, along_m, .. }) if line == p.line && along_m >= p.along_m
+            );
+            if pause_at.is_none() && on_line && vehicle.autonomy.mission().is_running() {
+                pause_at = Some(t_s);
+                request += 1;
+                let action = ScriptAction::Command(CommandKind::Pause);
+                operator.push(apply(
+                    &mut vehicle,
+                    &action,
+                    &format!("script-{request}"),
+                    t_s,
+                ));
+                script.push(ScriptItem {
+                    at_s: t_s + p.hold_s,
+                    action: ScriptAction::Command(CommandKind::Resume),
+                });
+            }
         }
         let cmd = vehicle.step();
         let t_s = vehicle.world.now_s();
@@ -229,7 +263,8 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
             || emergencies.iter().any(|e| e.surfaced_t_s.is_some());
         if done {
             let at = *finished_at.get_or_insert(t_s);
-            if t_s - at >= AFTER_SURFACE_S {
+            let up = last_dry_s.is_some_and(|d| d >= at);
+            if (up && t_s - at >= AFTER_SURFACE_S) || t_s - at >= MAX_FLOAT_UP_S {
                 break;
             }
         }
