@@ -2,7 +2,7 @@
 //! prior (10 m off, 10 degrees turned) over ten seeds, the commercial farm, pause and resume in
 //! the middle of a line, and a replacement plan with a NaN depth that must be rejected.
 
-use protocol::{CommandKind, PlanBody};
+use protocol::PlanBody;
 use vehicle_agent::harness::{
     inspection_plan, run_mission, Outcome, PauseOnLine, Report, RunOptions, ScriptAction,
     ScriptItem,

@@ -345,7 +345,7 @@ impl Inspection {
 
     /// Line `i` travels along the farm heading when even, against it when odd.
     fn forward(line: usize) -> bool {
-        line % 2 == 0
+        line.is_multiple_of(2)
     }
 
     /// The believed line `i`: the map's, else the previous line's rope moved by the spacing.
