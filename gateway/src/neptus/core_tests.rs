@@ -39,6 +39,7 @@ fn view(mode: VehicleMode, mission: Option<MissionStatus>) -> VehicleView {
         id: "sim-1".into(),
         online: true,
         last_seen_unix_s: Some(T0),
+        fix_time_unix_s: Some(T0),
         lat: Some(58.25),
         lon: Some(11.45),
         depth_m: Some(2.0),
