@@ -19,17 +19,9 @@ pub mod perception;
 pub mod pose;
 pub mod sim;
 
-/// The local frame of a scenario's farm origin.
-///
-/// Until the simulator's scenarios are wired in, only the built-in Kristineberg origin is known.
-pub fn origin_for_scenario(name: &str) -> anyhow::Result<protocol::geo::LocalFrame> {
-    match name {
-        // The paper's test site (sam-system.md).
-        "kristineberg" => Ok(protocol::geo::LocalFrame::new(58.249721, 11.44624)),
-        // The original small simulated farm (sam-system.md).
-        "small-farm" => Ok(protocol::geo::LocalFrame::new(58.250833, 11.450283)),
-        other => anyhow::bail!(
-            "--scenario: unknown scenario {other:?} (known: kristineberg, small-farm)"
-        ),
-    }
+/// The local frame of a scenario's farm origin: a built-in name or a scenario TOML file.
+pub fn origin_for_scenario(name_or_path: &str) -> anyhow::Result<protocol::geo::LocalFrame> {
+    let scenario = sim::scenario::Scenario::load(name_or_path)
+        .map_err(|e| anyhow::anyhow!("--scenario {name_or_path}: {e}"))?;
+    Ok(scenario.frame())
 }

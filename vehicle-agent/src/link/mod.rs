@@ -32,7 +32,7 @@ pub struct RunArgs {
     /// Zenoh endpoint of the shore router.
     #[arg(long, default_value = "tcp/127.0.0.1:7447")]
     pub connect: String,
-    /// Scenario name or TOML file giving the farm origin.
+    /// Scenario (built-in name or TOML file) giving the farm origin.
     #[arg(long, default_value = "kristineberg")]
     pub scenario: String,
     /// Seed of the simulated hardware.
