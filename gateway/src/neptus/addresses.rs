@@ -28,8 +28,9 @@ impl AddressBook {
         }
         let mut address = preferred_address(id);
         for _ in 0..VEHICLE_ADDRESS_COUNT {
-            if !self.by_address.contains_key(&address) {
-                self.by_address.insert(address, id.to_string());
+            if let std::collections::btree_map::Entry::Vacant(slot) = self.by_address.entry(address)
+            {
+                slot.insert(id.to_string());
                 self.by_id.insert(id.to_string(), address);
                 return Ok(address);
             }

@@ -26,7 +26,7 @@ pub fn preferred_address(id: &str) -> u16 {
 /// The address after `address` in the vehicle range, wrapping from the last to the first: how a
 /// collision is resolved (linear probing).
 pub fn next_address(address: u16) -> u16 {
-    if address >= VEHICLE_ADDRESS_LAST || address < VEHICLE_ADDRESS_FIRST {
+    if !(VEHICLE_ADDRESS_FIRST..VEHICLE_ADDRESS_LAST).contains(&address) {
         VEHICLE_ADDRESS_FIRST
     } else {
         address + 1
