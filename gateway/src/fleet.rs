@@ -47,6 +47,8 @@ pub struct VehicleView {
     pub id: String,
     pub online: bool,
     pub last_seen_unix_s: Option<f64>,
+    /// Vehicle-clock time of the telemetry shown.
+    pub fix_time_unix_s: Option<f64>,
     pub lat: Option<f64>,
     pub lon: Option<f64>,
     pub depth_m: Option<f64>,
@@ -64,7 +66,7 @@ pub struct VehicleView {
 #[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FleetUpdate {
-    Vehicle { vehicle: VehicleView },
+    Vehicle { vehicle: Box<VehicleView> },
     Map { map: FarmMap },
     Event { event: VehicleEvent },
 }
@@ -151,7 +153,9 @@ impl Fleet {
             record.last_seen_unix_s = Some(unix_now_s());
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Merge a telemetry message.
@@ -174,7 +178,9 @@ impl Fleet {
             record.telemetry = Some(telemetry);
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Whether a telemetry sample at vehicle time `t_s` should go to the durable track (one
@@ -218,7 +224,9 @@ impl Fleet {
             record.mission = Some(status);
             view(id, record)
         };
-        self.publish(&FleetUpdate::Vehicle { vehicle: view });
+        self.publish(&FleetUpdate::Vehicle {
+            vehicle: Box::new(view),
+        });
     }
 
     /// Merge a farm map.
@@ -239,6 +247,7 @@ fn view(id: &str, record: &VehicleRecord) -> VehicleView {
         id: id.to_string(),
         online: record.online,
         last_seen_unix_s: record.last_seen_unix_s,
+        fix_time_unix_s: t.map(|t| t.time_unix_s),
         lat: t.map(|t| t.lat),
         lon: t.map(|t| t.lon),
         depth_m: t.map(|t| t.depth_m),

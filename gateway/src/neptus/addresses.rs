@@ -28,9 +28,9 @@ impl AddressBook {
         }
         let mut address = preferred_address(id);
         for _ in 0..VEHICLE_ADDRESS_COUNT {
-            if let std::collections::btree_map::Entry::Vacant(slot) = self.by_address.entry(address)
+            if let std::collections::btree_map::Entry::Vacant(free) = self.by_address.entry(address)
             {
-                slot.insert(id.to_string());
+                free.insert(id.to_string());
                 self.by_id.insert(id.to_string(), address);
                 return Ok(address);
             }
