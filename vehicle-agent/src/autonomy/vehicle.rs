@@ -55,6 +55,11 @@ impl SimulatedVehicle {
         cmd
     }
 
+    /// The readings the brain got in the last step (for the mission log).
+    pub fn last_readings(&self) -> &[Stamped<SensorReading>] {
+        &self.readings
+    }
+
     /// The command in force.
     pub fn last_command(&self) -> ActuatorCommand {
         self.last_command

@@ -50,6 +50,7 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     let options = RunOptions {
         progress: !args.quiet,
         track_csv: args.log_dir.as_ref().map(|d| d.join("track.csv")),
+        mission_log: args.log_dir.clone(),
         ..RunOptions::default()
     };
     let report = run_mission(&scenario, args.seed, options);

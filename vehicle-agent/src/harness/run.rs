@@ -10,7 +10,8 @@ use protocol::{
 
 use crate::autonomy::vehicle::CONTROL_STEP_S;
 use crate::autonomy::{AutonomyConfig, SimulatedVehicle};
-use crate::hardware::{ActuatorCommand, Hardware};
+use crate::hardware::{ActuatorCommand, Hardware, SensorReading};
+use crate::logbook::{LogConfig, MissionLog};
 use crate::mission::OperatingArea;
 use crate::sim::Scenario;
 
@@ -60,6 +61,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write a CSV track here, if set.
     pub track_csv: Option<std::path::PathBuf>,
+    /// Write the vehicle's IMC mission log (`Data.lsf.gz`, for Neptus MRA) into this directory.
+    pub mission_log: Option<std::path::PathBuf>,
     /// Pause once the mission is `along_m` along line `line`, resume `hold_s` later.
     pub pause_on_line: Option<PauseOnLine>,
 }
@@ -115,6 +118,25 @@ pub fn default_config(scenario: &Scenario) -> AutonomyConfig {
     cfg
 }
 
+/// Append one control step to the mission log: pose, mission state, events and sonar pings.
+fn log_step<W: std::io::Write>(
+    log: &mut MissionLog<W>,
+    t_s: f64,
+    vehicle: &mut SimulatedVehicle,
+) -> Result<(), crate::logbook::LogbookError> {
+    log.log_pose(t_s, vehicle.autonomy.pose())?;
+    log.log_mission(t_s, &vehicle.autonomy.mission_status())?;
+    for event in vehicle.autonomy.drain_events() {
+        log.log_event(t_s, &event)?;
+    }
+    for reading in vehicle.last_readings() {
+        if let SensorReading::Sonar(ping) = &reading.reading {
+            log.log_sonar(reading.t_s, ping)?;
+        }
+    }
+    Ok(())
+}
+
 /// Run one mission to its end (completed, emergency, aborted) or the scenario's time limit.
 pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Report {
     let wall = std::time::Instant::now();
@@ -155,6 +177,24 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     if let Some(w) = csv.as_mut() {
         let _ = writeln!(w, "t_s,true_north_m,true_east_m,true_depth_m,est_north_m,est_east_m,est_depth_m,rpm,mode,bt_tip");
     }
+    let mut log = options.mission_log.as_ref().and_then(|dir| {
+        let epoch = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs_f64())
+            .unwrap_or(0.0);
+        let config = LogConfig::new(
+            &vehicle.autonomy.telemetry().vehicle_id,
+            scenario.frame(),
+            epoch,
+        );
+        match MissionLog::create(dir, config) {
+            Ok(log) => Some(log),
+            Err(e) => {
+                eprintln!("mission log not written: {e}");
+                None
+            }
+        }
+    });
     let limit_s = scenario.duration_limit_s;
     let mut request = 0u64;
     let mut last_progress_s = 0.0;
@@ -192,6 +232,12 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         }
         let cmd = vehicle.step();
         let t_s = vehicle.world.now_s();
+        if let Some(l) = log.as_mut() {
+            if let Err(e) = log_step(l, t_s, &mut vehicle) {
+                eprintln!("mission log stopped: {e}");
+                log = None;
+            }
+        }
         let truth = vehicle.world.truth();
         if truth.at_surface {
             last_dry_s = Some(t_s);
@@ -277,6 +323,11 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     }
     if let Some(mut w) = csv {
         let _ = w.flush();
+    }
+    if let Some(l) = log {
+        if let Err(e) = l.finish() {
+            eprintln!("mission log not finished: {e}");
+        }
     }
     let truth = vehicle.world.truth();
     let status = vehicle.autonomy.mission_status();

@@ -1,0 +1,61 @@
+//! The mission log of a simulated mission is an LSF log that imcpy (DUNE's own codec) parses, with
+//! EstimatedState and SonarData in it: what Neptus MRA needs to replay the run and its sidescan.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use vehicle_agent::harness::run::{run_mission, RunOptions};
+use vehicle_agent::sim::Scenario;
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
+    assert!(
+        venv.exists(),
+        "the Python peers are missing: set KELPIE_PYTHON or run the README's test command (it creates {})",
+        venv.display()
+    );
+    venv
+}
+
+#[test]
+fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {
+    let mut scenario = Scenario::load("kristineberg").expect("built-in scenario");
+    // The first two minutes: surface fix, transit and the start of the circle, sidescan on.
+    scenario.duration_limit_s = 120.0;
+    let dir = std::env::temp_dir().join(format!("kelpie-simulate-lsf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let options = RunOptions {
+        mission_log: Some(dir.clone()),
+        ..RunOptions::default()
+    };
+    let report = run_mission(&scenario, 1, options);
+    assert!(report.sim_time_s > 100.0, "ran {} s", report.sim_time_s);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/neptus/lsf_check.py");
+    let out = Command::new(python())
+        .arg(&script)
+        .arg(dir.join("Data.lsf.gz"))
+        .output()
+        .expect("running the imcpy check");
+    assert!(
+        out.status.success(),
+        "imcpy could not parse the log: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("JSON from lsf_check.py");
+    assert_eq!(report["first"], "LoggingControl", "{report}");
+    let counts = &report["counts"];
+    assert!(
+        counts["EstimatedState"].as_u64().unwrap_or(0) > 100,
+        "{report}"
+    );
+    assert!(counts["SonarData"].as_u64().unwrap_or(0) > 50, "{report}");
+    assert!(
+        counts["PlanControlState"].as_u64().unwrap_or(0) > 0,
+        "{report}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
