@@ -10,6 +10,7 @@ pub mod neptus;
 pub mod router;
 pub mod simulated;
 pub mod store;
+pub mod vehicle_query;
 
 use std::net::SocketAddr;
 use std::path::PathBuf;

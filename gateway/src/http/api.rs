@@ -7,7 +7,7 @@ use axum::extract::rejection::JsonRejection;
 use axum::extract::{Path, Query, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::Json;
-use protocol::keys::{validate_vehicle_id, vehicle_key, Topic};
+use protocol::keys::{validate_vehicle_id, Topic};
 use protocol::{
     decode, encode, Command, CommandAck, CommandKind, FarmMap, MissionPlan, MissionPut,
     MissionReply,
@@ -19,6 +19,7 @@ use vehicle_agent::mission::{validate, VehicleLimits};
 use super::{ApiError, AppState};
 use crate::fleet::VehicleView;
 use crate::store::{AuditEntry, MissionRecord, NewAudit};
+use crate::vehicle_query::{ask_vehicle, AskError};
 
 /// How long a vehicle has to answer a command or a plan.
 pub const VEHICLE_ANSWER_TIMEOUT: Duration = Duration::from_secs(3);
@@ -268,43 +269,29 @@ fn check_online(state: &AppState, id: &str) -> Result<(), (&'static str, ApiErro
     Ok(())
 }
 
-/// Send `payload` to the vehicle's queryable `topic` and return its first reply's bytes.
-pub async fn ask_vehicle(
-    session: &zenoh::Session,
+/// Ask the vehicle through the shared query, as (audit outcome, HTTP error) when it fails.
+async fn ask(
+    state: &AppState,
     id: &str,
     topic: Topic,
     payload: Vec<u8>,
 ) -> Result<Vec<u8>, (&'static str, ApiError)> {
-    let key = vehicle_key(id, topic).map_err(|e| {
-        (
-            "unknown_vehicle",
-            ApiError::new(StatusCode::NOT_FOUND, e.to_string()),
-        )
-    })?;
-    let replies = session
-        .get(key)
-        .payload(payload)
-        .timeout(VEHICLE_ANSWER_TIMEOUT)
+    ask_vehicle(&state.session, id, topic, payload, VEHICLE_ANSWER_TIMEOUT)
         .await
-        .map_err(|e| {
-            let error = ApiError::new(StatusCode::BAD_GATEWAY, format!("asking the vehicle: {e}"));
-            ("link_error", error)
-        })?;
-    while let Ok(reply) = replies.recv_async().await {
-        if let Ok(sample) = reply.result() {
-            return Ok(sample.payload().to_bytes().to_vec());
-        }
-    }
-    Err((
-        "timeout",
-        ApiError::new(
-            StatusCode::GATEWAY_TIMEOUT,
-            format!(
-                "vehicle {id:?} did not answer within {} s",
-                VEHICLE_ANSWER_TIMEOUT.as_secs()
+        .map_err(|e| match e {
+            AskError::BadId(_) => (
+                "unknown_vehicle",
+                ApiError::new(StatusCode::NOT_FOUND, e.to_string()),
             ),
-        ),
-    ))
+            AskError::Link(_) => (
+                "link_error",
+                ApiError::new(StatusCode::BAD_GATEWAY, e.to_string()),
+            ),
+            AskError::Timeout { .. } => (
+                "timeout",
+                ApiError::new(StatusCode::GATEWAY_TIMEOUT, e.to_string()),
+            ),
+        })
 }
 
 pub async fn post_command(
@@ -356,7 +343,7 @@ pub async fn post_command(
         issued_by: format!("{who}@{}", state.gateway_name),
         request_id: request_id(),
     };
-    let bytes = ask_vehicle(&state.session, &id, Topic::Cmd, encode(&query))
+    let bytes = ask(&state, &id, Topic::Cmd, encode(&query))
         .await
         .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
     let ack: CommandAck = decode(&bytes).map_err(|e| {
@@ -420,7 +407,7 @@ pub async fn put_mission(
         issued_by: issued_by.clone(),
         request_id: request_id(),
     };
-    let bytes = ask_vehicle(&state.session, &id, Topic::Mission, encode(&query))
+    let bytes = ask(&state, &id, Topic::Mission, encode(&query))
         .await
         .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
     let reply: MissionReply = decode(&bytes).map_err(|e| {
