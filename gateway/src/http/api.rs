@@ -9,9 +9,10 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::Json;
 use protocol::keys::{validate_vehicle_id, Topic};
 use protocol::{
-    decode, encode, Command, CommandAck, CommandKind, FarmMap, MissionPlan, MissionPut,
+    decode, encode, Command, CommandAck, CommandKind, FarmMap, Message, MissionPlan, MissionPut,
     MissionReply,
 };
+use serde::de::DeserializeOwned;
 use serde::Deserialize;
 use serde_json::{json, Value};
 use vehicle_agent::mission::{validate, VehicleLimits};
@@ -235,10 +236,35 @@ impl Audit<'_> {
         }
     }
 
+    /// Parse the request body as `T`; malformed JSON (400, 413, 415) or a body of the wrong
+    /// shape (422, with `field` when given) is audited and refused.
+    fn parse<T: DeserializeOwned>(
+        &self,
+        body: Result<Json<Value>, JsonRejection>,
+        field: Option<&str>,
+    ) -> Result<T, ApiError> {
+        let Json(body) = body.map_err(|r| self.refuse("invalid", json_error(r)))?;
+        serde_json::from_value(body).map_err(|e| {
+            let mut err = ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                format!("request body: {e}"),
+            );
+            err.field = field.map(str::to_string);
+            self.refuse("invalid", err)
+        })
+    }
+
     fn refuse(&self, outcome: &str, error: ApiError) -> ApiError {
         self.write(outcome, None, Some(&error.message));
         error
     }
+}
+
+/// The request body as received, for the audit trail (null when it was not JSON).
+fn raw_body(body: &Result<Json<Value>, JsonRejection>) -> Value {
+    body.as_ref()
+        .map(|Json(v)| v.clone())
+        .unwrap_or(Value::Null)
 }
 
 #[derive(Debug, Deserialize)]
@@ -269,16 +295,19 @@ fn check_online(state: &AppState, id: &str) -> Result<(), (&'static str, ApiErro
     Ok(())
 }
 
-/// Ask the vehicle through the shared query, as (audit outcome, HTTP error) when it fails.
-async fn ask(
-    state: &AppState,
-    id: &str,
-    topic: Topic,
-    payload: Vec<u8>,
-) -> Result<Vec<u8>, (&'static str, ApiError)> {
-    ask_vehicle(&state.session, id, topic, payload, VEHICLE_ANSWER_TIMEOUT)
-        .await
-        .map_err(|e| match e {
+/// Ask the vehicle through the shared query and decode its answer as `M`; a missing or bad
+/// answer is audited and returned as the HTTP error.
+async fn ask<M: Message>(audit: &Audit<'_>, topic: Topic, payload: Vec<u8>) -> Result<M, ApiError> {
+    let bytes = ask_vehicle(
+        &audit.state.session,
+        audit.vehicle_id,
+        topic,
+        payload,
+        VEHICLE_ANSWER_TIMEOUT,
+    )
+    .await
+    .map_err(|e| {
+        let (outcome, error) = match e {
             AskError::BadId(_) => (
                 "unknown_vehicle",
                 ApiError::new(StatusCode::NOT_FOUND, e.to_string()),
@@ -291,7 +320,16 @@ async fn ask(
                 "timeout",
                 ApiError::new(StatusCode::GATEWAY_TIMEOUT, e.to_string()),
             ),
-        })
+        };
+        audit.refuse(outcome, error)
+    })?;
+    decode(&bytes).map_err(|e| {
+        let error = ApiError::new(
+            StatusCode::BAD_GATEWAY,
+            format!("vehicle answered with a bad {}: {e}", M::KIND),
+        );
+        audit.refuse("bad_answer", error)
+    })
 }
 
 pub async fn post_command(
@@ -301,10 +339,7 @@ pub async fn post_command(
     body: Result<Json<Value>, JsonRejection>,
 ) -> Result<Json<CommandAck>, ApiError> {
     let who = operator_of(&headers);
-    let raw = body
-        .as_ref()
-        .map(|Json(v)| v.clone())
-        .unwrap_or(Value::Null);
+    let raw = raw_body(&body);
     let audit = Audit {
         state: &state,
         who: &who,
@@ -312,15 +347,7 @@ pub async fn post_command(
         action: "command",
         request: &raw,
     };
-    let Json(body) = body.map_err(|r| audit.refuse("invalid", json_error(r)))?;
-    let request: CommandRequest = serde_json::from_value(body).map_err(|e| {
-        let mut err = ApiError::new(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            format!("request body: {e}"),
-        );
-        err.field = Some("command".into());
-        audit.refuse("invalid", err)
-    })?;
+    let request: CommandRequest = audit.parse(body, Some("command"))?;
     let Some(command) = CommandKind::from_name(&request.command) else {
         let mut err = ApiError::new(
             StatusCode::UNPROCESSABLE_ENTITY,
@@ -343,16 +370,7 @@ pub async fn post_command(
         issued_by: format!("{who}@{}", state.gateway_name),
         request_id: request_id(),
     };
-    let bytes = ask(&state, &id, Topic::Cmd, encode(&query))
-        .await
-        .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
-    let ack: CommandAck = decode(&bytes).map_err(|e| {
-        let err = ApiError::new(
-            StatusCode::BAD_GATEWAY,
-            format!("vehicle answered with a bad ack: {e}"),
-        );
-        audit.refuse("bad_answer", err)
-    })?;
+    let ack: CommandAck = ask(&audit, Topic::Cmd, encode(&query)).await?;
     let answer = serde_json::to_value(&ack).unwrap_or(Value::Null);
     let effect = format!(
         "{} (mode {})",
@@ -374,10 +392,7 @@ pub async fn put_mission(
     body: Result<Json<Value>, JsonRejection>,
 ) -> Result<Json<MissionReply>, ApiError> {
     let who = operator_of(&headers);
-    let raw = body
-        .as_ref()
-        .map(|Json(v)| v.clone())
-        .unwrap_or(Value::Null);
+    let raw = raw_body(&body);
     let audit = Audit {
         state: &state,
         who: &who,
@@ -385,16 +400,7 @@ pub async fn put_mission(
         action: "mission:put",
         request: &raw,
     };
-    let Json(body) = body.map_err(|r| audit.refuse("invalid", json_error(r)))?;
-    let plan: MissionPlan = serde_json::from_value(body).map_err(|e| {
-        audit.refuse(
-            "invalid",
-            ApiError::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                format!("request body is not a plan: {e}"),
-            ),
-        )
-    })?;
+    let plan: MissionPlan = audit.parse(body, None)?;
     if let Err(e) = validate(&plan, &VehicleLimits::sam(), None) {
         let mut err = ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, e.to_string());
         err.field = Some(e.field.clone());
@@ -407,16 +413,7 @@ pub async fn put_mission(
         issued_by: issued_by.clone(),
         request_id: request_id(),
     };
-    let bytes = ask(&state, &id, Topic::Mission, encode(&query))
-        .await
-        .map_err(|(outcome, e)| audit.refuse(outcome, e))?;
-    let reply: MissionReply = decode(&bytes).map_err(|e| {
-        let err = ApiError::new(
-            StatusCode::BAD_GATEWAY,
-            format!("vehicle answered with a bad reply: {e}"),
-        );
-        audit.refuse("bad_answer", err)
-    })?;
+    let reply: MissionReply = ask(&audit, Topic::Mission, encode(&query)).await?;
     let answer = serde_json::to_value(&reply).unwrap_or(Value::Null);
     if reply.accepted {
         let record = MissionRecord {
