@@ -26,7 +26,7 @@ use super::steer::{Helm, Steer};
 use super::tree::kelpie_tree;
 use super::watchdog::Watchdogs;
 
-/// The DVL is expected to deliver below this depth (the simulator's DVL needs 0.2 m of water).
+/// The DVL must deliver below this depth (above it, at the surface, it may lose lock in the waves).
 pub const DVL_ARM_DEPTH_M: f64 = 0.8;
 /// ... and within this pitch, rad (the DVL loses lock beyond about 0.5 rad).
 pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
@@ -312,6 +312,16 @@ impl Autonomy {
     pub fn perception_counts(&self) -> (u64, u64, usize) {
         let (pings, ropes) = self.brain.sss.counts();
         (pings, ropes, self.brain.sss.buoy_points().len())
+    }
+
+    /// Every buoy detection held for the map, local frame (north, east).
+    pub fn buoy_detections(&self) -> &[[f64; 2]] {
+        self.brain.sss.buoy_points()
+    }
+
+    /// Every rope detection the tracker accepted (bounded), local frame (north, east).
+    pub fn rope_detections_log(&self) -> &[[f64; 2]] {
+        self.brain.sss.rope_log()
     }
 
     /// The tree rendered as text, for the terminal.

@@ -36,6 +36,8 @@ pub struct Sidescan {
     pub rope_watch: Option<RopeWatch>,
     pings: u64,
     rope_hits: u64,
+    /// Accepted rope detections, for after-action review (bounded).
+    rope_log: Vec<[f64; 2]>,
 }
 
 impl Default for Sidescan {
@@ -54,6 +56,7 @@ impl Sidescan {
             rope_watch: None,
             pings: 0,
             rope_hits: 0,
+            rope_log: Vec::new(),
         }
     }
 
@@ -82,6 +85,9 @@ impl Sidescan {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
                         self.rope.push(n, e);
                         self.rope_hits += 1;
+                        if self.rope_log.len() < MAX_BUOY_POINTS {
+                            self.rope_log.push([n, e]);
+                        }
                     }
                 }
             }
@@ -91,6 +97,11 @@ impl Sidescan {
     /// Buoy detections so far, local frame.
     pub fn buoy_points(&self) -> &[[f64; 2]] {
         &self.buoys
+    }
+
+    /// Accepted rope detections so far (bounded), local frame.
+    pub fn rope_log(&self) -> &[[f64; 2]] {
+        &self.rope_log
     }
 
     /// The current rope fit, if enough detections agree.

@@ -21,7 +21,8 @@ pub struct SimulateArgs {
     /// Write the JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
-    /// Write the report and a CSV track (and later the LSF log) into this directory.
+    /// Write the report, a CSV track, the after-action scene (scene.json) and the IMC log
+    /// (Data.lsf.gz) into this directory.
     #[arg(long)]
     pub log_dir: Option<PathBuf>,
     /// Shift the operator's farm prior north/east by this much, m (tests the mapping).
@@ -51,6 +52,7 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         progress: !args.quiet,
         track_csv: args.log_dir.as_ref().map(|d| d.join("track.csv")),
         mission_log: args.log_dir.clone(),
+        scene_json: args.log_dir.as_ref().map(|d| d.join("scene.json")),
         ..RunOptions::default()
     };
     let report = run_mission(&scenario, args.seed, options);

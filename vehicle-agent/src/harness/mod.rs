@@ -6,6 +6,7 @@ pub mod cli;
 pub mod evaluate;
 pub mod report;
 pub mod run;
+pub mod scene;
 
 pub use evaluate::{Evaluator, STANDOFF_BAND_M};
 pub use report::{EmergencyReport, LineReport, Outcome, Report};

@@ -63,6 +63,8 @@ pub struct RunOptions {
     pub track_csv: Option<std::path::PathBuf>,
     /// Write the vehicle's IMC mission log (`Data.lsf.gz`, for Neptus MRA) into this directory.
     pub mission_log: Option<std::path::PathBuf>,
+    /// Write the after-action scene (true farm, map, detections) as JSON here, if set.
+    pub scene_json: Option<std::path::PathBuf>,
     /// Pause once the mission is `along_m` along line `line`, resume `hold_s` later.
     pub pause_on_line: Option<PauseOnLine>,
 }
@@ -330,6 +332,15 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         }
     }
     let truth = vehicle.world.truth();
+    if let Some(path) = &options.scene_json {
+        let scene = super::scene::Scene::capture(&vehicle.autonomy, truth);
+        let written = serde_json::to_vec(&scene)
+            .map_err(std::io::Error::other)
+            .and_then(|json| std::fs::write(path, json));
+        if let Err(e) = written {
+            eprintln!("scene not written to {}: {e}", path.display());
+        }
+    }
     let status = vehicle.autonomy.mission_status();
     let map = vehicle.autonomy.farm_map();
     let (buoys_total, buoys_mapped, buoy_rmse_m) = score_buoys(truth, map.as_ref());
