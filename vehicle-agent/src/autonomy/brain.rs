@@ -105,7 +105,9 @@ impl Autonomy {
             t_s: 0.0,
             nav_ready: false,
             surface_since_s: None,
-            los: LosGuidance::default(),
+            los: LosGuidance {
+                lookahead_m: cfg.inspection.lookahead_m,
+            },
             mission,
             frame,
             cfg,
@@ -317,6 +319,11 @@ impl Autonomy {
     /// Every buoy detection held for the map, local frame (north, east).
     pub fn buoy_detections(&self) -> &[[f64; 2]] {
         self.brain.sss.buoy_points()
+    }
+
+    /// The signal-change ratio of each buoy detection, in the order of `buoy_detections`.
+    pub fn buoy_detection_ratios(&self) -> &[f64] {
+        self.brain.sss.buoy_ratios()
     }
 
     /// Every rope detection the tracker accepted (bounded), local frame (north, east).

@@ -79,6 +79,9 @@ pub struct InspectionTuning {
     pub gps_good_std_m: f64,
     /// Shortest time at the surface averaging fixes before diving, s.
     pub gps_min_wait_s: f64,
+    /// Line-of-sight lookahead, m. SAM's 3 m makes the simulated SAM weave +-3 m about its
+    /// track (heading lag of the thrust-vector loop); 6 m converges without overshoot.
+    pub lookahead_m: f64,
 }
 
 impl Default for InspectionTuning {
@@ -96,6 +99,7 @@ impl Default for InspectionTuning {
             gps_wait_s: 120.0,
             gps_good_std_m: 1.5,
             gps_min_wait_s: 20.0,
+            lookahead_m: 6.0,
         }
     }
 }

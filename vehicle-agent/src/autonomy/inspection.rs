@@ -13,6 +13,7 @@ use crate::pose::{wrap_angle, PoseEstimate};
 use super::config::InspectionTuning;
 use super::perceive::{RopeWatch, Sidescan};
 use super::steer::Steer;
+use super::survey_map::{lines_from_ropes, PriorShape};
 
 /// A rope fit is believed once it holds this many inliers (SAM: more than 15 detections).
 pub const MIN_ROPE_INLIERS: usize = 15;
@@ -49,6 +50,57 @@ impl LineGeom {
     }
 }
 
+/// One pass along a line: which line, on which side of its rope, in which direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pass {
+    pub line: usize,
+    /// The vehicle keeps to starboard of the rope looking along the farm heading (else port).
+    pub starboard: bool,
+    /// Travels along the farm heading (else against it).
+    pub forward: bool,
+}
+
+impl Pass {
+    /// Every line on both sides, in the order flown: line i to port going along the heading,
+    /// a 180-degree turn round its end, back on its starboard side, a turn onto line i + 1.
+    pub fn all(lines: usize) -> Vec<Pass> {
+        (0..lines)
+            .flat_map(|line| {
+                [
+                    Pass {
+                        line,
+                        starboard: false,
+                        forward: true,
+                    },
+                    Pass {
+                        line,
+                        starboard: true,
+                        forward: false,
+                    },
+                ]
+            })
+            .collect()
+    }
+
+    /// The side of the vehicle the rope is on during this pass.
+    pub fn rope_side(&self) -> Side {
+        if self.starboard == self.forward {
+            Side::Port
+        } else {
+            Side::Starboard
+        }
+    }
+
+    /// The side of the line (looking along the farm heading) the vehicle is on.
+    pub fn line_side(&self) -> Side {
+        if self.starboard {
+            Side::Starboard
+        } else {
+            Side::Port
+        }
+    }
+}
+
 /// Where the mission is.
 #[derive(Debug, Clone)]
 enum Phase {
@@ -60,14 +112,14 @@ enum Phase {
         corner: usize,
     },
     Approach {
-        line: usize,
+        pass: usize,
     },
     Follow {
-        line: usize,
+        pass: usize,
         on_rope: bool,
     },
     Turn {
-        line: usize,
+        pass: usize,
         path: Box<PathFollower>,
     },
     Return,
@@ -97,12 +149,28 @@ pub struct Inspection {
     home: Option<[f64; 2]>,
     corners: Vec<[f64; 2]>,
     lines: Vec<LineGeom>,
-    /// Lines refined by their rope fits, for predicting the next.
+    passes: Vec<Pass>,
+    /// Lines refined by their rope fits, for the line's other side and predicting the next.
     followed: Vec<Option<LineGeom>>,
-    /// Along-track progress on each line's track, m.
+    /// Along-track progress on each pass's track, m.
     along_m: Vec<f64>,
     mapped: Option<Vec<(MapBuoy, usize)>>,
+    map_source: MapSource,
+    /// Lines the circuit placed from their own detections.
+    surveyed: Vec<bool>,
     los: LosGuidance,
+}
+
+/// Where the inspection's lines come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapSource {
+    /// The operator's prior (the circuit found nothing better).
+    Prior,
+    /// The ropes the circuit's sidescan saw.
+    Ropes,
+    /// The buoys the circuit mapped.
+    Buoys,
 }
 
 impl Inspection {
@@ -118,6 +186,7 @@ impl Inspection {
             .collect();
         let corners = survey_corners(&plan, tuning.survey_margin_m);
         let n = lines.len();
+        let passes = Pass::all(n);
         Self {
             plan,
             tuning,
@@ -126,9 +195,14 @@ impl Inspection {
             corners,
             lines,
             followed: vec![None; n],
-            along_m: vec![0.0; n],
+            along_m: vec![0.0; passes.len()],
+            passes,
             mapped: None,
-            los: LosGuidance::default(),
+            map_source: MapSource::Prior,
+            surveyed: vec![false; n],
+            los: LosGuidance {
+                lookahead_m: tuning.lookahead_m,
+            },
         }
     }
 
@@ -179,6 +253,7 @@ impl Inspection {
                     if dist(pose, target) <= tu.arrival_m {
                         self.phase = Phase::Survey { corner: 0 };
                         sss.collect_buoys = true;
+                        sss.survey_rope_depth_m = Some(self.plan.rope_depth_m);
                         continue;
                     }
                     let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
@@ -197,7 +272,11 @@ impl Inspection {
                     if los.along_m >= len - tu.arrival_m {
                         if corner + 1 >= k {
                             self.build_map(sss);
-                            self.phase = Phase::Approach { line: 0 };
+                            // Along the lines the detector mistakes kelp for buoys: the map
+                            // is the circuit's.
+                            sss.collect_buoys = false;
+                            sss.survey_rope_depth_m = None;
+                            self.phase = Phase::Approach { pass: 0 };
                         } else {
                             self.phase = Phase::Survey { corner: corner + 1 };
                         }
@@ -214,22 +293,30 @@ impl Inspection {
                         / k as f64;
                     return self.out(steer, phase_point("survey"), p, true);
                 }
-                Phase::Approach { line } => {
-                    let (from, to) = self.track(line);
+                Phase::Approach { pass } => {
+                    let (from, to) = self.track(pass);
                     let dir = unit(from, to);
                     let lead = [
                         from[0] - dir[0] * tu.lead_in_m,
                         from[1] - dir[1] * tu.lead_in_m,
                     ];
-                    if dist(pose, lead) <= tu.arrival_m {
-                        self.start_line(line, sss);
+                    // On the track's extension within the lead-in counts as arrived: a missed
+                    // lead-in point is not orbited.
+                    let on_track =
+                        self.los
+                            .segment((from[0], from[1]), (to[0], to[1]), pose.north_m, pose.east_m);
+                    let lined_up = on_track.along_m >= -tu.lead_in_m
+                        && on_track.along_m < 0.5 * self.expected(self.passes[pass].line).length_m()
+                        && on_track.cross_track_m.abs() <= tu.arrival_m;
+                    if dist(pose, lead) <= tu.arrival_m || lined_up {
+                        self.start_pass(pass, sss);
                         continue;
                     }
                     let steer = self.goto(pose, lead, depth, speed, true);
-                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
-                Phase::Follow { line, on_rope } => {
-                    let (from, to) = self.track(line);
+                Phase::Follow { pass, on_rope } => {
+                    let (from, to) = self.track(pass);
                     let len = (to[0] - from[0]).hypot(to[1] - from[1]);
                     let on_track = self.los.segment(
                         (from[0], from[1]),
@@ -237,17 +324,17 @@ impl Inspection {
                         pose.north_m,
                         pose.east_m,
                     );
-                    self.along_m[line] = on_track.along_m.clamp(0.0, len);
+                    self.along_m[pass] = on_track.along_m.clamp(0.0, len);
                     if on_track.along_m >= len + tu.overrun_m {
                         sss.rope_watch = None;
-                        self.finish_line(line, sss);
+                        self.finish_pass(pass);
                         continue;
                     }
-                    let rope = self.rope_track(line, sss);
+                    let rope = self.rope_track(pass, sss);
                     let now_on_rope = rope.is_some();
                     if now_on_rope != on_rope {
                         self.phase = Phase::Follow {
-                            line,
+                            pass,
                             on_rope: now_on_rope,
                         };
                     }
@@ -264,12 +351,12 @@ impl Inspection {
                         speed_mps: speed,
                         sonar_on: true,
                     };
-                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
-                Phase::Turn { line, mut path } => {
+                Phase::Turn { pass, mut path } => {
                     let los = path.update(pose.north_m, pose.east_m);
                     if path.finished(tu.arrival_m) {
-                        self.start_line(line, sss);
+                        self.start_pass(pass, sss);
                         continue;
                     }
                     let steer = Steer::Go {
@@ -278,12 +365,13 @@ impl Inspection {
                         speed_mps: speed,
                         sonar_on: true,
                     };
-                    self.phase = Phase::Turn { line, path };
-                    return self.out(steer, self.line_point(line), self.line_progress(line), true);
+                    self.phase = Phase::Turn { pass, path };
+                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
                 Phase::Return => {
                     let home = self.home.unwrap_or([pose.north_m, pose.east_m]);
-                    if dist(pose, home) <= tu.arrival_m {
+                    // Home needs no precision, and a radius inside the turning circle orbits.
+                    if dist(pose, home) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) {
                         self.phase = Phase::Surface;
                         continue;
                     }
@@ -343,14 +431,13 @@ impl Inspection {
         }
     }
 
-    /// Line `i` travels along the farm heading when even, against it when odd.
-    fn forward(line: usize) -> bool {
-        line.is_multiple_of(2)
-    }
-
-    /// The believed line `i`: the map's, else the previous line's rope moved by the spacing.
+    /// The believed line `i`: its own rope fit from its first side, else (when the circuit did
+    /// not see it) the previous line's rope moved by the spacing, else the map's or the prior's.
     fn expected(&self, line: usize) -> LineGeom {
-        if self.mapped.is_none() && line > 0 {
+        if let Some(own) = self.followed[line] {
+            return own;
+        }
+        if line > 0 && !self.surveyed[line] {
             if let Some(prev) = self.followed[line - 1] {
                 return prev.shifted(self.plan.spacing_m);
             }
@@ -358,45 +445,59 @@ impl Inspection {
         self.lines[line]
     }
 
-    /// The track for line `i` (standoff to starboard of the farm heading), in travel order.
-    fn track(&self, line: usize) -> ([f64; 2], [f64; 2]) {
-        let t = self.expected(line).shifted(self.plan.standoff_m);
-        if Self::forward(line) {
+    /// The track of pass `p` (the line shifted by the standoff to the pass's side), in travel
+    /// order.
+    fn track(&self, p: usize) -> ([f64; 2], [f64; 2]) {
+        let pass = self.passes[p];
+        let offset = if pass.starboard {
+            self.plan.standoff_m
+        } else {
+            -self.plan.standoff_m
+        };
+        let t = self.expected(pass.line).shifted(offset);
+        if pass.forward {
             (t.start, t.end)
         } else {
             (t.end, t.start)
         }
     }
 
-    fn start_line(&mut self, line: usize, sss: &mut Sidescan) {
+    fn start_pass(&mut self, p: usize, sss: &mut Sidescan) {
         sss.clear_rope();
-        let l = self.expected(line);
-        let (start, end) = if Self::forward(line) {
+        let pass = self.passes[p];
+        let l = self.expected(pass.line);
+        let (start, end) = if pass.forward {
             (l.start, l.end)
         } else {
             (l.end, l.start)
         };
+        // Between two lines both ropes are in view: only the side facing this rope, and only
+        // detections nearer this line than the next one.
+        let gate_m = self
+            .tuning
+            .rope_gate_m
+            .min(0.5 * self.plan.spacing_m)
+            .max(1.0);
         sss.rope_watch = Some(RopeWatch {
             start,
             end,
-            // Both sides: with a wrong prior or drifted estimate the vehicle may start on the
-            // rope's other side; the track goes to the wanted side of the fit anyway.
-            side: None,
+            side: Some(pass.rope_side()),
             depth_m: self.plan.rope_depth_m,
-            gate_m: self.tuning.rope_gate_m,
+            gate_m,
         });
         self.phase = Phase::Follow {
-            line,
+            pass: p,
             on_rope: false,
         };
     }
 
     /// The offset path from the rope fit, when it is believable.
-    fn rope_track(&mut self, line: usize, sss: &Sidescan) -> Option<([f64; 2], [f64; 2])> {
+    fn rope_track(&mut self, p: usize, sss: &Sidescan) -> Option<([f64; 2], [f64; 2])> {
+        let pass = self.passes[p];
         let fit = sss.rope_fit()?;
         let span = (fit.end[0] - fit.start[0]).hypot(fit.end[1] - fit.start[1]);
-        let expected = self.expected(line);
-        let travel = if Self::forward(line) {
+        let expected = self.expected(pass.line);
+        let travel = if pass.forward {
             expected.heading_rad()
         } else {
             wrap_angle(expected.heading_rad() + std::f64::consts::PI)
@@ -407,65 +508,57 @@ impl Inspection {
         {
             return None;
         }
-        let side = if Self::forward(line) {
-            Side::Starboard
-        } else {
-            Side::Port
+        // The vehicle is on the rope's other side from where it sees the rope.
+        let vehicle_side = match pass.rope_side() {
+            Side::Port => Side::Starboard,
+            Side::Starboard => Side::Port,
         };
-        let path = offset_path(&fit, self.plan.standoff_m, side);
-        // Remember the rope as a farm line (ends ordered along the farm heading).
-        let on_rope = |p: [f64; 2]| {
+        let path = offset_path(&fit, self.plan.standoff_m, vehicle_side);
+        // Remember the rope as the farm line (ends ordered along the farm heading).
+        let on_rope = |q: [f64; 2]| {
             let d = fit.direction;
-            let s = (p[0] - fit.point[0]) * d[0] + (p[1] - fit.point[1]) * d[1];
+            let s = (q[0] - fit.point[0]) * d[0] + (q[1] - fit.point[1]) * d[1];
             [fit.point[0] + s * d[0], fit.point[1] + s * d[1]]
         };
-        self.followed[line] = Some(LineGeom {
+        self.followed[pass.line] = Some(LineGeom {
             start: on_rope(expected.start),
             end: on_rope(expected.end),
         });
         Some((path.start, path.end))
     }
 
-    fn finish_line(&mut self, line: usize, sss: &mut Sidescan) {
-        self.along_m[line] = self.expected(line).length_m();
-        let next = line + 1;
-        if next >= self.lines.len() {
-            // The final buoy map uses the lines' detections too (buoys pass close by).
-            self.cluster_buoys(sss);
-            sss.collect_buoys = false;
+    fn finish_pass(&mut self, p: usize) {
+        self.along_m[p] = self.expected(self.passes[p].line).length_m();
+        let next = p + 1;
+        if next >= self.passes.len() {
             self.phase = Phase::Return;
             return;
         }
-        let (_, end) = self.track(line);
-        let heading = {
-            let (a, b) = self.track(line);
-            (b[1] - a[1]).atan2(b[0] - a[0])
-        };
+        let (start, end) = self.track(p);
+        let heading = (end[1] - start[1]).atan2(end[0] - start[0]);
         let dir = [heading.cos(), heading.sin()];
         let turn_from = [
             end[0] + dir[0] * self.tuning.overrun_m,
             end[1] + dir[1] * self.tuning.overrun_m,
         ];
-        let spacing = {
-            let (a, _) = self.track(next);
-            crate::autonomy::perceive::distance_to_line(self.track(line).0, self.track(line).1, a)
-        };
-        let turn_right = Self::forward(line);
+        // The next track's start, across the current direction (positive to starboard).
+        let (next_start, _) = self.track(next);
+        let lateral = (next_start[0] - end[0]) * -dir[1] + (next_start[1] - end[1]) * dir[0];
         match line_turn(
             turn_from[0],
             turn_from[1],
             heading,
-            spacing.max(0.5),
-            turn_right,
+            lateral.abs().max(0.5),
+            lateral > 0.0,
             self.tuning.min_turn_radius_m,
         ) {
             Ok(path) => {
                 self.phase = Phase::Turn {
-                    line: next,
+                    pass: next,
                     path: Box::new(PathFollower::new(path, self.los)),
                 }
             }
-            Err(_) => self.phase = Phase::Approach { line: next },
+            Err(_) => self.phase = Phase::Approach { pass: next },
         }
     }
 
@@ -489,9 +582,25 @@ impl Inspection {
         any
     }
 
-    /// Cluster the circuit's buoy detections and fit the farm's lines through them.
+    /// The farm's lines from the circuit: from its rope detections when a rope stands out, else
+    /// from the buoy map; the buoys are clustered either way.
     fn build_map(&mut self, sss: &Sidescan) {
-        if !self.cluster_buoys(sss) {
+        let clustered = self.cluster_buoys(sss);
+        let prior = PriorShape {
+            center: [self.plan.center.north_m, self.plan.center.east_m],
+            heading_rad: self.plan.heading_rad,
+            lines: self.lines.len(),
+            spacing_m: self.plan.spacing_m,
+            line_length_m: self.plan.line_length_m,
+            heading_tolerance_rad: self.tuning.map_heading_tolerance_rad,
+        };
+        if let Some(farm) = lines_from_ropes(sss.survey_ropes(), &prior) {
+            self.lines = farm.lines;
+            self.surveyed = farm.seen;
+            self.map_source = MapSource::Ropes;
+            return;
+        }
+        if !clustered {
             return;
         }
         let buoys: Vec<MapBuoy> = self.mapped.iter().flatten().map(|(b, _)| *b).collect();
@@ -504,6 +613,22 @@ impl Inspection {
             return;
         };
         if fit.lines.len() != self.lines.len() {
+            return;
+        }
+        // Lines the prior's spacing cannot explain are clutter, not the farm.
+        let spacing_ok = fit.lines.windows(2).all(|w| {
+            let a = LineGeom {
+                start: w[0].start,
+                end: w[0].end,
+            };
+            let mid = [
+                (w[1].start[0] + w[1].end[0]) / 2.0,
+                (w[1].start[1] + w[1].end[1]) / 2.0,
+            ];
+            let d = crate::autonomy::perceive::distance_to_line(a.start, a.end, mid);
+            (d - self.plan.spacing_m).abs() <= 0.3 * self.plan.spacing_m
+        });
+        if !spacing_ok {
             return;
         }
         let flipped =
@@ -543,21 +668,30 @@ impl Inspection {
             }
         }
         self.lines = lines;
+        self.surveyed = vec![true; self.lines.len()];
+        self.map_source = MapSource::Buoys;
     }
 
-    fn line_point(&self, line: usize) -> PlanPoint {
+    /// Where the lines the run steers by came from.
+    pub fn map_source(&self) -> MapSource {
+        self.map_source
+    }
+
+    fn pass_point(&self, p: usize) -> PlanPoint {
+        let pass = self.passes[p];
         PlanPoint::Line {
-            line,
-            side: Side::Starboard,
-            along_m: self.along_m[line],
+            line: pass.line,
+            side: pass.line_side(),
+            along_m: self.along_m[p],
         }
     }
 
-    fn line_progress(&self, line: usize) -> f64 {
-        let n = self.lines.len().max(1) as f64;
-        let frac = (self.along_m[line] / self.expected(line).length_m().max(1e-6)).clamp(0.0, 1.0);
+    fn pass_progress(&self, p: usize) -> f64 {
+        let n = self.passes.len().max(1) as f64;
+        let len = self.expected(self.passes[p].line).length_m().max(1e-6);
+        let frac = (self.along_m[p] / len).clamp(0.0, 1.0);
         PROGRESS_BEFORE_LINES
-            + (1.0 - PROGRESS_BEFORE_LINES - PROGRESS_AFTER_LINES) * (line as f64 + frac) / n
+            + (1.0 - PROGRESS_BEFORE_LINES - PROGRESS_AFTER_LINES) * (p as f64 + frac) / n
     }
 }
 

@@ -9,6 +9,7 @@ pub mod inspection;
 pub mod perceive;
 pub mod safety;
 pub mod steer;
+pub mod survey_map;
 pub mod tree;
 pub mod vehicle;
 pub mod watchdog;

@@ -29,11 +29,16 @@ pub struct RopeWatch {
 pub struct Sidescan {
     detector: SidescanDetector,
     buoys: Vec<[f64; 2]>,
+    /// Signal-change ratio of each buoy detection (same order as `buoys`).
+    buoy_ratios: Vec<f64>,
     rope: RopeTracker,
     /// Collect buoy detections.
     pub collect_buoys: bool,
     /// Feed rope detections near this line to the tracker.
     pub rope_watch: Option<RopeWatch>,
+    /// Keep every rope detection, projected at this rope depth, for the survey's farm map.
+    pub survey_rope_depth_m: Option<f64>,
+    survey_ropes: Vec<[f64; 2]>,
     pings: u64,
     rope_hits: u64,
     /// Accepted rope detections, for after-action review (bounded).
@@ -51,9 +56,12 @@ impl Sidescan {
         Self {
             detector: SidescanDetector::new(SidescanConfig::default()),
             buoys: Vec::new(),
+            buoy_ratios: Vec::new(),
             rope: RopeTracker::new(RopeTrackerConfig::default()),
             collect_buoys: false,
             rope_watch: None,
+            survey_rope_depth_m: None,
+            survey_ropes: Vec::new(),
             pings: 0,
             rope_hits: 0,
             rope_log: Vec::new(),
@@ -76,6 +84,14 @@ impl Sidescan {
                     0.5 * self.detector.config.buoy_width as f64 * ping.resolution_m();
                 if let Some((n, e)) = project(&centre, ping.side, pose, 0.0, seabed) {
                     self.buoys.push([n, e]);
+                    self.buoy_ratios.push(d.ratio);
+                }
+            }
+        }
+        if let (Some(depth_m), Some(d)) = (self.survey_rope_depth_m, found.rope) {
+            if self.survey_ropes.len() < MAX_BUOY_POINTS {
+                if let Some((n, e)) = project(&d, ping.side, pose, depth_m, seabed) {
+                    self.survey_ropes.push([n, e]);
                 }
             }
         }
@@ -97,6 +113,16 @@ impl Sidescan {
     /// Buoy detections so far, local frame.
     pub fn buoy_points(&self) -> &[[f64; 2]] {
         &self.buoys
+    }
+
+    /// Rope detections of the survey, local frame.
+    pub fn survey_ropes(&self) -> &[[f64; 2]] {
+        &self.survey_ropes
+    }
+
+    /// Signal-change ratio of each buoy detection, in the order of [`Self::buoy_points`].
+    pub fn buoy_ratios(&self) -> &[f64] {
+        &self.buoy_ratios
     }
 
     /// Accepted rope detections so far (bounded), local frame.

@@ -1,5 +1,5 @@
 //! Scoring a run against the simulator's truth: inspected fraction of each line within the
-//! standoff band, cross-track error against the true rope's offset path while following, depth
+//! standoff band on each side, cross-track error against the true rope's offset path while following, depth
 //! error on the lines, buoy map error and navigation error. Reads truth; never steers.
 
 use protocol::{FarmMap, PlanPoint};
@@ -17,13 +17,15 @@ pub const COVERAGE_BIN_M: f64 = 0.25;
 pub const BUOY_MATCH_M: f64 = 3.0;
 /// The estimate counts as initialised once its position sigma is below this, m.
 pub const NAV_READY_STD_M: f64 = 3.0;
-/// A line counts as inspected when this share of it was passed within the band (the issue: 90 %).
+/// A line counts as inspected when this share of it was passed within the band on both of its
+/// sides (the issue: 90 %).
 pub const INSPECTED_FRACTION: f64 = 0.9;
 
 #[derive(Debug, Clone, Default)]
 struct LineScore {
     length_m: f64,
-    bins: Vec<bool>,
+    /// Bins passed within the band, to port and to starboard of the rope.
+    bins: [Vec<bool>; 2],
     xtrack_sq: f64,
     xtrack_n: u64,
 }
@@ -52,7 +54,9 @@ impl Evaluator {
                 let length_m = r.length_m();
                 LineScore {
                     length_m,
-                    bins: vec![false; (length_m / COVERAGE_BIN_M).ceil().max(1.0) as usize],
+                    bins: std::array::from_fn(|_| {
+                        vec![false; (length_m / COVERAGE_BIN_M).ceil().max(1.0) as usize]
+                    }),
                     ..LineScore::default()
                 }
             })
@@ -97,8 +101,9 @@ impl Evaluator {
                 continue;
             }
             if (lateral.abs() - self.standoff_m).abs() <= STANDOFF_BAND_M {
-                let bin = ((along / COVERAGE_BIN_M) as usize).min(score.bins.len() - 1);
-                score.bins[bin] = true;
+                let bins = &mut score.bins[usize::from(lateral > 0.0)];
+                let bin = ((along / COVERAGE_BIN_M) as usize).min(bins.len() - 1);
+                bins[bin] = true;
             }
         }
         if let Some(PlanPoint::Line { line, .. }) = point {
@@ -123,12 +128,19 @@ impl Evaluator {
         self.lines
             .iter()
             .enumerate()
-            .map(|(id, s)| LineReport {
-                id,
-                length_m: s.length_m,
-                inspected_fraction: s.bins.iter().filter(|b| **b).count() as f64
-                    / s.bins.len() as f64,
-                xtrack_rms_m: (s.xtrack_n > 0).then(|| (s.xtrack_sq / s.xtrack_n as f64).sqrt()),
+            .map(|(id, s)| {
+                let fraction =
+                    |bins: &[bool]| bins.iter().filter(|b| **b).count() as f64 / bins.len() as f64;
+                let both: Vec<bool> = s.bins[0].iter().zip(&s.bins[1]).map(|(p, q)| *p && *q).collect();
+                LineReport {
+                    id,
+                    length_m: s.length_m,
+                    inspected_fraction: fraction(&both),
+                    port_fraction: fraction(&s.bins[0]),
+                    starboard_fraction: fraction(&s.bins[1]),
+                    xtrack_rms_m: (s.xtrack_n > 0)
+                        .then(|| (s.xtrack_sq / s.xtrack_n as f64).sqrt()),
+                }
             })
             .collect()
     }

@@ -18,8 +18,11 @@ pub enum Outcome {
 pub struct LineReport {
     pub id: usize,
     pub length_m: f64,
-    /// Share of the rope's length passed within the standoff band.
+    /// Share of the rope's length passed within the standoff band on both sides.
     pub inspected_fraction: f64,
+    /// Share passed within the band to port / to starboard of the rope (looking along the line).
+    pub port_fraction: f64,
+    pub starboard_fraction: f64,
     /// Cross-track error against the true rope's offset path while following it, m.
     pub xtrack_rms_m: Option<f64>,
 }

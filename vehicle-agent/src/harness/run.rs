@@ -177,7 +177,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         .and_then(|p| std::fs::File::create(p).ok())
         .map(std::io::BufWriter::new);
     if let Some(w) = csv.as_mut() {
-        let _ = writeln!(w, "t_s,true_north_m,true_east_m,true_depth_m,est_north_m,est_east_m,est_depth_m,rpm,mode,bt_tip");
+        let _ = writeln!(w, "t_s,true_north_m,true_east_m,true_depth_m,est_north_m,est_east_m,est_depth_m,rpm,mode,bt_tip,plan_point");
     }
     let mut log = options.mission_log.as_ref().and_then(|dir| {
         let epoch = std::time::SystemTime::now()
@@ -278,7 +278,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
             let tel = vehicle.autonomy.telemetry();
             let _ = writeln!(
                 w,
-                "{t_s:.2},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.0},{:?},{}",
+                "{t_s:.2},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.0},{:?},{},{}",
                 truth.pose.north_m,
                 truth.pose.east_m,
                 truth.pose.depth_m,
@@ -287,7 +287,13 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
                 est.depth_m,
                 cmd.rpm,
                 tel.mode,
-                tel.bt_tip.unwrap_or_default()
+                tel.bt_tip.unwrap_or_default(),
+                status
+                    .current
+                    .as_ref()
+                    .map(crate::mission::describe)
+                    .unwrap_or_default()
+                    .replace(',', ";")
             );
         }
         if options.progress && t_s - last_progress_s >= 30.0 {

@@ -23,6 +23,8 @@ pub struct Scene {
     pub believed_lines: Vec<[Ne; 2]>,
     /// Every buoy detection, projected through the estimate at its ping.
     pub buoy_detections: Vec<Ne>,
+    /// The signal-change ratio of each buoy detection (how much brighter than its background).
+    pub buoy_detection_ratios: Vec<f64>,
     /// Every rope detection the rope tracker accepted.
     pub rope_detections: Vec<Ne>,
 }
@@ -59,6 +61,7 @@ impl Scene {
                 })
                 .collect(),
             buoy_detections: autonomy.buoy_detections().to_vec(),
+            buoy_detection_ratios: autonomy.buoy_detection_ratios().to_vec(),
             rope_detections: autonomy.rope_detections_log().to_vec(),
         }
     }

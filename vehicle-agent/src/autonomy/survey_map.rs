@@ -1,0 +1,342 @@
+//! The farm's lines from the rope detections of the circuit: the ropes are parallel, so a Hough
+//! search over headings near the prior's finds the heading at which the detections pile up
+//! into the sharpest peaks across the farm; the peaks are ropes, matched to the prior's lines
+//! by its spacing. Plain geometry on points; it never reads truth and never panics on input.
+
+use super::inspection::LineGeom;
+
+/// Width of a bin of the across-farm histogram, m.
+const BIN_M: f64 = 0.25;
+/// Step of the heading search, rad (0.25 deg: 0.2 m across at 45 m along).
+const HEADING_STEP_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// Detections within this of a rope's position count as that rope's, m.
+const ROPE_HALF_WIDTH_M: f64 = 0.6;
+/// A rope needs this many detections ...
+pub const MIN_ROPE_POINTS: usize = 15;
+/// ... spread over at least this much of its length, m.
+pub const MIN_ROPE_SPAN_M: f64 = 5.0;
+/// A rope seen over this share of the prior's length shows where the line ends.
+const ENDS_SEEN_FRACTION: f64 = 0.7;
+
+/// What the survey tells of the farm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurveyedFarm {
+    /// Every line, ordered from port to starboard looking along `heading_rad`.
+    pub lines: Vec<LineGeom>,
+    pub heading_rad: f64,
+    /// Which lines were seen (the rest are placed by the spacing).
+    pub seen: Vec<bool>,
+}
+
+/// What the prior says, in the local frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PriorShape {
+    pub center: [f64; 2],
+    pub heading_rad: f64,
+    pub lines: usize,
+    pub spacing_m: f64,
+    pub line_length_m: f64,
+    /// How far the true heading may be from the prior's, rad.
+    pub heading_tolerance_rad: f64,
+}
+
+/// The lines through `points` (rope detections, north/east), or `None` when no rope stands out.
+pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<SurveyedFarm> {
+    let points: Vec<[f64; 2]> = points
+        .iter()
+        .copied()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    if points.len() < MIN_ROPE_POINTS
+        || prior.lines == 0
+        || !(prior.spacing_m.is_finite() && prior.spacing_m > 0.0)
+        || !(prior.line_length_m.is_finite() && prior.line_length_m > 0.0)
+        || !prior.heading_rad.is_finite()
+    {
+        return None;
+    }
+    let tolerance = prior.heading_tolerance_rad.abs().min(0.5);
+    let steps = (tolerance / HEADING_STEP_RAD).ceil() as i64;
+    let mut best: Option<(f64, f64)> = None;
+    for k in -steps..=steps {
+        let heading = prior.heading_rad + k as f64 * HEADING_STEP_RAD;
+        let score = sharpness(&points, heading, prior.center);
+        if best.is_none_or(|(_, s)| score > s) {
+            best = Some((heading, score));
+        }
+    }
+    let (heading, _) = best?;
+    let frame = Frame::new(prior.center, heading);
+    let ropes = ropes_across(&points, &frame);
+    if ropes.is_empty() {
+        return None;
+    }
+    // Line k sits at offset + k * spacing; choose the offset that explains the most detections.
+    let half_width = (prior.lines as f64 - 1.0) * prior.spacing_m / 2.0;
+    let mut best_offset: Option<(f64, usize)> = None;
+    for rope in &ropes {
+        for k in 0..prior.lines {
+            let offset = rope.across_m - (k as f64 * prior.spacing_m - half_width);
+            let explained: usize = ropes
+                .iter()
+                .filter(|r| line_of(r.across_m, offset, prior).is_some())
+                .map(|r| r.count)
+                .sum();
+            // Ties go to the offset nearest the prior (the smaller shift).
+            let better = match best_offset {
+                None => true,
+                Some((o, e)) => explained > e || (explained == e && offset.abs() < o.abs()),
+            };
+            if better {
+                best_offset = Some((offset, explained));
+            }
+        }
+    }
+    let (offset, _) = best_offset?;
+    let mut across: Vec<f64> = (0..prior.lines)
+        .map(|k| offset + k as f64 * prior.spacing_m - half_width)
+        .collect();
+    let mut extent: Vec<Option<(f64, f64)>> = vec![None; prior.lines];
+    let mut seen = vec![false; prior.lines];
+    for rope in &ropes {
+        if let Some(k) = line_of(rope.across_m, offset, prior) {
+            if !seen[k] || extent[k].is_some_and(|(a, b)| rope.along.1 - rope.along.0 > b - a) {
+                across[k] = rope.across_m;
+                extent[k] = Some(rope.along);
+                seen[k] = true;
+            }
+        }
+    }
+    // Ends: a rope seen over most of the prior's length shows them; else the prior's length
+    // centred where the seen ropes are centred (or where the prior is).
+    let full = extent
+        .iter()
+        .flatten()
+        .filter(|(a, b)| b - a >= ENDS_SEEN_FRACTION * prior.line_length_m)
+        .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))
+        .copied();
+    let centre_along = full
+        .map(|(a, b)| (a + b) / 2.0)
+        .or_else(|| {
+            let seen: Vec<f64> = extent.iter().flatten().map(|(a, b)| (a + b) / 2.0).collect();
+            (!seen.is_empty()).then(|| seen.iter().sum::<f64>() / seen.len() as f64)
+        })
+        .unwrap_or(0.0);
+    let (from, to) = match full {
+        Some((a, b)) => (a, b),
+        None => (
+            centre_along - prior.line_length_m / 2.0,
+            centre_along + prior.line_length_m / 2.0,
+        ),
+    };
+    let lines = across
+        .iter()
+        .map(|&x| LineGeom {
+            start: frame.point(from, x),
+            end: frame.point(to, x),
+        })
+        .collect();
+    Some(SurveyedFarm {
+        lines,
+        heading_rad: heading,
+        seen,
+    })
+}
+
+/// The line index a rope at `across_m` belongs to, for lines at `offset` + k spacing.
+fn line_of(across_m: f64, offset: f64, prior: &PriorShape) -> Option<usize> {
+    let half_width = (prior.lines as f64 - 1.0) * prior.spacing_m / 2.0;
+    let k = ((across_m - offset + half_width) / prior.spacing_m).round();
+    let tolerance = (0.2 * prior.spacing_m).min(2.0);
+    let at = offset + k * prior.spacing_m - half_width;
+    (k >= 0.0 && (k as usize) < prior.lines && (across_m - at).abs() <= tolerance)
+        .then_some(k as usize)
+}
+
+/// Along/across coordinates about a centre, along a heading.
+struct Frame {
+    center: [f64; 2],
+    along: [f64; 2],
+    across: [f64; 2],
+}
+
+impl Frame {
+    fn new(center: [f64; 2], heading_rad: f64) -> Self {
+        let (s, c) = heading_rad.sin_cos();
+        Self {
+            center,
+            along: [c, s],
+            across: [-s, c],
+        }
+    }
+    fn coords(&self, p: [f64; 2]) -> (f64, f64) {
+        let d = [p[0] - self.center[0], p[1] - self.center[1]];
+        (
+            d[0] * self.along[0] + d[1] * self.along[1],
+            d[0] * self.across[0] + d[1] * self.across[1],
+        )
+    }
+    fn point(&self, along_m: f64, across_m: f64) -> [f64; 2] {
+        [
+            self.center[0] + along_m * self.along[0] + across_m * self.across[0],
+            self.center[1] + along_m * self.along[1] + across_m * self.across[1],
+        ]
+    }
+}
+
+/// Histogram of the across-farm coordinates at `heading_rad`: (first bin's across, counts).
+fn histogram(points: &[[f64; 2]], frame: &Frame) -> (f64, Vec<u32>) {
+    let across: Vec<f64> = points.iter().map(|p| frame.coords(*p).1).collect();
+    let lo = across.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = across.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let bins = (((hi - lo) / BIN_M).ceil() as usize + 1).min(100_000);
+    let mut counts = vec![0u32; bins];
+    for x in across {
+        let i = (((x - lo) / BIN_M) as usize).min(bins - 1);
+        counts[i] += 1;
+    }
+    (lo, counts)
+}
+
+/// How sharply the detections pile up across the farm at a heading: sum of squared bin counts.
+fn sharpness(points: &[[f64; 2]], heading_rad: f64, center: [f64; 2]) -> f64 {
+    let (_, counts) = histogram(points, &Frame::new(center, heading_rad));
+    counts.iter().map(|&c| (c as f64).powi(2)).sum()
+}
+
+/// A rope found across the farm.
+#[derive(Debug, Clone, Copy)]
+struct RopeAcross {
+    across_m: f64,
+    count: usize,
+    /// Along-farm extent of its detections (min, max), m.
+    along: (f64, f64),
+}
+
+/// The ropes at `frame`'s heading: histogram peaks holding enough detections over enough length,
+/// strongest first, each refined to the mean of its detections.
+fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
+    let coords: Vec<(f64, f64)> = points.iter().map(|p| frame.coords(*p)).collect();
+    let (lo, counts) = histogram(points, frame);
+    let mut taken = vec![false; counts.len()];
+    let mut order: Vec<usize> = (0..counts.len()).collect();
+    order.sort_by(|a, b| counts[*b].cmp(&counts[*a]));
+    let reach = (ROPE_HALF_WIDTH_M / BIN_M).ceil() as usize;
+    let mut ropes = Vec::new();
+    for peak in order {
+        if taken[peak] || counts[peak] == 0 {
+            continue;
+        }
+        let centre = lo + (peak as f64 + 0.5) * BIN_M;
+        let members: Vec<(f64, f64)> = coords
+            .iter()
+            .copied()
+            .filter(|(_, x)| (x - centre).abs() <= ROPE_HALF_WIDTH_M)
+            .collect();
+        for t in taken
+            .iter_mut()
+            .take((peak + 2 * reach + 1).min(counts.len()))
+            .skip(peak.saturating_sub(2 * reach))
+        {
+            *t = true;
+        }
+        if members.len() < MIN_ROPE_POINTS {
+            continue;
+        }
+        let a_lo = members.iter().map(|m| m.0).fold(f64::INFINITY, f64::min);
+        let a_hi = members.iter().map(|m| m.0).fold(f64::NEG_INFINITY, f64::max);
+        if a_hi - a_lo < MIN_ROPE_SPAN_M {
+            continue;
+        }
+        let across_m = members.iter().map(|m| m.1).sum::<f64>() / members.len() as f64;
+        ropes.push(RopeAcross {
+            across_m,
+            count: members.len(),
+            along: (a_lo, a_hi),
+        });
+    }
+    ropes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn prior() -> PriorShape {
+        PriorShape {
+            center: [100.0, 200.0],
+            heading_rad: 30f64.to_radians(),
+            lines: 3,
+            spacing_m: 8.0,
+            line_length_m: 40.0,
+            heading_tolerance_rad: 15f64.to_radians(),
+        }
+    }
+
+    /// Detections along rope `k` of a farm turned by `turn_deg` and shifted by `shift`.
+    fn detections(ropes: &[usize], turn_deg: f64, shift: [f64; 2], seed: u64) -> Vec<[f64; 2]> {
+        let p = prior();
+        let frame = Frame::new(
+            [p.center[0] + shift[0], p.center[1] + shift[1]],
+            p.heading_rad + turn_deg.to_radians(),
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut out = Vec::new();
+        for &k in ropes {
+            let across = k as f64 * p.spacing_m - p.spacing_m;
+            for _ in 0..60 {
+                let along = rng.random_range(-20.0..20.0);
+                let noise = rng.random_range(-0.2..0.2);
+                out.push(frame.point(along, across + noise));
+            }
+        }
+        // Clutter over the whole area.
+        for _ in 0..40 {
+            out.push([
+                rng.random_range(60.0..140.0),
+                rng.random_range(160.0..240.0),
+            ]);
+        }
+        out
+    }
+
+    #[test]
+    fn a_turned_and_shifted_farm_is_found_from_one_rope_seen() {
+        let shift = [4.0, -6.0];
+        let farm = lines_from_ropes(&detections(&[0], 8.0, shift, 1), &prior()).unwrap();
+        assert!((farm.heading_rad - 38f64.to_radians()).abs() < 0.5f64.to_radians());
+        assert_eq!(farm.lines.len(), 3);
+        assert_eq!(farm.seen, vec![true, false, false]);
+        // Line 0's start lies on the true rope 0.
+        let truth = Frame::new([100.0 + shift[0], 200.0 + shift[1]], 38f64.to_radians());
+        for (k, line) in farm.lines.iter().enumerate() {
+            let (_, across) = truth.coords(line.start);
+            assert!((across - (k as f64 * 8.0 - 8.0)).abs() < 0.3, "line {k}: {across}");
+        }
+    }
+
+    #[test]
+    fn every_rope_seen_places_every_line_on_its_rope() {
+        let farm = lines_from_ropes(&detections(&[0, 1, 2], -5.0, [0.0, 3.0], 2), &prior()).unwrap();
+        assert_eq!(farm.seen, vec![true, true, true]);
+        let truth = Frame::new([100.0, 203.0], 25f64.to_radians());
+        for (k, line) in farm.lines.iter().enumerate() {
+            let (along_s, across) = truth.coords(line.start);
+            let (along_e, _) = truth.coords(line.end);
+            assert!((across - (k as f64 * 8.0 - 8.0)).abs() < 0.3, "line {k}: {across}");
+            assert!(along_e - along_s > 30.0, "ends seen: {along_s}..{along_e}");
+        }
+    }
+
+    #[test]
+    fn clutter_alone_or_bad_input_finds_nothing() {
+        assert_eq!(lines_from_ropes(&detections(&[], 0.0, [0.0, 0.0], 3), &prior()), None);
+        assert_eq!(lines_from_ropes(&[], &prior()), None);
+        assert_eq!(lines_from_ropes(&[[f64::NAN, 1.0]; 50], &prior()), None);
+        let mut bad = prior();
+        bad.spacing_m = f64::NAN;
+        assert_eq!(lines_from_ropes(&detections(&[0], 0.0, [0.0, 0.0], 4), &bad), None);
+    }
+}
