@@ -15,6 +15,11 @@ const ROPE_HALF_WIDTH_M: f64 = 0.6;
 pub const MIN_ROPE_POINTS: usize = 15;
 /// ... spread over at least this much of its length, m.
 pub const MIN_ROPE_SPAN_M: f64 = 5.0;
+/// Margin added beyond ends that were seen, m (the last detections are not the rope's end).
+const END_MARGIN_M: f64 = 1.0;
+/// Unseen ends are moved out by this share of the prior's length (a prior's error along the
+/// lines is as likely as across them).
+const UNSEEN_END_MARGIN: f64 = 0.25;
 /// A rope seen over this share of the prior's length shows where the line ends.
 const ENDS_SEEN_FRACTION: f64 = 0.7;
 
@@ -122,12 +127,20 @@ pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<Surve
             (!seen.is_empty()).then(|| seen.iter().sum::<f64>() / seen.len() as f64)
         })
         .unwrap_or(0.0);
+    // Seen ends are kept with a margin; a partly seen rope may lie anywhere along the prior's
+    // line, so the lines then cover both what was seen and the prior's length (coverage first).
     let (from, to) = match full {
-        Some((a, b)) => (a, b),
-        None => (
-            centre_along - prior.line_length_m / 2.0,
-            centre_along + prior.line_length_m / 2.0,
-        ),
+        Some((a, b)) => (a - END_MARGIN_M, b + END_MARGIN_M),
+        None => {
+            let half = prior.line_length_m / 2.0;
+            let (mut a, mut b) = (centre_along - half, centre_along + half);
+            for (lo, hi) in extent.iter().flatten() {
+                a = a.min(*lo);
+                b = b.max(*hi);
+            }
+            let unsure = UNSEEN_END_MARGIN * prior.line_length_m;
+            (a.min(-half) - unsure, b.max(half) + unsure)
+        }
     };
     let lines = across
         .iter()
@@ -243,8 +256,9 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
         if members.len() < MIN_ROPE_POINTS {
             continue;
         }
-        let a_lo = members.iter().map(|m| m.0).fold(f64::INFINITY, f64::min);
-        let a_hi = members.iter().map(|m| m.0).fold(f64::NEG_INFINITY, f64::max);
+        let Some((a_lo, a_hi)) = longest_run(members.iter().map(|m| m.0).collect()) else {
+            continue;
+        };
         if a_hi - a_lo < MIN_ROPE_SPAN_M {
             continue;
         }
@@ -256,6 +270,27 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
         });
     }
     ropes
+}
+
+/// The longest stretch of along-farm positions with no gap wider than `MAX_GAP_M` (a rope's
+/// detections are dense; stray ones on the rope's extension are not): (first, last).
+fn longest_run(mut along: Vec<f64>) -> Option<(f64, f64)> {
+    /// Widest gap inside one rope's detections, m.
+    const MAX_GAP_M: f64 = 3.0;
+    along.sort_by(f64::total_cmp);
+    let mut best: Option<(f64, f64, usize)> = None;
+    let mut start = 0;
+    for i in 0..along.len() {
+        let last = i + 1 == along.len() || along[i + 1] - along[i] > MAX_GAP_M;
+        if last {
+            let n = i + 1 - start;
+            if best.is_none_or(|(_, _, m)| n > m) {
+                best = Some((along[start], along[i], n));
+            }
+            start = i + 1;
+        }
+    }
+    best.map(|(a, b, _)| (a, b))
 }
 
 #[cfg(test)]
