@@ -326,6 +326,16 @@ impl Autonomy {
         self.brain.sss.buoy_ratios()
     }
 
+    /// The inspection circuit's rope detections, local frame (north, east).
+    pub fn survey_rope_detections(&self) -> &[[f64; 2]] {
+        self.brain.sss.survey_ropes()
+    }
+
+    /// The signal-change ratio of each of the circuit's rope detections.
+    pub fn survey_rope_ratios(&self) -> &[f64] {
+        self.brain.sss.survey_rope_ratios()
+    }
+
     /// Every rope detection the tracker accepted (bounded), local frame (north, east).
     pub fn rope_detections_log(&self) -> &[[f64; 2]] {
         self.brain.sss.rope_log()

@@ -11,6 +11,11 @@ use crate::pose::PoseEstimate;
 /// Most buoy detections kept (a long mission cannot grow without bound).
 pub const MAX_BUOY_POINTS: usize = 20_000;
 
+/// Survey rope detections need this signal-change ratio. The detector admits anything above
+/// 1.55 (the original's threshold, for following a rope known to be there); in simulated
+/// circuits clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4.
+pub const SURVEY_ROPE_MIN_RATIO: f64 = 3.0;
+
 /// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RopeWatch {
@@ -38,7 +43,11 @@ pub struct Sidescan {
     pub rope_watch: Option<RopeWatch>,
     /// Keep every rope detection, projected at this rope depth, for the survey's farm map.
     pub survey_rope_depth_m: Option<f64>,
+    /// ... when at least this much brighter than its background (see [`SURVEY_ROPE_MIN_RATIO`]).
+    pub survey_rope_min_ratio: f64,
     survey_ropes: Vec<[f64; 2]>,
+    /// Signal-change ratio of each survey rope detection.
+    survey_rope_ratios: Vec<f64>,
     pings: u64,
     rope_hits: u64,
     /// Accepted rope detections, for after-action review (bounded).
@@ -61,7 +70,9 @@ impl Sidescan {
             collect_buoys: false,
             rope_watch: None,
             survey_rope_depth_m: None,
+            survey_rope_min_ratio: SURVEY_ROPE_MIN_RATIO,
             survey_ropes: Vec::new(),
+            survey_rope_ratios: Vec::new(),
             pings: 0,
             rope_hits: 0,
             rope_log: Vec::new(),
@@ -89,9 +100,10 @@ impl Sidescan {
             }
         }
         if let (Some(depth_m), Some(d)) = (self.survey_rope_depth_m, found.rope) {
-            if self.survey_ropes.len() < MAX_BUOY_POINTS {
+            if self.survey_ropes.len() < MAX_BUOY_POINTS && d.ratio >= self.survey_rope_min_ratio {
                 if let Some((n, e)) = project(&d, ping.side, pose, depth_m, seabed) {
                     self.survey_ropes.push([n, e]);
+                    self.survey_rope_ratios.push(d.ratio);
                 }
             }
         }
@@ -118,6 +130,11 @@ impl Sidescan {
     /// Rope detections of the survey, local frame.
     pub fn survey_ropes(&self) -> &[[f64; 2]] {
         &self.survey_ropes
+    }
+
+    /// Signal-change ratio of each survey rope detection, in the order of [`Self::survey_ropes`].
+    pub fn survey_rope_ratios(&self) -> &[f64] {
+        &self.survey_rope_ratios
     }
 
     /// Signal-change ratio of each buoy detection, in the order of [`Self::buoy_points`].

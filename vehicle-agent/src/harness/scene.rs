@@ -27,6 +27,10 @@ pub struct Scene {
     pub buoy_detection_ratios: Vec<f64>,
     /// Every rope detection the rope tracker accepted.
     pub rope_detections: Vec<Ne>,
+    /// The circuit's rope detections, from which the farm's lines were placed.
+    pub survey_rope_detections: Vec<Ne>,
+    /// The signal-change ratio of each of the circuit's rope detections.
+    pub survey_rope_ratios: Vec<f64>,
 }
 
 impl Scene {
@@ -63,6 +67,8 @@ impl Scene {
             buoy_detections: autonomy.buoy_detections().to_vec(),
             buoy_detection_ratios: autonomy.buoy_detection_ratios().to_vec(),
             rope_detections: autonomy.rope_detections_log().to_vec(),
+            survey_rope_detections: autonomy.survey_rope_detections().to_vec(),
+            survey_rope_ratios: autonomy.survey_rope_ratios().to_vec(),
         }
     }
 }
