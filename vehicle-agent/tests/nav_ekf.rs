@@ -10,7 +10,22 @@ use protocol::geo::LocalFrame;
 use vehicle_agent::hardware::{
     CompassReading, DepthReading, DvlReading, GpsFix, ImuReading, SensorReading, Stamped,
 };
-use vehicle_agent::nav::{Applied, Ekf, NavConfig, STATE_DIM};
+use vehicle_agent::nav::{Applied, Ekf, NavConfig};
+
+/// The states this synthetic world knows the truth of: position, depth, heading, body velocity,
+/// yaw-gyro bias (its compass has no bias and its GPS no wander; see `synthetic_config`).
+const SYNTH_DIM: usize = 8;
+
+/// The filter's configuration matched to this synthetic world: no compass bias to learn
+/// (sigma 1e-4 rad) and GPS noise that is white.
+fn synthetic_config() -> NavConfig {
+    NavConfig {
+        init_compass_bias_std_rad: 1e-4,
+        compass_bias_walk_density: 0.0,
+        gps_wander_std_m: 0.0,
+        ..NavConfig::default()
+    }
+}
 use vehicle_agent::pose::{wrap_angle, PoseEstimate};
 
 const ORIGIN: LocalFrame = LocalFrame {
@@ -20,7 +35,7 @@ const ORIGIN: LocalFrame = LocalFrame {
 /// Truth integration step, s (the IMU samples every 4th step).
 const DT_S: f64 = 0.005;
 
-/// Noise levels of the synthetic sensors (one sigma), matched to `NavConfig::default()`.
+/// Noise levels of the synthetic sensors (one sigma), matched to `synthetic_config()`.
 #[derive(Clone, Copy)]
 struct Noise {
     gyro_radps: f64,
@@ -53,7 +68,7 @@ struct Truth {
 }
 
 impl Truth {
-    fn vector(&self) -> [f64; STATE_DIM] {
+    fn vector(&self) -> [f64; SYNTH_DIM] {
         [
             self.n, self.e, self.d, self.psi, self.u, self.v, self.w, self.bias,
         ]
@@ -86,7 +101,7 @@ fn gauss(rng: &mut ChaCha8Rng, std: f64) -> f64 {
 
 /// Generate truth at 200 Hz and sensor readings at their rates.
 fn generate(sc: &Scenario, seed: u64, start: Truth) -> Run {
-    generate_with(sc, seed, start, &NavConfig::default())
+    generate_with(sc, seed, start, &synthetic_config())
 }
 
 /// [`generate`] with the random walks of `cfg`.
@@ -189,7 +204,7 @@ fn generate_with(sc: &Scenario, seed: u64, start: Truth, cfg: &NavConfig) -> Run
 
 /// A pose the filter starts from, and the matching truth drawn from the stated uncertainty.
 fn start_pair(seed: u64, depth_m: f64) -> (PoseEstimate, Truth) {
-    let cfg = NavConfig::default();
+    let cfg = synthetic_config();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let pos_std = 1.0;
     let head_std = 0.05;
@@ -219,7 +234,7 @@ fn start_pair(seed: u64, depth_m: f64) -> (PoseEstimate, Truth) {
 
 /// Replay `run` through a filter, calling `each` at every truth step (200 Hz).
 fn replay(run: &Run, initial: PoseEstimate, each: impl FnMut(&Ekf, &Truth)) -> Ekf {
-    replay_with(run, initial, NavConfig::default(), each)
+    replay_with(run, initial, synthetic_config(), each)
 }
 
 fn replay_with(
@@ -453,10 +468,10 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
                                        // A gentler vertical wander than the default, so the true depth stays far from the surface.
     let cfg = NavConfig {
         vertical_velocity_walk_density: 0.005,
-        ..NavConfig::default()
+        ..synthetic_config()
     };
     let mut sum = vec![0.0; samples];
-    let mut per_state = [0.0; STATE_DIM];
+    let mut per_state = [0.0; SYNTH_DIM];
     for seed in 0..RUNS as u64 {
         // Deep water, so the vertical random walk never meets the surface (which the filter
         // does not model).
@@ -469,21 +484,24 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
                 return;
             }
             let x = ekf.state();
-            let p = ekf.covariance();
+            let p = ekf
+                .covariance()
+                .fixed_view::<SYNTH_DIM, SYNTH_DIM>(0, 0)
+                .into_owned();
             let tv = t.vector();
-            let mut err = nalgebra::SVector::<f64, STATE_DIM>::zeros();
-            for i in 0..STATE_DIM {
+            let mut err = nalgebra::SVector::<f64, SYNTH_DIM>::zeros();
+            for i in 0..SYNTH_DIM {
                 err[i] = x[i] - tv[i];
             }
             err[3] = wrap_angle(err[3]);
             let nees = (err.transpose() * p.try_inverse().expect("P invertible") * err)[(0, 0)];
             sum[key as usize / 1000] += nees;
-            for i in 0..STATE_DIM {
+            for i in 0..SYNTH_DIM {
                 per_state[i] += err[i] * err[i] / p[(i, i)];
             }
         });
     }
-    let k = (RUNS * STATE_DIM) as f64;
+    let k = (RUNS * SYNTH_DIM) as f64;
     let lo = chi2_quantile(-1.959964, k) / RUNS as f64;
     let hi = chi2_quantile(1.959964, k) / RUNS as f64;
     let inside = sum.iter().filter(|s| {
@@ -501,7 +519,7 @@ fn nees_stays_within_its_95_percent_bounds_over_seeded_runs() {
         per_state.join(" ")
     );
     println!(
-        "average NEES {mean:.2} (dim {STATE_DIM}), bounds [{lo:.2}, {hi:.2}], inside {:.1} %",
+        "average NEES {mean:.2} (dim {SYNTH_DIM}), bounds [{lo:.2}, {hi:.2}], inside {:.1} %",
         100.0 * fraction
     );
     assert!(
@@ -607,7 +625,8 @@ fn gps_under_water_is_ignored() {
 
 #[test]
 fn without_an_initial_pose_the_first_gps_and_compass_fix_the_estimate() {
-    let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, None);
+    // White GPS noise: with the default 1.5 m wander the filter (rightly) stays at ~1.5 m.
+    let mut ekf = Ekf::new(synthetic_config(), ORIGIN, None);
     let (lat, lon) = ORIGIN.to_geo(40.0, -25.0);
     for k in 0..5 {
         let t = 0.2 * k as f64;

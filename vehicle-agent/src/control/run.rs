@@ -7,6 +7,7 @@ use super::los::{heading_for_course, LosGuidance, PathFollower};
 use super::path::{smooth_path, Path, PathError};
 use super::plant::TestPlant;
 use crate::hardware::{ActuatorCommand, Hardware, SensorReading, Stamped};
+use crate::sim::SimWorld;
 use crate::nav::{Ekf, NavConfig};
 use crate::pose::PoseEstimate;
 use protocol::geo::LocalFrame;
@@ -25,6 +26,16 @@ impl SteppedVehicle for TestPlant {
     }
     fn truth_pose(&self) -> PoseEstimate {
         self.truth()
+    }
+}
+
+/// The real simulator: physics in fixed 10 ms steps, truth from its evaluation side only.
+impl SteppedVehicle for SimWorld {
+    fn step_world(&mut self, dt_s: f64) {
+        self.step(dt_s);
+    }
+    fn truth_pose(&self) -> PoseEstimate {
+        self.truth().pose
     }
 }
 
@@ -74,6 +85,133 @@ pub struct RunLog {
 
 /// Distance from the end of the path at which the run is complete, m (SAM: tolerance 1.5-5 m).
 const FINISH_TOLERANCE_M: f64 = 1.5;
+/// Half-width of the window around the follower's progress in which the truth's cross-track
+/// error is measured, m (keeps a path that passes near itself from matching the wrong part).
+const TRUTH_WINDOW_M: f64 = 5.0;
+
+/// The on-board chain of one run, stepped one control period at a time, so a caller can change
+/// the depth set-point on the way (surface legs, dives) and look at the filter between steps.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    path: Path,
+    waypoint_s: Vec<f64>,
+    follower: PathFollower,
+    ekf: Ekf,
+    autopilot: Autopilot,
+    readings: Vec<Stamped<SensorReading>>,
+    /// Depth set-point in force, m.
+    pub depth_m: f64,
+    /// Speed set-point in force, m/s.
+    pub speed_mps: f64,
+    compensate_sideslip: bool,
+    leg: usize,
+}
+
+impl ClosedLoop {
+    /// The chain for `plan`, its EKF started from `initial`.
+    pub fn new(
+        plan: &RunPlan,
+        nav: NavConfig,
+        autopilot: AutopilotConfig,
+        origin: LocalFrame,
+        initial: Option<PoseEstimate>,
+    ) -> Result<Self, PathError> {
+        let path = smooth_path(&plan.waypoints, plan.min_turn_radius_m)?;
+        let waypoint_s = plan
+            .waypoints
+            .iter()
+            .map(|&(n, e)| path.closest(n, e).0)
+            .collect();
+        Ok(Self {
+            follower: PathFollower::new(path.clone(), plan.guidance),
+            path,
+            waypoint_s,
+            ekf: Ekf::new(nav, origin, initial),
+            autopilot: Autopilot::new(autopilot),
+            readings: Vec::new(),
+            depth_m: plan.depth_m,
+            speed_mps: plan.speed_mps,
+            compensate_sideslip: plan.compensate_sideslip,
+            leg: 1,
+        })
+    }
+
+    /// The smoothed path being flown.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The navigation filter (for its covariance, biases and gate counts).
+    pub fn ekf(&self) -> &Ekf {
+        &self.ekf
+    }
+
+    /// Distance flown along the path so far, m.
+    pub fn progress_m(&self) -> f64 {
+        self.follower.s_m
+    }
+
+    /// Whether the end of the path has been reached.
+    pub fn finished(&self) -> bool {
+        self.follower.finished(FINISH_TOLERANCE_M)
+    }
+
+    /// One control period: fuse what the vehicle reported, steer, command. The world is not
+    /// advanced (the caller steps it). Truth is read only to fill the sample.
+    pub fn step<V: SteppedVehicle>(&mut self, vehicle: &mut V) -> RunSample {
+        self.readings.clear();
+        vehicle.poll(&mut self.readings);
+        for r in &self.readings {
+            // A reading the filter refuses is simply not used; the run goes on.
+            let _ = self.ekf.handle(r);
+        }
+        let t_s = vehicle.now_s();
+        self.ekf.predict_to(t_s);
+        let est = self.ekf.estimate();
+        let los = self.follower.update(est.north_m, est.east_m);
+        let heading_sp = if self.compensate_sideslip {
+            heading_for_course(los.heading_setpoint_rad, est.u_mps, est.v_mps)
+        } else {
+            los.heading_setpoint_rad
+        };
+        let sp = Setpoints {
+            heading_rad: heading_sp,
+            depth_m: self.depth_m,
+            speed_mps: self.speed_mps,
+        };
+        let cmd = self.autopilot.update(t_s, &est, sp);
+        vehicle.actuate(&cmd);
+        let truth = vehicle.truth_pose();
+        let true_cross = self
+            .path
+            .closest_between(
+                truth.north_m,
+                truth.east_m,
+                los.along_m - TRUTH_WINDOW_M,
+                los.along_m + TRUTH_WINDOW_M,
+            )
+            .cross_track_m;
+        let passed = self
+            .waypoint_s
+            .iter()
+            .skip(1)
+            .filter(|&&s| s <= self.follower.s_m + 1e-6)
+            .count();
+        self.leg = (1 + passed)
+            .min(self.waypoint_s.len().saturating_sub(1))
+            .max(1);
+        RunSample {
+            t_s,
+            estimate: est,
+            truth,
+            setpoints: sp,
+            command: cmd,
+            cross_track_est_m: los.cross_track_m,
+            cross_track_true_m: true_cross,
+            leg: self.leg,
+        }
+    }
+}
 
 /// Fly `plan` with the full on-board chain on `vehicle`, starting the EKF from `initial`.
 pub fn run_plan<V: SteppedVehicle>(
@@ -84,16 +222,7 @@ pub fn run_plan<V: SteppedVehicle>(
     origin: LocalFrame,
     initial: Option<PoseEstimate>,
 ) -> Result<RunLog, PathError> {
-    let path = smooth_path(&plan.waypoints, plan.min_turn_radius_m)?;
-    let waypoint_s: Vec<f64> = plan
-        .waypoints
-        .iter()
-        .map(|&(n, e)| path.closest(n, e).0)
-        .collect();
-    let mut follower = PathFollower::new(path.clone(), plan.guidance);
-    let mut ekf = Ekf::new(nav, origin, initial);
-    let mut ap = Autopilot::new(autopilot);
-    let mut readings: Vec<Stamped<SensorReading>> = Vec::new();
+    let mut chain = ClosedLoop::new(plan, nav, autopilot, origin, initial)?;
     let mut samples = Vec::new();
     let mut changes = Vec::new();
     let mut leg = 1usize;
@@ -101,65 +230,20 @@ pub fn run_plan<V: SteppedVehicle>(
     let steps = (plan.max_duration_s / dt).ceil() as usize;
     let mut finished = false;
     for _ in 0..steps {
-        readings.clear();
-        vehicle.poll(&mut readings);
-        for r in &readings {
-            // A reading the filter refuses is simply not used; the run goes on.
-            let _ = ekf.handle(r);
+        let sample = chain.step(vehicle);
+        if sample.leg != leg {
+            changes.push(sample.t_s);
+            leg = sample.leg;
         }
-        let t_s = vehicle.now_s();
-        ekf.predict_to(t_s);
-        let est = ekf.estimate();
-        let los = follower.update(est.north_m, est.east_m);
-        let heading_sp = if plan.compensate_sideslip {
-            heading_for_course(los.heading_setpoint_rad, est.u_mps, est.v_mps)
-        } else {
-            los.heading_setpoint_rad
-        };
-        let sp = Setpoints {
-            heading_rad: heading_sp,
-            depth_m: plan.depth_m,
-            speed_mps: plan.speed_mps,
-        };
-        let cmd = ap.update(t_s, &est, sp);
-        vehicle.actuate(&cmd);
-        let truth = vehicle.truth_pose();
-        let true_cross = path
-            .closest_between(
-                truth.north_m,
-                truth.east_m,
-                los.along_m - 5.0,
-                los.along_m + 5.0,
-            )
-            .cross_track_m;
-        let new_leg = 1 + waypoint_s
-            .iter()
-            .skip(1)
-            .filter(|&&s| s <= follower.s_m + 1e-6)
-            .count();
-        let new_leg = new_leg.min(plan.waypoints.len().saturating_sub(1)).max(1);
-        if new_leg != leg {
-            changes.push(t_s);
-            leg = new_leg;
-        }
-        samples.push(RunSample {
-            t_s,
-            estimate: est,
-            truth,
-            setpoints: sp,
-            command: cmd,
-            cross_track_est_m: los.cross_track_m,
-            cross_track_true_m: true_cross,
-            leg,
-        });
-        if follower.finished(FINISH_TOLERANCE_M) {
+        samples.push(sample);
+        if chain.finished() {
             finished = true;
             break;
         }
         vehicle.step_world(dt);
     }
     Ok(RunLog {
-        path,
+        path: chain.path.clone(),
         samples,
         waypoint_changes_s: changes,
         finished,

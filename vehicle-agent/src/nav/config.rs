@@ -10,6 +10,14 @@ pub const CHI2_999_2DOF: f64 = 13.816;
 /// Chi-square 99.9 % quantile, 3 degrees of freedom (DVL gate).
 pub const CHI2_999_3DOF: f64 = 16.266;
 
+/// Residual compass deviation after a swing, about 1.5 deg (a small AUV's magnetometer near its
+/// motors and battery; assumed, the order of what calibration leaves).
+pub const TYPICAL_COMPASS_DEVIATION_RAD: f64 = 0.026;
+/// Slow error of a single-frequency GPS receiver, about 1.5 m per axis (assumed typical).
+pub const TYPICAL_GPS_WANDER_M: f64 = 1.5;
+/// Its correlation time, about a minute (assumed typical).
+pub const TYPICAL_GPS_WANDER_TIME_S: f64 = 60.0;
+
 /// Noise, gates and initial uncertainty of [`crate::nav::Ekf`]. Standard deviations are one sigma.
 ///
 /// Densities (`*_density`) are continuous-time white-noise spectral densities, so the filter's
@@ -24,6 +32,10 @@ pub struct NavConfig {
     /// Random walk of the horizontal body velocity (u, v), m/s^2/sqrt(Hz): how fast speed may
     /// change unseen. It sets how fast the position covariance grows when the DVL drops out.
     pub horizontal_velocity_walk_density: f64,
+    /// The same while the estimate is shallower than `gps_max_depth_m`: at the surface the DVL
+    /// has no water to look through and the vehicle starts, stops and is pushed by waves
+    /// unseen, so only GPS positions tell its speed.
+    pub horizontal_velocity_walk_at_surface_density: f64,
     /// Random walk of the vertical body velocity (w), m/s^2/sqrt(Hz): dives and ascents
     /// change it by 0.2 m/s within seconds.
     pub vertical_velocity_walk_density: f64,
@@ -35,12 +47,26 @@ pub struct NavConfig {
     pub imu_timeout_s: f64,
     /// Compass noise, rad.
     pub compass_std_rad: f64,
+    /// Prior sigma of the compass bias (residual deviation left after a compass swing), rad.
+    /// It is a state: GPS fixes around a DVL-aided leg make it observable.
+    pub init_compass_bias_std_rad: f64,
+    /// The compass bias the filter starts from, rad: what a previous calibration found (see
+    /// `Ekf::compass_bias_rad`), with `init_compass_bias_std_rad` as its sigma.
+    pub compass_bias_rad: f64,
+    /// Random walk of the compass bias, rad/sqrt(s) (keeps the filter willing to re-learn it).
+    pub compass_bias_walk_density: f64,
     /// DVL noise per axis, m/s.
     pub dvl_std_mps: f64,
     /// Pressure-depth noise, m.
     pub depth_std_m: f64,
     /// Smallest GPS sigma believed whatever the receiver reports, m.
     pub gps_min_std_m: f64,
+    /// Sigma of the receiver's slowly wandering error (multipath, atmosphere), m per axis. It is
+    /// a state, so fixes a few seconds apart are not taken as independent; the rest of the
+    /// reported sigma is white noise. 0 models the whole sigma as white.
+    pub gps_wander_std_m: f64,
+    /// Correlation time of that wander (first-order Gauss-Markov), s.
+    pub gps_wander_time_s: f64,
     /// GPS fixes are used only while the estimated depth is shallower than this, m.
     pub gps_max_depth_m: f64,
     /// After this many GPS fixes in a row fail the gate the filter re-anchors on the next fix:
@@ -72,14 +98,20 @@ impl Default for NavConfig {
             gyro_noise_density: 7.0e-4,
             gyro_bias_walk_density: 2.0e-5,
             horizontal_velocity_walk_density: 0.02,
+            horizontal_velocity_walk_at_surface_density: 0.2,
             vertical_velocity_walk_density: 0.05,
             position_walk_density: 0.002,
             heading_walk_without_gyro_density: 0.05,
             imu_timeout_s: 0.5,
             compass_std_rad: 0.02,
+            init_compass_bias_std_rad: TYPICAL_COMPASS_DEVIATION_RAD,
+            compass_bias_rad: 0.0,
+            compass_bias_walk_density: 2.0e-5,
             dvl_std_mps: 0.01,
             depth_std_m: 0.02,
             gps_min_std_m: 0.5,
+            gps_wander_std_m: TYPICAL_GPS_WANDER_M,
+            gps_wander_time_s: TYPICAL_GPS_WANDER_TIME_S,
             gps_max_depth_m: 0.5,
             gps_reanchor_after: 5,
             reanchor_after: 10,

@@ -7,7 +7,8 @@ use protocol::geo::LocalFrame;
 
 use super::config::NavConfig;
 use super::model::{
-    self, MotionInputs, StateMatrix, StateVector, BIAS_R, D, E, N, PSI, STATE_DIM, U, V, W,
+    self, MotionInputs, StateMatrix, StateVector, BIAS_C, BIAS_R, D, E, GPS_E, GPS_N, N, PSI,
+    STATE_DIM, U, V, W,
 };
 use crate::hardware::{SensorKind, SensorReading, Stamped};
 use crate::pose::{wrap_angle, PoseEstimate};
@@ -65,7 +66,8 @@ impl RejectCounts {
     }
 }
 
-/// Extended Kalman filter over `[north, east, depth, heading, u, v, w, yaw-gyro bias]`.
+/// Extended Kalman filter over `[north, east, depth, heading, u, v, w, yaw-gyro bias, compass
+/// bias, GPS error north, GPS error east]`.
 #[derive(Debug, Clone)]
 pub struct Ekf {
     config: NavConfig,
@@ -106,6 +108,13 @@ impl Ekf {
             p[(i, i)] = config.init_velocity_std_mps.powi(2);
         }
         p[(BIAS_R, BIAS_R)] = config.init_gyro_bias_std_radps.powi(2);
+        p[(BIAS_C, BIAS_C)] = config.init_compass_bias_std_rad.powi(2);
+        if config.compass_bias_rad.is_finite() {
+            x[BIAS_C] = config.compass_bias_rad;
+        }
+        let wander_var = config.gps_wander_std_m.powi(2);
+        p[(GPS_N, GPS_N)] = wander_var;
+        p[(GPS_E, GPS_E)] = wander_var;
         let mut t_s = 0.0;
         let mut inputs = MotionInputs::default();
         let mut altitude_m = None;
@@ -152,7 +161,7 @@ impl Ekf {
         self.t_s
     }
 
-    /// The state vector `[n, e, d, psi, u, v, w, b_r]`.
+    /// The state vector `[n, e, d, psi, u, v, w, b_r, b_c, g_n, g_e]` (see `nav::model`).
     pub fn state(&self) -> StateVector {
         self.x
     }
@@ -160,6 +169,19 @@ impl Ekf {
     /// The full state covariance.
     pub fn covariance(&self) -> StateMatrix {
         self.p
+    }
+
+    /// The estimated compass bias (compass reading minus true heading), rad. Subtracting it is
+    /// what makes dead reckoning hold 1 % of distance; it is learnt from GPS fixes around
+    /// DVL-aided legs (see `compass_bias_std_rad`).
+    pub fn compass_bias_rad(&self) -> f64 {
+        self.x[BIAS_C]
+    }
+
+    /// One-sigma uncertainty of [`Ekf::compass_bias_rad`], rad: a mission may wait for it to
+    /// fall below what its cross-track budget allows before it leaves the surface for good.
+    pub fn compass_bias_std_rad(&self) -> f64 {
+        self.p[(BIAS_C, BIAS_C)].max(0.0).sqrt()
     }
 
     /// Readings rejected by the gates so far.
@@ -191,7 +213,7 @@ impl Ekf {
                 .is_some_and(|t_imu| self.t_s - t_imu <= self.config.imu_timeout_s);
             let mut inputs = self.inputs;
             inputs.gyro_valid = gyro_fresh;
-            let (x, f) = model::propagate(&self.x, &inputs, dt);
+            let (x, f) = model::propagate(&self.x, &inputs, dt, self.config.gps_wander_time_s);
             self.x = x;
             self.p = f * self.p * f.transpose() + self.process_noise(dt, gyro_fresh, &inputs);
             self.p = 0.5 * (self.p + self.p.transpose());
@@ -213,11 +235,22 @@ impl Ekf {
         } else {
             c.heading_walk_without_gyro_density.powi(2) * dt_s
         };
-        let hv = c.horizontal_velocity_walk_density.powi(2) * dt_s;
+        let hv_density = if self.x[D] < c.gps_max_depth_m {
+            c.horizontal_velocity_walk_at_surface_density
+        } else {
+            c.horizontal_velocity_walk_density
+        };
+        let hv = hv_density.powi(2) * dt_s;
         q[(U, U)] = hv;
         q[(V, V)] = hv;
         q[(W, W)] = c.vertical_velocity_walk_density.powi(2) * dt_s;
         q[(BIAS_R, BIAS_R)] = c.gyro_bias_walk_density.powi(2) * dt_s;
+        q[(BIAS_C, BIAS_C)] = c.compass_bias_walk_density.powi(2) * dt_s;
+        // Gauss-Markov: variance tends to the wander's own, whatever the step.
+        let decay = model::gps_wander_decay(dt_s, c.gps_wander_time_s);
+        let wander = c.gps_wander_std_m.powi(2) * (1.0 - decay * decay);
+        q[(GPS_N, GPS_N)] = wander;
+        q[(GPS_E, GPS_E)] = wander;
         q
     }
 
@@ -265,7 +298,10 @@ impl Ekf {
                 self.predict_to(stamped.t_s);
                 let mut h = SMatrix::<f64, 1, STATE_DIM>::zeros();
                 h[(0, PSI)] = 1.0;
-                let innovation = SVector::<f64, 1>::new(wrap_angle(c.heading_rad - self.x[PSI]));
+                h[(0, BIAS_C)] = 1.0;
+                let innovation = SVector::<f64, 1>::new(wrap_angle(
+                    c.heading_rad - self.x[PSI] - self.x[BIAS_C],
+                ));
                 let r = SMatrix::<f64, 1, 1>::new(self.config.compass_std_rad.powi(2));
                 Ok(self.correct_gated(Corrected::Compass, innovation, h, r, &[PSI]))
             }
@@ -309,16 +345,24 @@ impl Ekf {
                     return Ok(Applied::Ignored);
                 }
                 let std_m = if fix.std_m.is_finite() {
-                    fix.std_m.max(self.config.gps_min_std_m)
+                    fix.std_m
                 } else {
                     GPS_UNKNOWN_STD_M
                 };
+                // The reported sigma covers wander and white noise; the wander is a state.
+                let white_var = (std_m.powi(2) - self.config.gps_wander_std_m.powi(2))
+                    .max(self.config.gps_min_std_m.powi(2));
                 let (n, e) = self.origin.to_local(fix.lat, fix.lon);
                 let mut h = SMatrix::<f64, 2, STATE_DIM>::zeros();
                 h[(0, N)] = 1.0;
                 h[(1, E)] = 1.0;
-                let innovation = SVector::<f64, 2>::new(n - self.x[N], e - self.x[E]);
-                let r = SMatrix::<f64, 2, 2>::identity() * std_m.powi(2);
+                h[(0, GPS_N)] = 1.0;
+                h[(1, GPS_E)] = 1.0;
+                let innovation = SVector::<f64, 2>::new(
+                    n - self.x[N] - self.x[GPS_N],
+                    e - self.x[E] - self.x[GPS_E],
+                );
+                let r = SMatrix::<f64, 2, 2>::identity() * white_var;
                 Ok(self.correct_gated(Corrected::Gps, innovation, h, r, &[N, E]))
             }
             SensorReading::Altimeter(a) => {

@@ -5,8 +5,9 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::pose::wrap_angle;
 
-/// Number of states: north, east, depth, heading, u, v, w, yaw-gyro bias.
-pub const STATE_DIM: usize = 8;
+/// Number of states: north, east, depth, heading, u, v, w, yaw-gyro bias, compass bias, GPS
+/// error north and east.
+pub const STATE_DIM: usize = 11;
 /// Index of north position, m.
 pub const N: usize = 0;
 /// Index of east position, m.
@@ -23,8 +24,14 @@ pub const V: usize = 5;
 pub const W: usize = 6;
 /// Index of the yaw-gyro bias, rad/s.
 pub const BIAS_R: usize = 7;
+/// Index of the compass bias (its residual deviation: compass reading minus true heading), rad.
+pub const BIAS_C: usize = 8;
+/// Index of the GPS receiver's slowly wandering error, north, m (fix minus true position).
+pub const GPS_N: usize = 9;
+/// Index of the GPS receiver's slowly wandering error, east, m.
+pub const GPS_E: usize = 10;
 
-/// The state vector `[n, e, d, psi, u, v, w, b_r]`.
+/// The state vector `[n, e, d, psi, u, v, w, b_r, b_c, g_n, g_e]`.
 pub type StateVector = SVector<f64, STATE_DIM>;
 /// A state covariance or Jacobian.
 pub type StateMatrix = SMatrix<f64, STATE_DIM, STATE_DIM>;
@@ -67,8 +74,14 @@ pub fn heading_rate_radps(inputs: &MotionInputs, bias_r_radps: f64) -> f64 {
 }
 
 /// Propagate the state by `dt_s` (Euler step) and return the new state with the Jacobian
-/// `F = d f / d x` of the step.
-pub fn propagate(x: &StateVector, inputs: &MotionInputs, dt_s: f64) -> (StateVector, StateMatrix) {
+/// `F = d f / d x` of the step. The compass bias is constant; the GPS error decays towards zero
+/// as a first-order Gauss-Markov process with time constant `gps_wander_time_s`.
+pub fn propagate(
+    x: &StateVector,
+    inputs: &MotionInputs,
+    dt_s: f64,
+    gps_wander_time_s: f64,
+) -> (StateVector, StateMatrix) {
     let r = level_rotation(inputs.roll_rad, inputs.pitch_rad);
     let body = [x[U], x[V], x[W]];
     let lvl = |row: usize| r[row][0] * body[0] + r[row][1] * body[1] + r[row][2] * body[2];
@@ -84,8 +97,13 @@ pub fn propagate(x: &StateVector, inputs: &MotionInputs, dt_s: f64) -> (StateVec
     next[E] += e_dot * dt_s;
     next[D] += d_dot * dt_s;
     next[PSI] = wrap_angle(x[PSI] + psi_dot * dt_s);
+    let decay = gps_wander_decay(dt_s, gps_wander_time_s);
+    next[GPS_N] = x[GPS_N] * decay;
+    next[GPS_E] = x[GPS_E] * decay;
 
     let mut f = StateMatrix::identity();
+    f[(GPS_N, GPS_N)] = decay;
+    f[(GPS_E, GPS_E)] = decay;
     f[(N, PSI)] = -e_dot * dt_s;
     f[(E, PSI)] = n_dot * dt_s;
     for (k, idx) in [U, V, W].into_iter().enumerate() {
@@ -100,4 +118,14 @@ pub fn propagate(x: &StateVector, inputs: &MotionInputs, dt_s: f64) -> (StateVec
         f[(PSI, BIAS_R)] = -cp / ct * dt_s;
     }
     (next, f)
+}
+
+/// Factor by which a Gauss-Markov error with time constant `time_s` decays over `dt_s`
+/// (1 for a non-positive or non-finite time constant: a constant error).
+pub fn gps_wander_decay(dt_s: f64, time_s: f64) -> f64 {
+    if time_s.is_finite() && time_s > 0.0 {
+        (-dt_s / time_s).exp()
+    } else {
+        1.0
+    }
 }
