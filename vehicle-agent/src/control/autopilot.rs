@@ -169,6 +169,24 @@ impl Autopilot {
 
     /// One control step at `t_s`. Non-finite estimates or set-points hold the last command.
     pub fn update(&mut self, t_s: f64, pose: &PoseEstimate, sp: Setpoints) -> ActuatorCommand {
+        self.update_with_turn_rate(t_s, pose, sp, 0.0)
+    }
+
+    /// [`Autopilot::update`] with the yaw rate the path itself asks for (speed times the path's
+    /// curvature, rad/s) fed forward into the heading loop: on an arc the heading set-point keeps
+    /// turning, and a proportional loop alone lags it by `rate / kp` and drifts outwards.
+    pub fn update_with_turn_rate(
+        &mut self,
+        t_s: f64,
+        pose: &PoseEstimate,
+        sp: Setpoints,
+        turn_rate_radps: f64,
+    ) -> ActuatorCommand {
+        let turn_rate_radps = if turn_rate_radps.is_finite() {
+            turn_rate_radps
+        } else {
+            0.0
+        };
         let inputs = [
             t_s,
             pose.heading_rad,
@@ -185,9 +203,12 @@ impl Autopilot {
         }
         // Heading -> yaw rate; the measured yaw rate is the heading error's derivative.
         let heading_error = wrap_angle(sp.heading_rad - pose.heading_rad);
-        let r_sp = self
-            .heading
-            .update(t_s, heading_error, Some(-pose.yaw_rate_radps), 0.0);
+        let r_sp = self.heading.update(
+            t_s,
+            heading_error,
+            Some(turn_rate_radps - pose.yaw_rate_radps),
+            turn_rate_radps,
+        );
         let thrust_yaw = self
             .yaw_rate
             .update(t_s, r_sp - pose.yaw_rate_radps, None, 0.0);

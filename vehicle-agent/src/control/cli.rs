@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::fig14::{fig14_plots, run_fig14};
+use super::fig14::{fig14_plots, run_fig14, run_fig14_sim};
 use super::plot::render_png;
 
 /// Control subcommands.
@@ -20,6 +20,9 @@ pub enum ControlCommand {
         /// Seed of the sensor noise.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Fly on the simple test plant (`control::plant`) instead of the simulator.
+        #[arg(long)]
+        plant: bool,
     },
 }
 
@@ -27,8 +30,13 @@ impl ControlCommand {
     /// Run the subcommand.
     pub fn run(self) -> anyhow::Result<()> {
         match self {
-            ControlCommand::Fig14 { out, seed } => {
-                let log = run_fig14(seed).context("building the Figure 14 path")?;
+            ControlCommand::Fig14 { out, seed, plant } => {
+                let log = if plant {
+                    run_fig14(seed)
+                } else {
+                    run_fig14_sim(seed)
+                }
+                .context("building the Figure 14 path")?;
                 std::fs::create_dir_all(&out)
                     .with_context(|| format!("creating {}", out.display()))?;
                 let (heading, depth) = fig14_plots(&log);
@@ -48,7 +56,8 @@ impl ControlCommand {
                     / n)
                     .sqrt();
                 println!(
-                    "flew {:.0} s, path {:.1} m, {} waypoint changes, finished: {}, true cross-track RMS {:.2} m",
+                    "flew on the {} {:.0} s, path {:.1} m, {} waypoint changes, finished: {}, true cross-track RMS {:.2} m",
+                    if plant { "test plant" } else { "simulator" },
                     log.samples.last().map_or(0.0, |s| s.t_s),
                     log.path.length_m(),
                     log.waypoint_changes_s.len(),

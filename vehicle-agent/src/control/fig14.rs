@@ -1,6 +1,6 @@
-//! The paper's Figure 14 re-created: a waypoint run flown by the full chain, then plots of
-//! heading and depth against their set-points with the moments the waypoint changed.
-//! Builds plots as data; the CLI shell writes the files.
+//! The paper's Figure 14 re-created: a waypoint run flown by the full chain on the simulator
+//! (`sim::SimWorld`, or the test plant), then plots of heading and depth against their
+//! set-points with the moments the waypoint changed. Builds plots as data; the CLI writes files.
 
 use super::autopilot::AutopilotConfig;
 use super::los::LosGuidance;
@@ -10,9 +10,20 @@ use super::plot::{LinePlot, Series};
 use super::run::{run_plan, RunLog, RunPlan};
 use crate::nav::NavConfig;
 use crate::pose::{wrap_angle, PoseEstimate};
+use crate::sim::{Scenario, SimWorld};
 
 /// Minimum turn radius the plant can fly at 1 m/s with margin, m (it reaches about 4 m).
 pub const PLANT_MIN_TURN_RADIUS_M: f64 = 5.0;
+
+/// Smallest turn radius paths for the simulator's SAM model are smoothed to, m. At 1 m/s with
+/// the thrust vector at its limit it turns on 5.4 m, but needs 3-5 s to build up the yaw rate;
+/// on 10 m arcs (60 % of its rate) Figure 14's turns are flown within about 0.7 m.
+pub const SIM_MIN_TURN_RADIUS_M: f64 = 10.0;
+/// LOS lookahead the simulator's SAM model needs to converge without oscillating, m (its yaw
+/// responds with a ~5 s time constant; SAM's 3 m overshoots on it).
+pub const SIM_LOOKAHEAD_M: f64 = 6.0;
+/// The cross current of the Figure 14 runs, m/s (east).
+pub const FIG14_CURRENT_E_MPS: f64 = 0.1;
 
 /// A lawn-mower over three 30 m lines: 6 m apart (a bulb turn, closer than two radii), then
 /// 12 m apart (a plain U-turn), flown at 2 m depth and 1 m/s from the surface.
@@ -36,10 +47,52 @@ pub fn fig14_plan() -> RunPlan {
     }
 }
 
+/// [`fig14_plan`] with the path smoothing and lookahead the simulator needs.
+pub fn fig14_plan_sim() -> RunPlan {
+    RunPlan {
+        min_turn_radius_m: SIM_MIN_TURN_RADIUS_M,
+        guidance: LosGuidance {
+            lookahead_m: SIM_LOOKAHEAD_M,
+        },
+        ..fig14_plan()
+    }
+}
+
+/// Fly [`fig14_plan_sim`] on the real simulator (open water 15 m deep, a 0.1 m/s cross
+/// current, sonar off), from rest on the surface at the origin, the filter started at the
+/// start position to 1 m as after a GPS fix.
+pub fn run_fig14_sim(seed: u64) -> Result<RunLog, PathError> {
+    let mut scenario = Scenario::default();
+    scenario.name = "figure-14".into();
+    scenario.environment.current_e_mps = FIG14_CURRENT_E_MPS;
+    scenario.vehicle.start_n_m = 0.0;
+    scenario.vehicle.start_e_m = 0.0;
+    scenario.vehicle.start_depth_m = 0.0;
+    let mut world = SimWorld::new(&scenario, seed);
+    let frame = world.frame();
+    let initial = PoseEstimate {
+        cov_ne_m2: [[1.0, 0.0], [0.0, 1.0]],
+        heading_var_rad2: 0.1,
+        ..PoseEstimate::default()
+    };
+    let autopilot = AutopilotConfig {
+        sonar_on: false,
+        ..AutopilotConfig::default()
+    };
+    run_plan(
+        &mut world,
+        &fig14_plan_sim(),
+        NavConfig::default(),
+        autopilot,
+        frame,
+        Some(initial),
+    )
+}
+
 /// Fly [`fig14_plan`] on the test plant in a 0.1 m/s cross current.
 pub fn run_fig14(seed: u64) -> Result<RunLog, PathError> {
     let plant_cfg = PlantConfig {
-        current_ne_mps: (0.0, 0.1),
+        current_ne_mps: (0.0, FIG14_CURRENT_E_MPS),
         ..PlantConfig::default()
     };
     let origin = plant_cfg.origin;

@@ -125,6 +125,22 @@ impl PathFollower {
     }
 }
 
+/// How far ahead (in time at the current speed) the path's curvature is read for the turn-rate
+/// feed-forward, s: a SAM-like hull needs 3-5 s to build up its yaw rate (checked on
+/// `sim::SimWorld`: 3 s halves the cross-track error through Figure 14's turns; 5 s is too early).
+pub const TURN_RATE_PREVIEW_S: f64 = 3.0;
+
+/// The yaw rate the path asks for a little ahead of `along_m` at `speed_mps` (speed times the
+/// curvature there), rad/s, positive to starboard: the feed-forward of
+/// [`crate::control::Autopilot::update_with_turn_rate`].
+pub fn path_turn_rate_radps(path: &Path, along_m: f64, speed_mps: f64) -> f64 {
+    if !(along_m.is_finite() && speed_mps.is_finite()) {
+        return 0.0;
+    }
+    let speed = speed_mps.max(0.0);
+    speed * path.curvature_at(along_m + speed * TURN_RATE_PREVIEW_S)
+}
+
 /// Turn a course (direction of travel over ground) set-point into a heading set-point using the
 /// sideslip the DVL sees (`v` over `u`): in a cross current the vehicle must crab to hold a line.
 pub fn heading_for_course(course_rad: f64, u_mps: f64, v_mps: f64) -> f64 {

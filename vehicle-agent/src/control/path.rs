@@ -267,6 +267,27 @@ impl Path {
         }
     }
 
+    /// Signed curvature at arc length `s_m`, 1/m: positive where the path turns to starboard,
+    /// 0 on lines. Speed times curvature is the yaw rate that keeps a vehicle on an arc.
+    pub fn curvature_at(&self, s_m: f64) -> f64 {
+        if self.segments.is_empty() || !s_m.is_finite() {
+            return 0.0;
+        }
+        let s = s_m.clamp(0.0, self.length_m);
+        let i = self
+            .starts_m
+            .partition_point(|&s0| s0 <= s)
+            .saturating_sub(1);
+        match self.segments.get(i) {
+            Some(Segment::Arc {
+                radius_m,
+                sweep_rad,
+                ..
+            }) if *radius_m > 0.0 => sweep_rad.signum() / radius_m,
+            _ => 0.0,
+        }
+    }
+
     /// Closest point of the whole path: `(s_m, cross_track_m, path_heading_rad)`.
     pub fn closest(&self, n: f64, e: f64) -> (f64, f64, f64) {
         let p = self.closest_between(n, e, 0.0, self.length_m);

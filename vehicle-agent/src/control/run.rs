@@ -3,7 +3,7 @@
 //! itself sees only sensor readings; truth is read solely to fill the log.
 
 use super::autopilot::{Autopilot, AutopilotConfig, Setpoints};
-use super::los::{heading_for_course, LosGuidance, PathFollower};
+use super::los::{heading_for_course, path_turn_rate_radps, LosGuidance, PathFollower};
 use super::path::{smooth_path, Path, PathError};
 use super::plant::TestPlant;
 use crate::hardware::{ActuatorCommand, Hardware, SensorReading, Stamped};
@@ -179,7 +179,10 @@ impl ClosedLoop {
             depth_m: self.depth_m,
             speed_mps: self.speed_mps,
         };
-        let cmd = self.autopilot.update(t_s, &est, sp);
+        let turn_rate = path_turn_rate_radps(&self.path, los.along_m, est.u_mps);
+        let cmd = self
+            .autopilot
+            .update_with_turn_rate(t_s, &est, sp, turn_rate);
         vehicle.actuate(&cmd);
         let truth = vehicle.truth_pose();
         let true_cross = self

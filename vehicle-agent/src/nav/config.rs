@@ -30,7 +30,9 @@ pub struct NavConfig {
     /// Random walk of the yaw-gyro bias, rad/s^2/sqrt(Hz).
     pub gyro_bias_walk_density: f64,
     /// Random walk of the horizontal body velocity (u, v), m/s^2/sqrt(Hz): how fast speed may
-    /// change unseen. It sets how fast the position covariance grows when the DVL drops out.
+    /// change unseen. It sets how fast the position covariance grows when the DVL drops out,
+    /// and must let the DVL follow a start from rest (0.3-0.5 m/s^2 on SAM): at 0.02 the gate
+    /// refused those readings for 2 s and 1.2 m of position were lost.
     pub horizontal_velocity_walk_density: f64,
     /// The same while the estimate is shallower than `gps_max_depth_m`: at the surface the DVL
     /// has no water to look through and the vehicle starts, stops and is pushed by waves
@@ -97,7 +99,7 @@ impl Default for NavConfig {
         Self {
             gyro_noise_density: 7.0e-4,
             gyro_bias_walk_density: 2.0e-5,
-            horizontal_velocity_walk_density: 0.02,
+            horizontal_velocity_walk_density: 0.05,
             horizontal_velocity_walk_at_surface_density: 0.2,
             vertical_velocity_walk_density: 0.05,
             position_walk_density: 0.002,
