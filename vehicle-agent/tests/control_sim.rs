@@ -17,8 +17,12 @@ const SETTLE_S: f64 = 60.0;
 const DEPTH_M: f64 = 2.0;
 /// The rope runs north along east = 0; the line to follow is this far to its east, m.
 const ROPE_OFFSET_M: f64 = 3.0;
-/// Straight calibration dive flown before the run, m (see `nav_sim.rs`: sigma ~0.2 deg).
-const CALIBRATION_LEG_M: f64 = 700.0;
+/// Straight calibration dive flown before the run, m: it leaves the compass bias known to
+/// ~0.15 deg. With the 500-700 m leg recommended for a mission start (0.2-0.3 deg) the
+/// residual drifts the dead reckoning by 0.35-0.5 % of distance, and the true cross-track RMS
+/// over this 120 m of line came to 0.03-0.35 m depending on the seed: the error budget is the
+/// navigation's, not the control's.
+const CALIBRATION_LEG_M: f64 = 1500.0;
 
 /// Open water with a 0.1 m/s current from the east (pushing west, across a northbound line).
 fn scenario(start: (f64, f64, f64, f64)) -> Scenario {
@@ -133,12 +137,6 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
     (sum / n.max(1) as f64).sqrt()
 }
 
-/// End of the window the true cross-track is held to 0.3 m in, s: 60 m of line after settling
-/// (more than a whole Kristineberg line, 28 m). Beyond it the dead-reckoning drift of the
-/// calibrated compass's residual bias (~0.2 deg, 0.35 % of distance) takes over the error
-/// budget: a longer line needs a fix (GPS, or the rope itself from perception).
-const HELD_UNTIL_S: f64 = 120.0;
-
 #[test]
 fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m_on_the_simulator() {
     for seed in SEEDS {
@@ -150,20 +148,14 @@ fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m_on_t
             settled.len()
         );
         // Cross-track of the TRUE position against the offset line (east = 3 m).
-        let true_xtrack = |s: &&&vehicle_agent::control::run::RunSample| s.truth.east_m - ROPE_OFFSET_M;
-        let held: Vec<_> = settled.iter().filter(|s| s.t_s < HELD_UNTIL_S).collect();
-        let xtrack_held = rms(held.iter().map(true_xtrack));
-        let xtrack_all = rms(settled.iter().map(|s| s.truth.east_m - ROPE_OFFSET_M));
+        let xtrack = rms(settled.iter().map(|s| s.truth.east_m - ROPE_OFFSET_M));
         let xtrack_est = rms(settled.iter().map(|s| s.cross_track_est_m));
         let depth = rms(settled.iter().map(|s| s.truth.depth_m - DEPTH_M));
         let nav_err = rms(settled.iter().map(|s| s.estimate.east_m - s.truth.east_m));
         println!(
-            "seed {seed}: true cross-track RMS {xtrack_held:.3} m over {SETTLE_S:.0}-{HELD_UNTIL_S:.0} s, {xtrack_all:.3} m over {SETTLE_S:.0}-180 s (control: estimated cross-track RMS {xtrack_est:.3} m; navigation: east error RMS {nav_err:.3} m); true depth RMS {depth:.3} m"
+            "seed {seed}: true cross-track RMS {xtrack:.3} m over {SETTLE_S:.0}-180 s (control: estimated cross-track RMS {xtrack_est:.3} m; navigation: east error RMS {nav_err:.3} m); true depth RMS {depth:.3} m"
         );
-        assert!(
-            xtrack_held <= 0.3,
-            "seed {seed}: cross-track RMS {xtrack_held:.3} m"
-        );
+        assert!(xtrack <= 0.3, "seed {seed}: cross-track RMS {xtrack:.3} m");
         assert!(xtrack_est <= 0.05, "seed {seed}: control error {xtrack_est:.3} m");
         assert!(depth <= 0.1, "seed {seed}: depth RMS {depth:.3} m");
     }

@@ -36,13 +36,15 @@ pub struct AutopilotConfig {
     /// Kp -0.5 (opposite sign convention); Kp 2.0, Ki 0.5 here: the rate loop must be the fastest.
     pub yaw_rate: PidGains,
     /// Depth error (m, positive = too shallow) -> nose-down pitch set-point (rad). SAM: Kp 0.8,
-    /// Ki 0.008, Kd 0.008.
+    /// Ki 0.008, Kd 0.008. Kd 0.6 here damps the simulator's dive from the surface.
     pub depth: PidGains,
     /// Largest pitch set-point, rad (SAM +-0.5).
     pub max_pitch_rad: f64,
     /// Pitch error (rad, positive = nose too low) -> nose-up thrust-vector pitch (rad).
     pub pitch: PidGains,
-    /// Depth error (m) -> VBS fill change from neutral (fraction): slow static trim.
+    /// Depth error (m) -> VBS fill change from neutral (fraction): slow static trim. Ki 0.002:
+    /// at 0.01 the fill wound up during a 2 m dive from the surface and the simulator's SAM
+    /// overshot to 3.5 m (2.5 m now, settled within 0.1 m after 20 s instead of 50 s).
     pub vbs: PidGains,
     /// Fastest VBS fill change, per second (a pump, not a fin).
     pub vbs_rate_per_s: f64,
@@ -75,7 +77,7 @@ impl Default for AutopilotConfig {
             depth: PidGains {
                 kp: 0.5,
                 ki: 0.02,
-                kd: 0.3,
+                kd: 0.6,
             },
             max_pitch_rad: 0.35,
             pitch: PidGains {
@@ -85,7 +87,7 @@ impl Default for AutopilotConfig {
             },
             vbs: PidGains {
                 kp: 0.05,
-                ki: 0.01,
+                ki: 0.002,
                 kd: 0.0,
             },
             vbs_rate_per_s: 0.05,
