@@ -156,7 +156,10 @@ fn offset_line_in_cross_current_is_held_within_0_3_m_and_depth_within_0_1_m_on_t
             "seed {seed}: true cross-track RMS {xtrack:.3} m over {SETTLE_S:.0}-180 s (control: estimated cross-track RMS {xtrack_est:.3} m; navigation: east error RMS {nav_err:.3} m); true depth RMS {depth:.3} m"
         );
         assert!(xtrack <= 0.3, "seed {seed}: cross-track RMS {xtrack:.3} m");
-        assert!(xtrack_est <= 0.05, "seed {seed}: control error {xtrack_est:.3} m");
+        assert!(
+            xtrack_est <= 0.05,
+            "seed {seed}: control error {xtrack_est:.3} m"
+        );
         assert!(depth <= 0.1, "seed {seed}: depth RMS {depth:.3} m");
     }
 }
@@ -184,12 +187,24 @@ fn the_figure_14_pattern_is_flown_on_the_simulator_with_every_waypoint_change_ma
         assert!(log.finished, "seed {seed}: pattern not finished");
         // Six waypoints: the vehicle changes target four times after the first leg.
         assert_eq!(log.waypoint_changes_s.len(), 4, "seed {seed}");
-        assert!(depth < 0.15, "seed {seed}: depth RMS {depth:.3} m through the turns");
+        assert!(
+            depth < 0.15,
+            "seed {seed}: depth RMS {depth:.3} m through the turns"
+        );
         // Control: the path is flown within 0.5 m RMS (1.5 m at worst) of where the vehicle
         // believes it is; the true error adds the initial GPS fix's (~1.5 m).
-        assert!(xtrack_est < 0.5, "seed {seed}: cross-track RMS {xtrack_est:.3} m");
-        assert!(worst_est < 1.5, "seed {seed}: worst cross-track {worst_est:.2} m");
-        assert!(xtrack < 3.0, "seed {seed}: true cross-track RMS {xtrack:.3} m");
+        assert!(
+            xtrack_est < 0.5,
+            "seed {seed}: cross-track RMS {xtrack_est:.3} m"
+        );
+        assert!(
+            worst_est < 1.5,
+            "seed {seed}: worst cross-track {worst_est:.2} m"
+        );
+        assert!(
+            xtrack < 3.0,
+            "seed {seed}: true cross-track RMS {xtrack:.3} m"
+        );
         // Every command within the hardware's limits and the autopilot's slew rates.
         for w in log.samples.windows(2) {
             let (p, c, dt) = (w[0].command, w[1].command, w[1].t_s - w[0].t_s);

@@ -79,7 +79,14 @@ fn trial(
     phases: &[Phase],
     final_surface_s: f64,
 ) -> Vec<Step> {
-    trial_with(NavConfig::default(), seed, faults, waypoints, phases, final_surface_s)
+    trial_with(
+        NavConfig::default(),
+        seed,
+        faults,
+        waypoints,
+        phases,
+        final_surface_s,
+    )
 }
 
 /// [`trial`] with a given filter configuration.
@@ -107,8 +114,8 @@ fn trial_with(
         sonar_on: false,
         ..AutopilotConfig::default()
     };
-    let mut chain = ClosedLoop::new(&plan, nav, autopilot, world.frame(), None)
-        .expect("valid path");
+    let mut chain =
+        ClosedLoop::new(&plan, nav, autopilot, world.frame(), None).expect("valid path");
     let mut log = Vec::new();
     let mut surfaced_at: Option<f64> = None;
     loop {
@@ -161,7 +168,9 @@ fn straight_north(length_m: f64) -> Vec<(f64, f64)> {
 }
 
 fn at(log: &[Step], t_s: f64) -> &Step {
-    let i = log.partition_point(|s| s.sample.t_s < t_s).min(log.len() - 1);
+    let i = log
+        .partition_point(|s| s.sample.t_s < t_s)
+        .min(log.len() - 1);
     &log[i]
 }
 
@@ -185,7 +194,10 @@ fn a_straight_dive_between_surface_fixes_calibrates_the_compass() {
             end.compass_bias_std_rad.to_degrees()
         );
         assert!(end.compass_bias_std_rad.to_degrees() < 0.35);
-        assert!(after.abs() < 0.7, "seed {seed}: heading error {after:.2} deg");
+        assert!(
+            after.abs() < 0.7,
+            "seed {seed}: heading error {after:.2} deg"
+        );
     }
 }
 
@@ -374,7 +386,10 @@ fn a_60_s_dvl_dropout_grows_error_and_covariance_then_the_dvl_and_gps_bring_them
             end.position_std_m(),
         );
         // Degrades: the error moves and the covariance says so, the error within 3 sigma.
-        assert!(grown_m > 0.3, "seed {seed}: error moved only {grown_m:.2} m");
+        assert!(
+            grown_m > 0.3,
+            "seed {seed}: error moved only {grown_m:.2} m"
+        );
         assert!(during.position_std_m() > before.position_std_m() + 1.5);
         assert!(during.error_m() < 3.0 * std::f64::consts::SQRT_2 * during.position_std_m());
         // Recovers: the velocity is re-acquired and the covariance stops growing.
@@ -467,7 +482,10 @@ fn leaving_the_surface_loses_no_position_before_the_dvl_locks() {
         .iter()
         .map(|&seed| lost_diving_m(stiff.clone(), seed))
         .fold(0.0, f64::max);
-    assert!(worst > 1.5, "the stiff surface model lost only {worst:.2} m");
+    assert!(
+        worst > 1.5,
+        "the stiff surface model lost only {worst:.2} m"
+    );
 }
 
 #[test]

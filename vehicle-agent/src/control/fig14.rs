@@ -62,8 +62,10 @@ pub fn fig14_plan_sim() -> RunPlan {
 /// current, sonar off), from rest on the surface at the origin, the filter started at the
 /// start position to 1 m as after a GPS fix.
 pub fn run_fig14_sim(seed: u64) -> Result<RunLog, PathError> {
-    let mut scenario = Scenario::default();
-    scenario.name = "figure-14".into();
+    let mut scenario = Scenario {
+        name: "figure-14".into(),
+        ..Scenario::default()
+    };
     scenario.environment.current_e_mps = FIG14_CURRENT_E_MPS;
     scenario.vehicle.start_n_m = 0.0;
     scenario.vehicle.start_e_m = 0.0;

@@ -1,15 +1,16 @@
 //! A closed-loop run of the on-board chain (EKF -> path following -> autopilot) against a
-//! stepped vehicle, logging estimate, set-points and truth for evaluation and plots. The loop
-//! itself sees only sensor readings; truth is read solely to fill the log.
+//! stepped vehicle (the simulator `sim::SimWorld`, or the test plant), logging estimate,
+//! set-points and truth for evaluation and plots. The loop itself sees only sensor readings;
+//! truth is read solely to fill the log.
 
 use super::autopilot::{Autopilot, AutopilotConfig, Setpoints};
 use super::los::{heading_for_course, path_turn_rate_radps, LosGuidance, PathFollower};
 use super::path::{smooth_path, Path, PathError};
 use super::plant::TestPlant;
 use crate::hardware::{ActuatorCommand, Hardware, SensorReading, Stamped};
-use crate::sim::SimWorld;
 use crate::nav::{Ekf, NavConfig};
 use crate::pose::PoseEstimate;
+use crate::sim::SimWorld;
 use protocol::geo::LocalFrame;
 
 /// A vehicle whose time can be advanced, and whose truth a harness may read for evaluation.
