@@ -165,3 +165,64 @@ fn path_follower_flies_a_bulb_turn_in_order() {
         path.length_m()
     );
 }
+
+#[test]
+fn curvature_is_plus_one_over_r_on_starboard_arcs_minus_on_port_and_zero_on_lines() {
+    let r = 5.0;
+    // A wide turn to starboard: quarter arc, straight, quarter arc.
+    let turn = line_turn(30.0, 0.0, 0.0, 14.0, true, r).expect("valid");
+    let quarter = PI / 2.0 * r;
+    assert!((turn.curvature_at(0.5 * quarter) - 1.0 / r).abs() < 1e-12);
+    assert!(turn.curvature_at(quarter + 2.0).abs() < 1e-12);
+    assert!((turn.curvature_at(turn.length_m() - 0.5 * quarter) - 1.0 / r).abs() < 1e-12);
+    let port = line_turn(30.0, 0.0, 0.0, 14.0, false, r).expect("valid");
+    assert!((port.curvature_at(0.5 * quarter) + 1.0 / r).abs() < 1e-12);
+    // Outside the path: clamped to its ends; nonsense in, nothing turned.
+    assert!((turn.curvature_at(-10.0) - 1.0 / r).abs() < 1e-12);
+    assert_eq!(turn.curvature_at(f64::NAN), 0.0);
+}
+
+#[test]
+fn the_turn_rate_feed_forward_reads_the_arc_ahead_and_scales_with_speed() {
+    use vehicle_agent::control::los::{path_turn_rate_radps, TURN_RATE_PREVIEW_S};
+    let r = 10.0;
+    let path = smooth_path(&[(0.0, 0.0), (50.0, 0.0), (50.0, 50.0)], r).expect("valid");
+    // The corner's arc starts r before the corner at 50 m: 40 m along.
+    let arc_start_m = 50.0 - r;
+    let speed = 1.0;
+    let lead_m = speed * TURN_RATE_PREVIEW_S;
+    assert_eq!(
+        path_turn_rate_radps(&path, arc_start_m - lead_m - 1.0, speed),
+        0.0
+    );
+    let rate = path_turn_rate_radps(&path, arc_start_m - lead_m + 0.5, speed);
+    assert!((rate - speed / r).abs() < 1e-9, "rate {rate}");
+    assert!((path_turn_rate_radps(&path, arc_start_m + 1.0, 2.0) - 2.0 / r).abs() < 1e-9);
+    assert_eq!(path_turn_rate_radps(&path, arc_start_m, -1.0), 0.0);
+}
+
+#[test]
+fn on_heading_the_autopilot_asks_for_exactly_the_fed_forward_turn_rate() {
+    use vehicle_agent::control::autopilot::{Autopilot, AutopilotConfig, Setpoints};
+    use vehicle_agent::pose::PoseEstimate;
+    let mut ap = Autopilot::new(AutopilotConfig::default());
+    let pose = PoseEstimate {
+        heading_rad: 0.4,
+        depth_m: 2.0,
+        u_mps: 1.0,
+        yaw_rate_radps: 0.1,
+        ..PoseEstimate::default()
+    };
+    let sp = Setpoints {
+        heading_rad: 0.4,
+        depth_m: 2.0,
+        speed_mps: 1.0,
+    };
+    ap.update_with_turn_rate(0.0, &pose, sp, 0.1);
+    ap.update_with_turn_rate(0.02, &pose, sp, 0.1);
+    assert!((ap.cascade().yaw_rate_setpoint_radps - 0.1).abs() < 1e-12);
+    // Without it the heading loop asks for no turn at all (and lags the path).
+    let mut plain = Autopilot::new(AutopilotConfig::default());
+    plain.update(0.0, &pose, sp);
+    assert!(plain.cascade().yaw_rate_setpoint_radps.abs() < 0.05);
+}

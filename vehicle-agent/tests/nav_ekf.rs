@@ -681,3 +681,49 @@ fn persistent_gps_disagreement_reanchors_the_position() {
     assert!((ekf.estimate().north_m - 500.0).abs() < 2.0);
     assert_eq!(ekf.rejected().gps, 5);
 }
+
+#[test]
+fn a_compass_bias_from_a_previous_calibration_is_subtracted_from_the_compass() {
+    let bias = 0.03;
+    let cfg = NavConfig {
+        compass_bias_rad: bias,
+        init_compass_bias_std_rad: 1e-3,
+        ..NavConfig::default()
+    };
+    let mut ekf = Ekf::new(cfg, ORIGIN, None);
+    for k in 0..50 {
+        ekf.handle(&Stamped {
+            t_s: 0.1 * k as f64,
+            reading: SensorReading::Compass(CompassReading { heading_rad: 1.0 }),
+        })
+        .expect("ok");
+    }
+    assert!((ekf.estimate().heading_rad - (1.0 - bias)).abs() < 2e-3);
+    assert!((ekf.compass_bias_rad() - bias).abs() < 1e-3);
+    // Compass readings alone cannot tell bias from heading: the sigma stays the prior's.
+    assert!(ekf.compass_bias_std_rad() < 1.1e-3);
+}
+
+#[test]
+fn gps_fixes_a_second_apart_are_not_averaged_below_the_receivers_wander() {
+    // A receiver reporting 2.1 m of which 1.5 m wanders slowly: a minute of fixes at rest on
+    // the surface cannot give the 0.3 m that 60 independent fixes would.
+    let mut ekf = Ekf::new(NavConfig::default(), ORIGIN, None);
+    let (lat, lon) = ORIGIN.to_geo(10.0, 20.0);
+    for k in 0..60 {
+        let t = k as f64;
+        for reading in [
+            SensorReading::Depth(DepthReading { depth_m: 0.08 }),
+            SensorReading::Compass(CompassReading { heading_rad: 0.5 }),
+            SensorReading::Gps(GpsFix {
+                lat,
+                lon,
+                std_m: 2.12,
+            }),
+        ] {
+            ekf.handle(&Stamped { t_s: t, reading }).expect("ok");
+        }
+    }
+    let std_m = ekf.estimate().position_std_m();
+    assert!(std_m > 1.2 && std_m < 2.2, "position sigma {std_m:.2} m");
+}
