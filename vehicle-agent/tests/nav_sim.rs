@@ -4,6 +4,7 @@
 //! under 1 % of distance, graceful DVL dropout, GPS pull-back and filter consistency (NEES).
 
 use vehicle_agent::control::autopilot::AutopilotConfig;
+use vehicle_agent::control::fig14::{SIM_LOOKAHEAD_M, SIM_MIN_TURN_RADIUS_M};
 use vehicle_agent::control::los::LosGuidance;
 use vehicle_agent::control::run::{ClosedLoop, RunPlan, RunSample, SteppedVehicle};
 use vehicle_agent::hardware::SensorKind;
@@ -102,10 +103,12 @@ fn trial_with(
     let mut world = SimWorld::new(&sc, seed);
     let plan = RunPlan {
         waypoints,
-        min_turn_radius_m: 6.0,
+        min_turn_radius_m: SIM_MIN_TURN_RADIUS_M,
         depth_m: 0.0,
         speed_mps: 1.0,
-        guidance: LosGuidance { lookahead_m: 6.0 },
+        guidance: LosGuidance {
+            lookahead_m: SIM_LOOKAHEAD_M,
+        },
         control_dt_s: DT_S,
         max_duration_s: 0.0,
         compensate_sideslip: true,
