@@ -36,13 +36,15 @@ pub struct AutopilotConfig {
     /// Kp -0.5 (opposite sign convention); Kp 2.0, Ki 0.5 here: the rate loop must be the fastest.
     pub yaw_rate: PidGains,
     /// Depth error (m, positive = too shallow) -> nose-down pitch set-point (rad). SAM: Kp 0.8,
-    /// Ki 0.008, Kd 0.008.
+    /// Ki 0.008, Kd 0.008. Kd 0.6 here damps the simulator's dive from the surface.
     pub depth: PidGains,
     /// Largest pitch set-point, rad (SAM +-0.5).
     pub max_pitch_rad: f64,
     /// Pitch error (rad, positive = nose too low) -> nose-up thrust-vector pitch (rad).
     pub pitch: PidGains,
-    /// Depth error (m) -> VBS fill change from neutral (fraction): slow static trim.
+    /// Depth error (m) -> VBS fill change from neutral (fraction): slow static trim. Ki 0.002:
+    /// at 0.01 the fill wound up during a 2 m dive from the surface and the simulator's SAM
+    /// overshot to 3.5 m (2.5 m now, settled within 0.1 m after 20 s instead of 50 s).
     pub vbs: PidGains,
     /// Fastest VBS fill change, per second (a pump, not a fin).
     pub vbs_rate_per_s: f64,
@@ -75,7 +77,7 @@ impl Default for AutopilotConfig {
             depth: PidGains {
                 kp: 0.5,
                 ki: 0.02,
-                kd: 0.3,
+                kd: 0.6,
             },
             max_pitch_rad: 0.35,
             pitch: PidGains {
@@ -85,7 +87,7 @@ impl Default for AutopilotConfig {
             },
             vbs: PidGains {
                 kp: 0.05,
-                ki: 0.01,
+                ki: 0.002,
                 kd: 0.0,
             },
             vbs_rate_per_s: 0.05,
@@ -169,6 +171,24 @@ impl Autopilot {
 
     /// One control step at `t_s`. Non-finite estimates or set-points hold the last command.
     pub fn update(&mut self, t_s: f64, pose: &PoseEstimate, sp: Setpoints) -> ActuatorCommand {
+        self.update_with_turn_rate(t_s, pose, sp, 0.0)
+    }
+
+    /// [`Autopilot::update`] with the yaw rate the path itself asks for (speed times the path's
+    /// curvature, rad/s) fed forward into the heading loop: on an arc the heading set-point keeps
+    /// turning, and a proportional loop alone lags it by `rate / kp` and drifts outwards.
+    pub fn update_with_turn_rate(
+        &mut self,
+        t_s: f64,
+        pose: &PoseEstimate,
+        sp: Setpoints,
+        turn_rate_radps: f64,
+    ) -> ActuatorCommand {
+        let turn_rate_radps = if turn_rate_radps.is_finite() {
+            turn_rate_radps
+        } else {
+            0.0
+        };
         let inputs = [
             t_s,
             pose.heading_rad,
@@ -185,9 +205,12 @@ impl Autopilot {
         }
         // Heading -> yaw rate; the measured yaw rate is the heading error's derivative.
         let heading_error = wrap_angle(sp.heading_rad - pose.heading_rad);
-        let r_sp = self
-            .heading
-            .update(t_s, heading_error, Some(-pose.yaw_rate_radps), 0.0);
+        let r_sp = self.heading.update(
+            t_s,
+            heading_error,
+            Some(turn_rate_radps - pose.yaw_rate_radps),
+            turn_rate_radps,
+        );
         let thrust_yaw = self
             .yaw_rate
             .update(t_s, r_sp - pose.yaw_rate_radps, None, 0.0);
