@@ -223,6 +223,14 @@ impl Autonomy {
         &self.brain.mission
     }
 
+    /// Where the running inspection's lines came from (prior, ropes or buoys), if one runs.
+    pub fn map_source(&self) -> Option<super::inspection::MapSource> {
+        match &self.brain.run {
+            Some((_, Run::Inspection(insp))) => Some(insp.map_source()),
+            _ => None,
+        }
+    }
+
     /// The farm as mapped by the running inspection, if any.
     pub fn farm_map(&self) -> Option<FarmMap> {
         let b = &self.brain;
@@ -461,6 +469,7 @@ impl Brain {
                         depth_m: leg.depth_m,
                         speed_mps: leg.speed_mps,
                         sonar_on: leg.sensors.iter().any(|s| s == "sidescan"),
+                        turn_rate_radps: 0.0,
                     }
                 };
                 (step.point, step.progress, step.complete, steer)

@@ -59,11 +59,13 @@ pub struct InspectionTuning {
     pub survey_margin_m: f64,
     /// Depth while transiting and circling, m (above the ropes).
     pub survey_depth_m: f64,
-    /// Straight run before each line's start, m.
+    /// Straight run before the first line's start, m (room to settle on the track before the
+    /// rope begins; later lines get theirs from the overrun and the turn).
     pub lead_in_m: f64,
     /// Run past each line's end before turning, m.
     pub overrun_m: f64,
-    /// Tightest turn radius, m (the autopilot's 0.3 rad/s at about 1 m/s gives 3.3 m).
+    /// Tightest turn planned, m (the simulated SAM turns 5.4 m at full thrust vector at 1 m/s;
+    /// a planned turn it cannot fly overshoots into a loop).
     pub min_turn_radius_m: f64,
     /// Rope detections farther than this from the expected rope are ignored, m.
     pub rope_gate_m: f64,
@@ -89,15 +91,15 @@ impl Default for InspectionTuning {
         Self {
             survey_margin_m: 12.0,
             survey_depth_m: 1.0,
-            lead_in_m: 8.0,
-            overrun_m: 4.0,
-            min_turn_radius_m: 3.5,
+            lead_in_m: 25.0,
+            overrun_m: 10.0,
+            min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),
             map_heading_tolerance_rad: 15f64.to_radians(),
             arrival_m: 3.0,
             gps_wait_s: 120.0,
-            gps_good_std_m: 1.5,
+            gps_good_std_m: 2.0,
             gps_min_wait_s: 20.0,
             lookahead_m: 6.0,
         }

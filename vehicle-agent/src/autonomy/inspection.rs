@@ -5,7 +5,7 @@
 
 use protocol::{PlanPoint, Side};
 
-use crate::control::{line_turn, LosGuidance, PathFollower};
+use crate::control::{line_turn, path_turn_rate_radps, LosGuidance, PathFollower};
 use crate::mission::LocalInspection;
 use crate::perception::{offset_path, BuoyClusterer, FarmMap, MapBuoy, VbgmmConfig};
 use crate::pose::{wrap_angle, PoseEstimate};
@@ -162,7 +162,7 @@ pub struct Inspection {
 }
 
 /// Where the inspection's lines come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MapSource {
     /// The operator's prior (the circuit found nothing better).
@@ -287,6 +287,7 @@ impl Inspection {
                         depth_m: tu.survey_depth_m,
                         speed_mps: speed,
                         sonar_on: true,
+                        turn_rate_radps: 0.0,
                     };
                     let p = PROGRESS_BEFORE_LINES
                         * (corner as f64 + (los.along_m / len).clamp(0.0, 1.0))
@@ -300,15 +301,18 @@ impl Inspection {
                         from[0] - dir[0] * tu.lead_in_m,
                         from[1] - dir[1] * tu.lead_in_m,
                     ];
-                    // On the track's extension within the lead-in counts as arrived: a missed
-                    // lead-in point is not orbited.
+                    // Within a turning circle of the lead-in point, or already on the track's
+                    // extension, the track's own line-of-sight takes over: a goto that must hit
+                    // a point within the turning circle orbits it.
                     let on_track =
                         self.los
                             .segment((from[0], from[1]), (to[0], to[1]), pose.north_m, pose.east_m);
+                    let heading_err = wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
                     let lined_up = on_track.along_m >= -tu.lead_in_m
                         && on_track.along_m < 0.5 * self.expected(self.passes[pass].line).length_m()
-                        && on_track.cross_track_m.abs() <= tu.arrival_m;
-                    if dist(pose, lead) <= tu.arrival_m || lined_up {
+                        && on_track.cross_track_m.abs() <= tu.arrival_m
+                        && heading_err < std::f64::consts::FRAC_PI_4;
+                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up {
                         self.start_pass(pass, sss);
                         continue;
                     }
@@ -350,6 +354,7 @@ impl Inspection {
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,
+                        turn_rate_radps: 0.0,
                     };
                     return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
@@ -364,6 +369,7 @@ impl Inspection {
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,
+                        turn_rate_radps: path_turn_rate_radps(&path.path, los.along_m, speed),
                     };
                     self.phase = Phase::Turn { pass, path };
                     return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
@@ -428,6 +434,7 @@ impl Inspection {
             depth_m,
             speed_mps,
             sonar_on,
+            turn_rate_radps: 0.0,
         }
     }
 

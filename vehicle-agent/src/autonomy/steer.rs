@@ -14,6 +14,8 @@ pub enum Steer {
         depth_m: f64,
         speed_mps: f64,
         sonar_on: bool,
+        /// Yaw rate the path itself asks for (on an arc), fed forward, rad/s; 0 on straights.
+        turn_rate_radps: f64,
     },
     /// Stop the propeller and keep this depth with buoyancy (stop, pause).
     Hold { depth_m: f64 },
@@ -46,6 +48,7 @@ impl Helm {
                 depth_m,
                 speed_mps,
                 sonar_on,
+                turn_rate_radps,
             } => {
                 let sp = Setpoints {
                     heading_rad,
@@ -54,7 +57,9 @@ impl Helm {
                 };
                 ActuatorCommand {
                     sonar_on,
-                    ..self.autopilot.update(t_s, pose, sp)
+                    ..self
+                        .autopilot
+                        .update_with_turn_rate(t_s, pose, sp, turn_rate_radps)
                 }
             }
             Steer::Hold { depth_m } => {

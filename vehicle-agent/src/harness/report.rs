@@ -69,6 +69,10 @@ pub struct Report {
     pub pings: u64,
     pub rope_detections: u64,
     pub buoy_detections: usize,
+    /// Where the inspection's lines came from: `prior`, `ropes` (the circuit's rope
+    /// detections) or `buoys` (the circuit's buoy map); absent for waypoint plans.
+    #[serde(default)]
+    pub map_source: Option<crate::autonomy::inspection::MapSource>,
 }
 
 /// One scripted command or plan and the vehicle's answer.

@@ -397,6 +397,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         pings,
         rope_detections,
         buoy_detections,
+        map_source: vehicle.autonomy.map_source(),
     }
 }
 

@@ -46,9 +46,9 @@ pub struct SensorParams {
     pub dvl_max_altitude_m: f64,
     /// Chance that a DVL ping loses bottom lock even within range.
     pub dvl_dropout_probability: f64,
-    /// Hull-centre depth at which the DVL's transducers, on the hull's underside about 0.09 m
-    /// below the centre, are covered: a SAM floating at the surface (centre about 0.08 m deep)
-    /// keeps bottom lock, so GPS and DVL overlap there, as on a real surfaced AUV.
+    /// The DVL's beams need water above them: a surfaced hull (centre about 0.08 m deep, in
+    /// aerated water) has no bottom lock, so GPS and DVL never overlap (the harder case for
+    /// the filter, which must carry the surface fix through the dive on its own).
     pub dvl_min_depth_m: f64,
     /// Beams lose the bottom beyond this pitch, rad.
     pub dvl_max_pitch_rad: f64,
@@ -95,7 +95,7 @@ impl Default for SensorParams {
             dvl_min_altitude_m: 0.5,
             dvl_max_altitude_m: 81.0,
             dvl_dropout_probability: 0.02,
-            dvl_min_depth_m: 0.02,
+            dvl_min_depth_m: 0.2,
             dvl_max_pitch_rad: 0.5,
             depth_rate_hz: 5.0,
             depth_noise_m: 0.02,
