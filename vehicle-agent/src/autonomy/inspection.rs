@@ -18,7 +18,7 @@ use super::survey_map::{lines_from_ropes, PriorShape};
 /// A rope fit is believed once it holds this many inliers (SAM: more than 15 detections).
 pub const MIN_ROPE_INLIERS: usize = 15;
 /// A rope fit whose inliers straddle less than this is too short to steer by, m.
-pub const MIN_ROPE_SPAN_M: f64 = 4.0;
+pub const MIN_ROPE_SPAN_M: f64 = 3.0;
 /// Depth below which the vehicle counts as surfaced, m.
 pub const SURFACED_DEPTH_M: f64 = 0.3;
 /// Share of the plan's progress given to each phase before and after the lines.
@@ -158,6 +158,8 @@ pub struct Inspection {
     map_source: MapSource,
     /// Lines the circuit placed from their own detections.
     surveyed: Vec<bool>,
+    /// The offset path of the last believable rope fit of the current pass.
+    rope_held: Option<([f64; 2], [f64; 2])>,
     los: LosGuidance,
 }
 
@@ -200,6 +202,7 @@ impl Inspection {
             mapped: None,
             map_source: MapSource::Prior,
             surveyed: vec![false; n],
+            rope_held: None,
             los: LosGuidance {
                 lookahead_m: tuning.lookahead_m,
             },
@@ -471,6 +474,7 @@ impl Inspection {
 
     fn start_pass(&mut self, p: usize, sss: &mut Sidescan) {
         sss.clear_rope();
+        self.rope_held = None;
         let pass = self.passes[p];
         let l = self.expected(pass.line);
         let (start, end) = if pass.forward {
@@ -501,7 +505,9 @@ impl Inspection {
     /// The offset path from the rope fit, when it is believable.
     fn rope_track(&mut self, p: usize, sss: &Sidescan) -> Option<([f64; 2], [f64; 2])> {
         let pass = self.passes[p];
-        let fit = sss.rope_fit()?;
+        let Some(fit) = sss.rope_fit() else {
+            return self.rope_held;
+        };
         let span = (fit.end[0] - fit.start[0]).hypot(fit.end[1] - fit.start[1]);
         let expected = self.expected(pass.line);
         let travel = if pass.forward {
@@ -513,7 +519,9 @@ impl Inspection {
             || span < MIN_ROPE_SPAN_M
             || wrap_angle(fit.heading_rad() - travel).abs() > self.tuning.rope_max_angle_rad
         {
-            return None;
+            // The last believed fit of this pass stays: dropping back to the map's line, which
+            // may cross the rope, loses the rope for good.
+            return self.rope_held;
         }
         // The vehicle is on the rope's other side from where it sees the rope.
         let vehicle_side = match pass.rope_side() {
@@ -531,7 +539,8 @@ impl Inspection {
             start: on_rope(expected.start),
             end: on_rope(expected.end),
         });
-        Some((path.start, path.end))
+        self.rope_held = Some((path.start, path.end));
+        self.rope_held
     }
 
     fn finish_pass(&mut self, p: usize) {
