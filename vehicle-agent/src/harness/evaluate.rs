@@ -93,7 +93,11 @@ impl Evaluator {
         };
         self.nav_error_max_m = self.nav_error_max_m.max(nav);
         self.nav_error_final_m = nav;
+        let reach_m = self.standoff_m + STANDOFF_BAND_M + 1.0;
         for (i, score) in self.lines.iter_mut().enumerate() {
+            if !truth.ropes().get(i).is_some_and(|r| r.near(n, e, reach_m)) {
+                continue;
+            }
             let Some((along, lateral)) = truth.rope_offset(i, n, e) else {
                 continue;
             };

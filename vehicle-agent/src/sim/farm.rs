@@ -343,6 +343,15 @@ impl TrueRope {
         }
     }
 
+    /// Whether a point is within `margin_m` of the rope's bounding box (a cheap cull before
+    /// [`TrueRope::offset`]).
+    pub fn near(&self, north_m: f64, east_m: f64, margin_m: f64) -> bool {
+        north_m >= self.bbox[0] - margin_m
+            && east_m >= self.bbox[1] - margin_m
+            && north_m <= self.bbox[2] + margin_m
+            && east_m <= self.bbox[3] + margin_m
+    }
+
     /// (along, signed lateral) of a point: see [`Farm::rope_offset`].
     pub fn offset(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let pts = &self.points;
@@ -364,8 +373,10 @@ impl TrueRope {
             let hi = if i == last { f64::INFINITY } else { 1.0 };
             let t = raw_t.clamp(lo, hi);
             let (cn, ce) = (a.north_m + t * sn, a.east_m + t * se);
-            let dist = (north_m - cn).hypot(east_m - ce);
-            if dist < best.0 {
+            // Squared distances to compare (hypot is slow and this runs per sample and step).
+            let dist2 = (north_m - cn).powi(2) + (east_m - ce).powi(2);
+            if dist2 < best.0 {
+                let dist = dist2.sqrt();
                 let seg = seg2.sqrt();
                 let lateral = (sn * we - se * wn) / seg;
                 let lateral = if (0.0..=1.0).contains(&raw_t) || i == 0 || i == last {
@@ -373,7 +384,7 @@ impl TrueRope {
                 } else {
                     dist * lateral.signum()
                 };
-                best = (dist, a.along_m + t * seg, lateral);
+                best = (dist2, a.along_m + t * seg, lateral);
             }
         }
         (best.1, best.2)
