@@ -13,12 +13,16 @@ use crate::pose::{wrap_angle, PoseEstimate};
 use super::config::InspectionTuning;
 use super::perceive::{RopeWatch, Sidescan};
 use super::steer::Steer;
-use super::survey_map::{lines_from_ropes, PriorShape};
+use super::survey_map::{fit_line_trimmed, lines_from_ropes, PriorShape};
 
 /// A rope fit is believed once it holds this many inliers (SAM: more than 15 detections).
 pub const MIN_ROPE_INLIERS: usize = 15;
 /// A rope fit whose inliers straddle less than this is too short to steer by, m.
 pub const MIN_ROPE_SPAN_M: f64 = 3.0;
+/// A pass's detections farther than this from their own line are not the rope, m.
+const PASS_FIT_TRIM_M: f64 = 1.0;
+/// A pass's detections must cover this share of the line to place it.
+const PASS_FIT_MIN_SPAN: f64 = 0.3;
 /// Depth below which the vehicle counts as surfaced, m.
 pub const SURFACED_DEPTH_M: f64 = 0.3;
 /// Share of the plan's progress given to each phase before and after the lines.
@@ -334,6 +338,7 @@ impl Inspection {
                     self.along_m[pass] = on_track.along_m.clamp(0.0, len);
                     if on_track.along_m >= len + tu.overrun_m {
                         sss.rope_watch = None;
+                        self.learn_line(pass, sss);
                         self.finish_pass(pass);
                         continue;
                     }
@@ -541,6 +546,38 @@ impl Inspection {
         });
         self.rope_held = Some((path.start, path.end));
         self.rope_held
+    }
+
+    /// The rope over the whole pass, fitted through every detection the pass accepted: a long
+    /// baseline that places the line's other side and the next line better than the last
+    /// few metres' fit.
+    fn learn_line(&mut self, p: usize, sss: &Sidescan) {
+        let line = self.passes[p].line;
+        let expected = self.expected(line);
+        let points = sss.pass_ropes();
+        let Some((c, d)) = fit_line_trimmed(points, PASS_FIT_TRIM_M) else {
+            return;
+        };
+        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+            let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
+            (lo.min(s), hi.max(s))
+        });
+        let along_heading = wrap_angle(d[1].atan2(d[0]) - expected.heading_rad()).abs();
+        let parallel = along_heading.min(std::f64::consts::PI - along_heading);
+        if points.len() < MIN_ROPE_INLIERS
+            || hi - lo < PASS_FIT_MIN_SPAN * expected.length_m()
+            || parallel > self.tuning.rope_max_angle_rad
+        {
+            return;
+        }
+        let on_line = |q: [f64; 2]| {
+            let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
+            [c[0] + s * d[0], c[1] + s * d[1]]
+        };
+        self.followed[line] = Some(LineGeom {
+            start: on_line(expected.start),
+            end: on_line(expected.end),
+        });
     }
 
     fn finish_pass(&mut self, p: usize) {

@@ -52,6 +52,8 @@ pub struct Sidescan {
     rope_hits: u64,
     /// Accepted rope detections, for after-action review (bounded).
     rope_log: Vec<[f64; 2]>,
+    /// Accepted rope detections since the rope was last cleared (one pass), bounded.
+    pass_ropes: Vec<[f64; 2]>,
 }
 
 impl Default for Sidescan {
@@ -76,6 +78,7 @@ impl Sidescan {
             pings: 0,
             rope_hits: 0,
             rope_log: Vec::new(),
+            pass_ropes: Vec::new(),
         }
     }
 
@@ -115,6 +118,9 @@ impl Sidescan {
                         self.rope_hits += 1;
                         if self.rope_log.len() < MAX_BUOY_POINTS {
                             self.rope_log.push([n, e]);
+                        }
+                        if self.pass_ropes.len() < MAX_BUOY_POINTS {
+                            self.pass_ropes.push([n, e]);
                         }
                     }
                 }
@@ -157,9 +163,15 @@ impl Sidescan {
         self.rope.len()
     }
 
+    /// Rope detections accepted since the rope was last cleared, local frame.
+    pub fn pass_ropes(&self) -> &[[f64; 2]] {
+        &self.pass_ropes
+    }
+
     /// Forget the rope (a new line).
     pub fn clear_rope(&mut self) {
         self.rope.clear();
+        self.pass_ropes.clear();
     }
 
     /// Pings processed and rope detections accepted, for reports.

@@ -15,6 +15,10 @@ const ROPE_HALF_WIDTH_M: f64 = 0.6;
 pub const MIN_ROPE_POINTS: usize = 15;
 /// ... spread over at least this much of its length, m.
 pub const MIN_ROPE_SPAN_M: f64 = 5.0;
+/// Widest gap inside one rope's detections, as a share of the line's length and at least
+/// `MIN_MAX_GAP_M` (detections thin out where kelp hides the rope).
+const MAX_GAP_FRACTION: f64 = 0.05;
+const MIN_MAX_GAP_M: f64 = 3.0;
 /// Margin added beyond ends that were seen, m (the last detections are not the rope's end).
 const END_MARGIN_M: f64 = 1.0;
 /// Unseen ends are moved out by this share of the prior's length (a prior's error along the
@@ -72,13 +76,24 @@ pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<Surve
     }
     let (heading, _) = best?;
     let frame = Frame::new(prior.center, heading);
-    let ropes = ropes_across(&points, &frame);
+    let ropes = ropes_across(&points, &frame, prior.line_length_m);
     if ropes.is_empty() {
         return None;
     }
-    // Line k sits at offset + k * spacing; choose the offset that explains the most detections.
+    // Line k sits at offset + k * spacing; choose the offset that explains the most detections,
+    // then the one that makes the outermost rope seen on each half of the farm that half's
+    // outer line (the circuit runs outside the farm, so the nearest rope it sees on the port
+    // side is line 0), then the one nearest the prior.
     let half_width = (prior.lines as f64 - 1.0) * prior.spacing_m / 2.0;
-    let mut best_offset: Option<(f64, usize)> = None;
+    let port_outer = ropes
+        .iter()
+        .filter(|r| r.across_m < 0.0)
+        .min_by(|a, b| a.across_m.total_cmp(&b.across_m));
+    let starboard_outer = ropes
+        .iter()
+        .filter(|r| r.across_m > 0.0)
+        .max_by(|a, b| a.across_m.total_cmp(&b.across_m));
+    let mut best_offset: Option<(f64, (usize, usize))> = None;
     for rope in &ropes {
         for k in 0..prior.lines {
             let offset = rope.across_m - (k as f64 * prior.spacing_m - half_width);
@@ -87,13 +102,18 @@ pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<Surve
                 .filter(|r| line_of(r.across_m, offset, prior).is_some())
                 .map(|r| r.count)
                 .sum();
-            // Ties go to the offset nearest the prior (the smaller shift).
+            let outer = usize::from(
+                port_outer.is_some_and(|r| line_of(r.across_m, offset, prior) == Some(0)),
+            ) + usize::from(starboard_outer.is_some_and(|r| {
+                line_of(r.across_m, offset, prior) == Some(prior.lines - 1)
+            }));
+            let key = (explained, outer);
             let better = match best_offset {
                 None => true,
-                Some((o, e)) => explained > e || (explained == e && offset.abs() < o.abs()),
+                Some((o, k)) => key > k || (key == k && offset.abs() < o.abs()),
             };
             if better {
-                best_offset = Some((offset, explained));
+                best_offset = Some((offset, key));
             }
         }
     }
@@ -228,7 +248,8 @@ struct RopeAcross {
 
 /// The ropes at `frame`'s heading: histogram peaks holding enough detections over enough length,
 /// strongest first, each refined to the mean of its detections.
-fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
+fn ropes_across(points: &[[f64; 2]], frame: &Frame, line_length_m: f64) -> Vec<RopeAcross> {
+    let max_gap_m = (MAX_GAP_FRACTION * line_length_m).max(MIN_MAX_GAP_M);
     let coords: Vec<(f64, f64)> = points.iter().map(|p| frame.coords(*p)).collect();
     let (lo, counts) = histogram(points, frame);
     let mut taken = vec![false; counts.len()];
@@ -256,7 +277,8 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
         if members.len() < MIN_ROPE_POINTS {
             continue;
         }
-        let Some((a_lo, a_hi)) = longest_run(members.iter().map(|m| m.0).collect()) else {
+        let Some((a_lo, a_hi)) = longest_run(members.iter().map(|m| m.0).collect(), max_gap_m)
+        else {
             continue;
         };
         if a_hi - a_lo < MIN_ROPE_SPAN_M {
@@ -272,16 +294,14 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame) -> Vec<RopeAcross> {
     ropes
 }
 
-/// The longest stretch of along-farm positions with no gap wider than `MAX_GAP_M` (a rope's
+/// The longest stretch of along-farm positions with no gap wider than `max_gap_m` (a rope's
 /// detections are dense; stray ones on the rope's extension are not): (first, last).
-fn longest_run(mut along: Vec<f64>) -> Option<(f64, f64)> {
-    /// Widest gap inside one rope's detections, m.
-    const MAX_GAP_M: f64 = 3.0;
+fn longest_run(mut along: Vec<f64>, max_gap_m: f64) -> Option<(f64, f64)> {
     along.sort_by(f64::total_cmp);
     let mut best: Option<(f64, f64, usize)> = None;
     let mut start = 0;
     for i in 0..along.len() {
-        let last = i + 1 == along.len() || along[i + 1] - along[i] > MAX_GAP_M;
+        let last = i + 1 == along.len() || along[i + 1] - along[i] > max_gap_m;
         if last {
             let n = i + 1 - start;
             if best.is_none_or(|(_, _, m)| n > m) {
@@ -291,6 +311,44 @@ fn longest_run(mut along: Vec<f64>) -> Option<(f64, f64)> {
         }
     }
     best.map(|(a, b, _)| (a, b))
+}
+
+/// A straight line through `points` by total least squares, refitted twice without the points
+/// farther than `trim_m` from it: (centroid, unit direction), or `None` for fewer than 3 points
+/// or no spread.
+pub fn fit_line_trimmed(points: &[[f64; 2]], trim_m: f64) -> Option<([f64; 2], [f64; 2])> {
+    let mut kept: Vec<[f64; 2]> = points
+        .iter()
+        .copied()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    let mut line = None;
+    for _ in 0..3 {
+        if kept.len() < 3 {
+            return line;
+        }
+        let n = kept.len() as f64;
+        let c = [
+            kept.iter().map(|p| p[0]).sum::<f64>() / n,
+            kept.iter().map(|p| p[1]).sum::<f64>() / n,
+        ];
+        let (mut snn, mut see, mut sne) = (0.0, 0.0, 0.0);
+        for p in &kept {
+            let (dn, de) = (p[0] - c[0], p[1] - c[1]);
+            snn += dn * dn;
+            see += de * de;
+            sne += dn * de;
+        }
+        if snn + see <= 0.0 {
+            return line;
+        }
+        // Principal axis of the 2x2 scatter matrix.
+        let angle = 0.5 * (2.0 * sne).atan2(snn - see);
+        let d = [angle.cos(), angle.sin()];
+        line = Some((c, d));
+        kept.retain(|p| ((p[0] - c[0]) * -d[1] + (p[1] - c[1]) * d[0]).abs() <= trim_m);
+    }
+    line
 }
 
 #[cfg(test)]
@@ -363,6 +421,27 @@ mod tests {
             assert!((across - (k as f64 * 8.0 - 8.0)).abs() < 0.3, "line {k}: {across}");
             assert!(along_e - along_s > 30.0, "ends seen: {along_s}..{along_e}");
         }
+    }
+
+    #[test]
+    fn a_trimmed_fit_ignores_outliers_and_bad_points() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let h = 35f64.to_radians();
+        let mut pts: Vec<[f64; 2]> = (0..200)
+            .map(|i| {
+                let s = i as f64;
+                let off = rng.random_range(-0.1..0.1);
+                [s * h.cos() - off * h.sin(), s * h.sin() + off * h.cos()]
+            })
+            .collect();
+        pts.extend((0..30).map(|_| [rng.random_range(0.0..160.0), rng.random_range(0.0..120.0)]));
+        pts.push([f64::NAN, 0.0]);
+        let (c, d) = fit_line_trimmed(&pts, 1.0).unwrap();
+        let heading = d[1].atan2(d[0]);
+        let err = crate::pose::wrap_angle(heading - h).abs();
+        assert!(err.min(std::f64::consts::PI - err) < 0.1f64.to_radians(), "{heading}");
+        assert!((c[0] * -h.sin() + c[1] * h.cos()).abs() < 0.1, "centroid on the line: {c:?}");
+        assert_eq!(fit_line_trimmed(&[[0.0, 0.0], [1.0, 1.0]], 1.0), None);
     }
 
     #[test]
