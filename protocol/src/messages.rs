@@ -302,6 +302,22 @@ pub struct Waypoint {
     /// Sensors to run on the leg to this waypoint (e.g. `"sidescan"`).
     #[serde(default)]
     pub sensors: Vec<String>,
+    /// Station keeping here before the plan moves on (Neptus's StationKeeping). Absent in
+    /// plain waypoint plans, whose JSON and content hash are unchanged by this field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<StationHold>,
+}
+
+/// Hold station at a waypoint: once the vehicle has reached it, stay within `radius_m` of it
+/// for `duration_s`, going back whenever it drifts farther out.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StationHold {
+    /// How long to hold, counted from arrival while the plan runs; absent holds until the
+    /// operator stops or replaces the plan (Neptus's duration 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Farther than this from the waypoint the vehicle goes back to it.
+    pub radius_m: f64,
 }
 
 /// The operator's belief about a farm, the subject of an inspection.
@@ -419,6 +435,7 @@ mod tests {
                 depth_m: 2.0,
                 speed_mps: 1.0,
                 sensors: vec!["sidescan".into()],
+                hold: None,
             }]),
         }
     }
@@ -499,6 +516,32 @@ mod tests {
             }],
         };
         assert_eq!(decode::<BtSnapshot>(&encode(&bt)), Ok(bt));
+    }
+
+    #[test]
+    fn a_hold_is_optional_and_leaves_plain_plans_unchanged() {
+        let plain = serde_json::to_value(plan()).expect("serializes");
+        assert!(plain["waypoints"][0].get("hold").is_none(), "{plain}");
+        let old_json = r#"{"plan_id": "p1", "waypoints": [{"lat": 58.25, "lon": 11.45,
+            "depth_m": 2.0, "speed_mps": 1.0, "sensors": ["sidescan"]}]}"#;
+        let old: MissionPlan = serde_json::from_str(old_json).expect("old plans still parse");
+        assert_eq!(old, plan());
+        assert_eq!(old.content_hash(), plan().content_hash());
+        let mut held = plan();
+        if let PlanBody::Waypoints(w) = &mut held.body {
+            w[0].hold = Some(StationHold {
+                duration_s: Some(20.0),
+                radius_m: 10.0,
+            });
+        }
+        let json = serde_json::to_value(&held).expect("serializes");
+        assert_eq!(json["waypoints"][0]["hold"]["duration_s"], 20.0);
+        let back: MissionPlan = serde_json::from_value(json).expect("parses");
+        assert_eq!(back, held);
+        assert_ne!(held.content_hash(), plan().content_hash());
+        let forever: StationHold =
+            serde_json::from_str(r#"{"radius_m": 5}"#).expect("no duration: until stopped");
+        assert_eq!(forever.duration_s, None);
     }
 
     #[test]

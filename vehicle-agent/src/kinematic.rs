@@ -102,6 +102,7 @@ impl KinematicVehicle {
                     depth_m: SQUARE_DEPTH_M,
                     speed_mps: SQUARE_SPEED_MPS,
                     sensors: vec![],
+                    hold: None,
                 }
             })
             .collect();
@@ -300,6 +301,7 @@ mod tests {
                     depth_m: 3.0,
                     speed_mps: 1.5,
                     sensors: vec![],
+                    hold: None,
                 }]),
             },
             issued_by: "op".into(),

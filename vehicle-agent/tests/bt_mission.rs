@@ -27,6 +27,7 @@ fn plan(id: &str, points: &[(f64, f64)]) -> MissionPlan {
                 depth_m: 2.0,
                 speed_mps: 1.0,
                 sensors: vec![],
+                hold: None,
             }
         })
         .collect();

@@ -34,6 +34,7 @@ fn waypoint(north_m: f64, east_m: f64, depth_m: f64) -> Waypoint {
         depth_m,
         speed_mps: 1.0,
         sensors: vec!["sidescan".into()],
+        hold: None,
     }
 }
 

@@ -23,6 +23,7 @@ fn waypoint(north_m: f64, east_m: f64) -> Waypoint {
         depth_m: 2.0,
         speed_mps: 1.0,
         sensors: vec!["sidescan".into()],
+        hold: None,
     }
 }
 

@@ -1,12 +1,13 @@
 //! Neptus plans to Kelpie plans: a PlanSpecification's Goto, FollowPath and StationKeeping
-//! maneuvers, followed through their transitions from `start_man_id`, become a waypoint plan.
-//! Pure conversion; it never stores or sends anything.
+//! maneuvers, followed through their transitions from `start_man_id`, become a waypoint plan
+//! (a StationKeeping is a waypoint with a hold). Pure conversion; it never stores or sends anything.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use imc::{Maneuver, PlanSpecification, SpeedUnits, ZUnits};
 use protocol::geo::LocalFrame;
-use protocol::{MissionPlan, PlanBody, Waypoint};
+use protocol::{MissionPlan, PlanBody, StationHold, Waypoint};
+use vehicle_agent::mission::VehicleLimits;
 
 /// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
 pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
@@ -38,6 +39,12 @@ pub enum PlanError {
     },
     #[error("maneuver {id:?}: a FollowPath needs at least one point")]
     EmptyPath { id: String },
+    #[error("maneuver {id:?}: station radius {radius_m} m is below the vehicle's smallest, {min_m} m (its arrival tolerance)")]
+    StationRadius {
+        id: String,
+        radius_m: f64,
+        min_m: f64,
+    },
 }
 
 /// A converted plan with, for each waypoint, the Neptus maneuver it came from, so the vehicle's
@@ -119,6 +126,23 @@ fn position_deg(id: &str, lat_rad: f64, lon_rad: f64) -> Result<(f64, f64), Plan
     Ok((lat, lon))
 }
 
+/// A StationKeeping's hold: IMC's `duration` 0 means until stopped.
+fn station_hold(id: &str, radius: f32, duration_s: u16) -> Result<StationHold, PlanError> {
+    let radius_m = finite(id, "radius", f64::from(radius))?;
+    let min_m = VehicleLimits::sam().min_hold_radius_m;
+    if radius_m < min_m {
+        return Err(PlanError::StationRadius {
+            id: id.to_string(),
+            radius_m,
+            min_m,
+        });
+    }
+    Ok(StationHold {
+        duration_s: (duration_s > 0).then_some(f64::from(duration_s)),
+        radius_m,
+    })
+}
+
 /// The waypoints of one maneuver. `depth` carries the previous depth for z_units NONE.
 fn waypoints_of(
     id: &str,
@@ -140,10 +164,11 @@ fn waypoints_of(
                 depth_m: set_depth(depth_m(id, g.z, g.z_units)?),
                 speed_mps: speed_mps(id, g.speed, g.speed_units)?,
                 sensors: Vec::new(),
+                hold: None,
             }])
         }
-        // An approximation: Kelpie has no station keeping, so the vehicle goes to the station and
-        // the plan moves on (or ends); it does not hold there for `duration`.
+        // Go to the station at `speed`, then hold within `radius` for `duration` s (0: until
+        // the plan is stopped), at the surface (z 0) or the depth given.
         Maneuver::StationKeeping(s) => {
             let (lat, lon) = position_deg(id, s.lat, s.lon)?;
             Ok(vec![Waypoint {
@@ -152,6 +177,7 @@ fn waypoints_of(
                 depth_m: set_depth(depth_m(id, s.z, s.z_units)?),
                 speed_mps: speed_mps(id, s.speed, s.speed_units)?,
                 sensors: Vec::new(),
+                hold: Some(station_hold(id, s.radius, s.duration)?),
             }])
         }
         Maneuver::FollowPath(f) => {
@@ -175,6 +201,7 @@ fn waypoints_of(
                         depth_m: base + down,
                         speed_mps: speed,
                         sensors: Vec::new(),
+                        hold: None,
                     })
                 })
                 .collect()
@@ -337,7 +364,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn follow_path_points_are_metre_offsets_and_station_keeping_is_a_waypoint() {
+    fn follow_path_points_are_metre_offsets_and_station_keeping_is_a_held_waypoint() {
         let path = Maneuver::FollowPath(FollowPath {
             lat: 58.25_f64.to_radians(),
             lon: 11.45_f64.to_radians(),
@@ -385,6 +412,84 @@ pub(crate) mod tests {
         );
         assert!((w[2].speed_mps - 0.5 * FULL_SPEED_MPS).abs() < 1e-9);
         assert_eq!(c.maneuver_of_waypoint[2], ("sk".into(), 461));
+        assert_eq!((w[0].hold, w[1].hold), (None, None));
+        assert_eq!(
+            w[2].hold,
+            Some(StationHold {
+                duration_s: Some(60.0),
+                radius_m: 10.0
+            })
+        );
+        assert_eq!(w[2].depth_m, 0.0, "z 0 in DEPTH holds at the surface");
+    }
+
+    fn station(radius: f32, duration: u16, z: f32, z_units: ZUnits) -> Maneuver {
+        Maneuver::StationKeeping(StationKeeping {
+            lat: 58.3_f64.to_radians(),
+            lon: 11.5_f64.to_radians(),
+            z,
+            z_units,
+            radius,
+            duration,
+            speed: 1.0,
+            speed_units: SpeedUnits::METERS_PS,
+            custom: String::new(),
+        })
+    }
+
+    #[test]
+    fn station_keeping_for_duration_0_holds_until_stopped_at_the_depth_given() {
+        let c = convert(&spec(
+            "sk",
+            vec![
+                ("go", goto(58.25, 11.45, 4.0)),
+                ("sk", station(20.0, 0, 0.0, ZUnits::NONE)),
+                ("deep", station(15.0, 30, 6.0, ZUnits::DEPTH)),
+            ],
+        ))
+        .unwrap();
+        let w = waypoints(&c);
+        let forever = w[1].hold.expect("a hold");
+        assert_eq!(forever.duration_s, None, "IMC duration 0 is unlimited");
+        assert_eq!(forever.radius_m, 20.0);
+        assert_eq!(w[1].depth_m, 4.0, "z_units NONE keeps the Goto's depth");
+        assert_eq!(w[2].depth_m, 6.0);
+        assert_eq!(w[2].hold.and_then(|h| h.duration_s), Some(30.0));
+        // The converted plan is one the vehicle accepts.
+        assert!(vehicle_agent::mission::validate(&c.plan, &VehicleLimits::sam(), None).is_ok());
+    }
+
+    #[test]
+    fn a_station_radius_inside_the_arrival_tolerance_or_not_finite_is_refused() {
+        let min_m = VehicleLimits::sam().min_hold_radius_m;
+        let err = convert(&spec(
+            "r",
+            vec![("sk", station(1.0, 20, 0.0, ZUnits::DEPTH))],
+        ))
+        .unwrap_err();
+        assert_eq!(
+            err,
+            PlanError::StationRadius {
+                id: "sk".into(),
+                radius_m: 1.0,
+                min_m
+            }
+        );
+        assert!(err.to_string().contains("station radius 1 m"), "{err}");
+        assert!(matches!(
+            convert(&spec(
+                "n",
+                vec![("sk", station(f32::NAN, 20, 0.0, ZUnits::DEPTH))]
+            )),
+            Err(PlanError::BadValue { what: "radius", .. })
+        ));
+        assert!(matches!(
+            convert(&spec(
+                "a",
+                vec![("sk", station(10.0, 20, 3.0, ZUnits::ALTITUDE))]
+            )),
+            Err(PlanError::ZUnits { units: 2, .. })
+        ));
     }
 
     #[test]

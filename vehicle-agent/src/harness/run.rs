@@ -104,6 +104,7 @@ pub fn waypoint_plan(scenario: &Scenario, id: &str, points: &[(f64, f64, f64)]) 
                         depth_m,
                         speed_mps: LINE_SPEED_MPS,
                         sensors: vec![],
+                        hold: None,
                     }
                 })
                 .collect(),

@@ -14,6 +14,14 @@ pub const SAM_MIN_SPEED_MPS: f64 = 0.3;
 pub const DEFAULT_MAX_WAYPOINTS: usize = 500;
 /// Sensors SAM can switch per leg.
 pub const SAM_SENSORS: [&str; 2] = ["sidescan", "camera"];
+/// Smallest station-keeping radius: the widest arrival tolerance a Kelpie vehicle flies with
+/// (SAM's default 5 m waypoint tolerance, also the autonomy's arrival distance). A smaller circle
+/// would count the vehicle as drifted off station the moment it arrives.
+pub const MIN_HOLD_RADIUS_M: f64 = 5.0;
+/// Largest station-keeping radius: beyond this the vehicle is not holding station but wandering.
+pub const MAX_HOLD_RADIUS_M: f64 = 1_000.0;
+/// Longest timed hold: Neptus's `duration` is a u16 of seconds (IMC StationKeeping).
+pub const MAX_HOLD_DURATION_S: f64 = 65_535.0;
 
 /// The vehicle's limits a plan must respect.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,6 +32,8 @@ pub struct VehicleLimits {
     pub max_waypoints: usize,
     /// Sensor names a waypoint may ask for.
     pub sensors: Vec<String>,
+    /// Smallest station-keeping radius; at least the arrival tolerance the vehicle flies with.
+    pub min_hold_radius_m: f64,
 }
 
 impl VehicleLimits {
@@ -35,6 +45,7 @@ impl VehicleLimits {
             min_speed_mps: SAM_MIN_SPEED_MPS,
             max_waypoints: DEFAULT_MAX_WAYPOINTS,
             sensors: SAM_SENSORS.iter().map(|s| s.to_string()).collect(),
+            min_hold_radius_m: MIN_HOLD_RADIUS_M,
         }
     }
 }

@@ -2,10 +2,12 @@
 //! The same function answers the gateway's 422 before sending and the vehicle's own check; it
 //! never changes a plan and never panics on any input.
 
-use protocol::{FarmPrior, InspectionPlan, MissionPlan, PlanBody, Waypoint};
+use protocol::{FarmPrior, InspectionPlan, MissionPlan, PlanBody, StationHold, Waypoint};
 use thiserror::Error;
 
-use super::limits::{Containment, OperatingArea, VehicleLimits};
+use super::limits::{
+    Containment, OperatingArea, VehicleLimits, MAX_HOLD_DURATION_S, MAX_HOLD_RADIUS_M,
+};
 
 /// Longest plan id, in characters: enough for a UUID plus a human prefix, short enough to show.
 pub const MAX_PLAN_ID_CHARS: usize = 64;
@@ -56,6 +58,8 @@ pub enum PlanProblem {
     },
     #[error("empty")]
     Empty,
+    #[error("{value:?} s is not a positive duration (omit duration_s to hold until stopped)")]
+    NotPositiveDuration { value: f64 },
     #[error("{count} exceeds the limit of {limit}")]
     TooMany { count: usize, limit: usize },
     #[error("{count} is below the minimum of {min}")]
@@ -202,6 +206,58 @@ fn check_waypoints(
         check_depth(&format!("{path}.depth_m"), waypoint.depth_m, limits)?;
         check_speed(&format!("{path}.speed_mps"), waypoint.speed_mps, limits)?;
         check_sensors(&path, &waypoint.sensors, limits)?;
+        if let Some(hold) = &waypoint.hold {
+            check_hold(&format!("{path}.hold"), hold, limits)?;
+        }
+    }
+    Ok(())
+}
+
+/// A hold lasts a positive, finite time (or until stopped) within a radius the vehicle can
+/// tell from arriving.
+fn check_hold(path: &str, hold: &StationHold, limits: &VehicleLimits) -> Result<(), PlanError> {
+    if let Some(duration_s) = hold.duration_s {
+        let field = format!("{path}.duration_s");
+        check_finite(&field, duration_s)?;
+        if duration_s <= 0.0 {
+            return Err(PlanError::new(
+                field,
+                PlanProblem::NotPositiveDuration { value: duration_s },
+            ));
+        }
+        if duration_s > MAX_HOLD_DURATION_S {
+            return Err(PlanError::new(
+                field,
+                PlanProblem::OutOfRange {
+                    value: duration_s,
+                    min: 0.0,
+                    max: MAX_HOLD_DURATION_S,
+                    unit: "s",
+                },
+            ));
+        }
+    }
+    let field = format!("{path}.radius_m");
+    check_finite(&field, hold.radius_m)?;
+    if hold.radius_m < limits.min_hold_radius_m {
+        return Err(PlanError::new(
+            field,
+            PlanProblem::BelowVehicleLimit {
+                value: hold.radius_m,
+                limit: limits.min_hold_radius_m,
+                unit: "m (the arrival tolerance)",
+            },
+        ));
+    }
+    if hold.radius_m > MAX_HOLD_RADIUS_M {
+        return Err(PlanError::new(
+            field,
+            PlanProblem::ExceedsVehicleLimit {
+                value: hold.radius_m,
+                limit: MAX_HOLD_RADIUS_M,
+                unit: "m",
+            },
+        ));
     }
     Ok(())
 }
