@@ -1,5 +1,5 @@
 //! The gateway's durable state in SQLite: every accepted mission revision, the operator audit
-//! trail, downsampled vehicle tracks and the farm map of each visit.
+//! trail, downsampled vehicle tracks, the farm map of each visit and each vehicle's Neptus PlanDB.
 //!
 //! WAL journal so a kill -9 loses at most the transaction in flight; schema migrations keyed on
 //! `PRAGMA user_version`, applied in order at open.
@@ -57,6 +57,24 @@ const MIGRATIONS: &[&str] = &[
         map TEXT NOT NULL
      );
      CREATE UNIQUE INDEX farm_maps_visit ON farm_maps(vehicle_id, plan_id, revision);",
+    // 2: the Neptus PlanDB of each vehicle (the plans a console uploaded, as it sent them) and
+    // the database's last change, which DEL and CLEAR move too.
+    "CREATE TABLE neptus_plans (
+        vehicle_id TEXT NOT NULL,
+        plan_id TEXT NOT NULL,
+        spec BLOB NOT NULL,
+        md5 BLOB NOT NULL,
+        change_time REAL NOT NULL,
+        change_sid INTEGER NOT NULL,
+        change_sname TEXT NOT NULL,
+        PRIMARY KEY (vehicle_id, plan_id)
+     );
+     CREATE TABLE neptus_plan_db (
+        vehicle_id TEXT PRIMARY KEY,
+        change_time REAL NOT NULL,
+        change_sid INTEGER NOT NULL,
+        change_sname TEXT NOT NULL
+     );",
 ];
 
 /// Why the store failed.
@@ -122,6 +140,32 @@ pub struct FarmMapVisit {
     pub revision: Option<i64>,
     pub time_unix_s: f64,
     pub map: serde_json::Value,
+}
+
+/// Who changed a vehicle's Neptus PlanDB, and when (IMC's change_time, change_sid, change_sname).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanDbChange {
+    pub time_unix_s: f64,
+    /// IMC address of the console.
+    pub sid: u16,
+    pub sname: String,
+}
+
+/// One plan of a vehicle's Neptus PlanDB as stored: the PlanSpecification's payload bytes as IMC
+/// encodes them (little-endian fields, what Neptus hashes), their MD5, and who set it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NeptusPlanRecord {
+    pub plan_id: String,
+    pub spec: Vec<u8>,
+    pub md5: Vec<u8>,
+    pub change: PlanDbChange,
+}
+
+/// A vehicle's stored Neptus PlanDB: its plans in plan_id order and its last change, if any.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NeptusPlanDb {
+    pub plans: Vec<NeptusPlanRecord>,
+    pub change: Option<PlanDbChange>,
 }
 
 /// The database, behind a mutex (SQLite serialises writers anyway; every call is short).
@@ -304,6 +348,102 @@ impl Store {
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
 
+    /// Store (or replace) one plan of `vehicle`'s Neptus PlanDB; the database's change is the plan's.
+    pub fn put_neptus_plan(
+        &self,
+        vehicle: &str,
+        plan: &NeptusPlanRecord,
+    ) -> Result<(), StoreError> {
+        let conn = self.lock();
+        let tx = conn.unchecked_transaction()?;
+        let c = &plan.change;
+        tx.execute(
+            "INSERT INTO neptus_plans (vehicle_id, plan_id, spec, md5, change_time, change_sid, change_sname)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)
+             ON CONFLICT(vehicle_id, plan_id) DO UPDATE SET spec = excluded.spec, md5 = excluded.md5,
+             change_time = excluded.change_time, change_sid = excluded.change_sid, change_sname = excluded.change_sname",
+            params![vehicle, plan.plan_id, plan.spec, plan.md5, c.time_unix_s, c.sid, c.sname],
+        )?;
+        set_plan_db_change(&tx, vehicle, c)?;
+        tx.commit()?;
+        Ok(())
+    }
+
+    /// Remove one plan of `vehicle`'s Neptus PlanDB; whether it was there (the change is
+    /// recorded only then).
+    pub fn delete_neptus_plan(
+        &self,
+        vehicle: &str,
+        plan_id: &str,
+        change: &PlanDbChange,
+    ) -> Result<bool, StoreError> {
+        let conn = self.lock();
+        let tx = conn.unchecked_transaction()?;
+        let removed = tx.execute(
+            "DELETE FROM neptus_plans WHERE vehicle_id = ?1 AND plan_id = ?2",
+            params![vehicle, plan_id],
+        )? > 0;
+        if removed {
+            set_plan_db_change(&tx, vehicle, change)?;
+        }
+        tx.commit()?;
+        Ok(removed)
+    }
+
+    /// Remove every plan of `vehicle`'s Neptus PlanDB.
+    pub fn clear_neptus_plans(
+        &self,
+        vehicle: &str,
+        change: &PlanDbChange,
+    ) -> Result<(), StoreError> {
+        let conn = self.lock();
+        let tx = conn.unchecked_transaction()?;
+        tx.execute(
+            "DELETE FROM neptus_plans WHERE vehicle_id = ?1",
+            params![vehicle],
+        )?;
+        set_plan_db_change(&tx, vehicle, change)?;
+        tx.commit()?;
+        Ok(())
+    }
+
+    /// `vehicle`'s Neptus PlanDB as stored.
+    pub fn neptus_plans(&self, vehicle: &str) -> Result<NeptusPlanDb, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare(
+            "SELECT plan_id, spec, md5, change_time, change_sid, change_sname FROM neptus_plans
+             WHERE vehicle_id = ?1 ORDER BY plan_id",
+        )?;
+        let plans = stmt
+            .query_map(params![vehicle], |r| {
+                Ok(NeptusPlanRecord {
+                    plan_id: r.get(0)?,
+                    spec: r.get(1)?,
+                    md5: r.get(2)?,
+                    change: PlanDbChange {
+                        time_unix_s: r.get(3)?,
+                        sid: r.get(4)?,
+                        sname: r.get(5)?,
+                    },
+                })
+            })?
+            .collect::<Result<Vec<_>, _>>()?;
+        let change = conn
+            .query_row(
+                "SELECT change_time, change_sid, change_sname FROM neptus_plan_db WHERE vehicle_id = ?1",
+                params![vehicle],
+                |r| {
+                    Ok(PlanDbChange {
+                        time_unix_s: r.get(0)?,
+                        sid: r.get(1)?,
+                        sname: r.get(2)?,
+                    })
+                },
+            )
+            .optional()?;
+        Ok(NeptusPlanDb { plans, change })
+    }
+
     /// Ids of every vehicle the store has heard of.
     pub fn known_vehicles(&self) -> Result<Vec<String>, StoreError> {
         let conn = self.lock();
@@ -314,6 +454,20 @@ impl Store {
         let rows = stmt.query_map([], |r| r.get(0))?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
+}
+
+fn set_plan_db_change(
+    conn: &Connection,
+    vehicle: &str,
+    change: &PlanDbChange,
+) -> Result<(), StoreError> {
+    conn.execute(
+        "INSERT INTO neptus_plan_db (vehicle_id, change_time, change_sid, change_sname) VALUES (?1, ?2, ?3, ?4)
+         ON CONFLICT(vehicle_id) DO UPDATE SET change_time = excluded.change_time,
+         change_sid = excluded.change_sid, change_sname = excluded.change_sname",
+        params![vehicle, change.time_unix_s, change.sid, change.sname],
+    )?;
+    Ok(())
 }
 
 fn migrate(conn: &Connection) -> Result<(), StoreError> {
@@ -422,6 +576,110 @@ mod tests {
         assert_eq!(
             store.known_vehicles().expect("known"),
             vec!["a".to_string()]
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn change(t: f64) -> PlanDbChange {
+        PlanDbChange {
+            time_unix_s: t,
+            sid: 0x4001,
+            sname: "ccu-1".into(),
+        }
+    }
+
+    fn neptus_plan(id: &str, byte: u8, t: f64) -> NeptusPlanRecord {
+        NeptusPlanRecord {
+            plan_id: id.into(),
+            spec: vec![byte; 40],
+            md5: vec![byte; 16],
+            change: change(t),
+        }
+    }
+
+    #[test]
+    fn neptus_plans_are_kept_per_vehicle_replaced_deleted_and_cleared() {
+        let store = Store::in_memory().expect("store");
+        assert_eq!(
+            store.neptus_plans("a").expect("db"),
+            NeptusPlanDb::default()
+        );
+        store
+            .put_neptus_plan("a", &neptus_plan("p2", 2, 1.0))
+            .expect("put");
+        store
+            .put_neptus_plan("a", &neptus_plan("p1", 1, 2.0))
+            .expect("put");
+        store
+            .put_neptus_plan("b", &neptus_plan("p1", 9, 3.0))
+            .expect("put");
+        store
+            .put_neptus_plan("a", &neptus_plan("p2", 3, 4.0))
+            .expect("replace");
+        let a = store.neptus_plans("a").expect("db");
+        assert_eq!(
+            a.plans
+                .iter()
+                .map(|p| p.plan_id.as_str())
+                .collect::<Vec<_>>(),
+            ["p1", "p2"]
+        );
+        assert_eq!(a.plans[1], neptus_plan("p2", 3, 4.0));
+        assert_eq!(a.change, Some(change(4.0)));
+        assert!(!store
+            .delete_neptus_plan("a", "nope", &change(5.0))
+            .expect("del"));
+        assert_eq!(
+            store.neptus_plans("a").expect("db").change,
+            Some(change(4.0))
+        );
+        assert!(store
+            .delete_neptus_plan("a", "p1", &change(6.0))
+            .expect("del"));
+        let a = store.neptus_plans("a").expect("db");
+        assert_eq!((a.plans.len(), a.change), (1, Some(change(6.0))));
+        store.clear_neptus_plans("a", &change(7.0)).expect("clear");
+        let a = store.neptus_plans("a").expect("db");
+        assert!(a.plans.is_empty());
+        assert_eq!(a.change, Some(change(7.0)));
+        assert_eq!(
+            store.neptus_plans("b").expect("db").plans.len(),
+            1,
+            "b untouched"
+        );
+    }
+
+    #[test]
+    fn a_version_1_database_gains_the_plan_db_and_keeps_its_data() {
+        let dir = std::env::temp_dir().join(format!("kelpie-store-v1-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join(DB_FILE);
+        {
+            let conn = Connection::open(&path).expect("db");
+            conn.execute_batch(MIGRATIONS[0]).expect("v1 schema");
+            conn.pragma_update(None, "user_version", 1).expect("pragma");
+            conn.execute(
+                "INSERT INTO tracks (vehicle_id, time_unix_s, lat, lon, depth_m) VALUES ('a', 1, 58, 11, 2)",
+                [],
+            )
+            .expect("old row");
+        }
+        let store = Store::open(&path).expect("migrates");
+        let version: i64 = store
+            .lock()
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .expect("version");
+        assert_eq!(version, MIGRATIONS.len() as i64);
+        assert_eq!(store.track("a", 0.0).expect("track").len(), 1);
+        store
+            .put_neptus_plan("a", &neptus_plan("p", 1, 1.0))
+            .expect("put");
+        drop(store);
+        let store = Store::open(&path).expect("reopen");
+        assert_eq!(
+            store.neptus_plans("a").expect("db").plans,
+            vec![neptus_plan("p", 1, 1.0)]
         );
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -20,8 +20,9 @@ use vehicle_agent::logbook::{plan_control_state, plan_point_label};
 
 use super::features::map_events;
 use super::plan::{convert, single_maneuver_plan, ConvertedPlan};
-use super::plandb::PlanDb;
+use super::plandb::{PlanDb, PlanDbWrite, RestoreError};
 use crate::fleet::VehicleView;
+use crate::store::NeptusPlanDb;
 
 /// Announce period (imc.md: about every 10 s).
 pub const ANNOUNCE_PERIOD_S: f64 = 10.0;
@@ -74,6 +75,8 @@ pub enum Output {
         ticket: u64,
         request: VehicleRequest,
     },
+    /// Make this change of the plan database durable (the shell's store), in order.
+    Persist(PlanDbWrite),
 }
 
 /// A request for the vehicle's queryables.
@@ -259,6 +262,14 @@ impl VehicleBridge {
             last_outcome: PlanOutcome::NONE,
             stats: BridgeStats::default(),
         }
+    }
+
+    /// Take the plan database as it was stored (at start, before any console is heard);
+    /// the plans that could not be restored are left out and returned with the reason.
+    pub fn restore_plans(&mut self, stored: &NeptusPlanDb) -> Vec<RestoreError> {
+        let (plans, errors) = PlanDb::restore(stored);
+        self.plans = plans;
+        errors
     }
 
     /// The bridge's configuration.
@@ -551,6 +562,7 @@ impl VehicleBridge {
                 &format!("PlanDB op {} is not supported", other.0),
             ),
         };
+        out.extend(self.plans.take_writes().into_iter().map(Output::Persist));
         self.send_to_peer(out, peer, ENTITY_PLAN, t_s, reply);
     }
 
@@ -1030,7 +1042,13 @@ impl VehicleBridge {
         }
         if state.state == PlanState::EXECUTING {
             let point = status.current.as_ref().or(status.paused_at.as_ref());
-            let neptus = self.started.get(&state.plan_id);
+            // A plan started before a gateway restart is named from the stored plan it matches.
+            let neptus = self.started.get(&state.plan_id).or_else(|| {
+                self.plans
+                    .get(&state.plan_id)
+                    .map(|p| &p.converted)
+                    .filter(|c| status.hash.as_deref() == Some(c.plan.content_hash().as_str()))
+            });
             match (point, neptus) {
                 (Some(PlanPoint::Waypoint { leg, .. }), Some(plan)) => {
                     if let Some((id, kind)) = plan.maneuver_of_leg(*leg) {

@@ -654,3 +654,131 @@ fn an_offline_vehicle_falls_silent_and_packets_for_others_are_not_ours() {
     b.handle_datagram(&encode(&other).unwrap(), console_addr(), T0);
     assert_eq!(b.stats().misaddressed, 1);
 }
+
+/// Apply every Persist output to `store`, as the shell does; the other outputs are returned.
+fn persist_all(store: &crate::store::Store, out: Vec<Output>) -> Vec<Output> {
+    out.into_iter()
+        .filter(|o| match o {
+            Output::Persist(w) => {
+                super::shell::persist(store, "sim-1", w).expect("stored");
+                false
+            }
+            _ => true,
+        })
+        .collect()
+}
+
+fn restarted(store: &crate::store::Store) -> VehicleBridge {
+    let config = bridge().config().clone();
+    let mut b = super::shell::bridge_from_store(config, Some(store));
+    b.update_vehicle(Some(view(VehicleMode::Idle, None)), None);
+    b
+}
+
+#[test]
+fn the_plan_database_survives_a_restart_with_the_same_md5s_and_del_clear_persist() {
+    let dir = std::env::temp_dir().join(format!("kelpie-neptus-db-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join(crate::store::DB_FILE);
+    let store = crate::store::Store::open(&path).expect("store");
+    let mut b = bridge();
+    heartbeat(&mut b, T0);
+    let held = spec(
+        "held",
+        vec![
+            ("go", goto(58.2505, 11.45, 2.0)),
+            (
+                "sk",
+                Maneuver::StationKeeping(StationKeeping {
+                    lat: 58.251_f64.to_radians(),
+                    lon: 11.45_f64.to_radians(),
+                    z: 0.0,
+                    z_units: ZUnits::DEPTH,
+                    radius: 10.0,
+                    duration: 20,
+                    speed: 1.0,
+                    speed_units: SpeedUnits::METERS_PS,
+                    custom: String::new(),
+                }),
+            ),
+        ],
+    );
+    for (id, s) in [(21, two_gotos()), (22, held.clone())] {
+        let out = b.handle_datagram(
+            &from_console(plan_db(
+                PlanDbOp::SET,
+                id,
+                &s.plan_id,
+                Some(s.clone().into()),
+            )),
+            console_addr(),
+            T0 + 1.0,
+        );
+        let rest = persist_all(&store, out);
+        assert_eq!(only_reply(&rest, db_reply).r#type, RequestType::SUCCESS);
+    }
+    let state_before = b.plans().state();
+    drop(b);
+    drop(store);
+
+    let store = crate::store::Store::open(&path).expect("reopened");
+    let mut b = restarted(&store);
+    heartbeat(&mut b, T0 + 100.0);
+    let info = only_reply(
+        &b.handle_datagram(
+            &from_console(plan_db(PlanDbOp::GET_INFO, 23, "held", None)),
+            console_addr(),
+            T0 + 100.0,
+        ),
+        db_reply,
+    );
+    assert_eq!(info.r#type, RequestType::SUCCESS);
+    let Some(Message::PlanDBInformation(i)) = info.arg.as_deref() else {
+        panic!("no PlanDBInformation: {info:?}")
+    };
+    assert_eq!(
+        i.md5,
+        plan_md5(&held).unwrap().to_vec(),
+        "Neptus sees it synchronized"
+    );
+    let state = only_reply(
+        &b.handle_datagram(
+            &from_console(plan_db(PlanDbOp::GET_STATE, 24, "", None)),
+            console_addr(),
+            T0 + 100.0,
+        ),
+        db_reply,
+    );
+    let Some(Message::PlanDBState(s)) = state.arg.as_deref() else {
+        panic!("no PlanDBState")
+    };
+    assert_eq!(*s, state_before, "same plans, md5 and last change");
+    let got = only_reply(
+        &b.handle_datagram(
+            &from_console(plan_db(PlanDbOp::GET, 25, "held", None)),
+            console_addr(),
+            T0 + 100.0,
+        ),
+        db_reply,
+    );
+    assert_eq!(got.arg.as_deref(), Some(&Message::PlanSpecification(held)));
+
+    let out = b.handle_datagram(
+        &from_console(plan_db(PlanDbOp::DEL, 26, "two-gotos", None)),
+        console_addr(),
+        T0 + 101.0,
+    );
+    persist_all(&store, out);
+    assert_eq!(restarted(&store).plans().len(), 1, "DEL is stored");
+    let out = b.handle_datagram(
+        &from_console(plan_db(PlanDbOp::CLEAR, 27, "", None)),
+        console_addr(),
+        T0 + 102.0,
+    );
+    persist_all(&store, out);
+    let cleared = restarted(&store);
+    assert!(cleared.plans().is_empty(), "CLEAR is stored");
+    assert_eq!(cleared.plans().state().change_time, T0 + 102.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}

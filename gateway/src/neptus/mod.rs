@@ -20,7 +20,7 @@ use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 pub use self::core::{
     BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest,
 };
-pub use self::shell::start;
+pub use self::shell::{start, start_with_store};
 
 /// Neptus's multicast discovery group (imc.md).
 pub const MULTICAST_GROUP: Ipv4Addr = Ipv4Addr::new(224, 0, 75, 69);

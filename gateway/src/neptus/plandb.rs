@@ -1,12 +1,17 @@
 //! One vehicle's plan database as Neptus sees it: PlanSpecifications by plan_id with the summaries
-//! and MD5s Neptus checks (imc.md "Plan sync"). In memory, plain data; no IO.
+//! and MD5s Neptus checks (imc.md "Plan sync"). Plain data, no IO: every change is also queued
+//! as a [`PlanDbWrite`] for the shell to make durable, and [`PlanDb::restore`] rebuilds it.
 
 use std::collections::btree_map::Entry;
 use std::collections::BTreeMap;
 
-use imc::{plan_db_state, plan_info, PlanDBInformation, PlanDBState, PlanSpecification};
+use imc::{
+    decode_payload, payload_bytes, plan_db_state, plan_info, ByteOrder, Message, MessageType,
+    PlanDBInformation, PlanDBState, PlanSpecification,
+};
 
 use super::plan::{convert, ConvertedPlan, PlanError};
+use crate::store::{NeptusPlanDb, NeptusPlanRecord, PlanDbChange};
 
 /// Why a plan cannot be stored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -19,6 +24,33 @@ pub enum StoreError {
     TooLarge(String),
     #[error("{0}")]
     NotConvertible(#[from] PlanError),
+}
+
+/// Why a stored plan could not be restored (it is left out of the database).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RestoreError {
+    #[error("stored plan {plan_id:?}: not a PlanSpecification ({why})")]
+    Undecodable { plan_id: String, why: String },
+    #[error("stored plan {plan_id:?}: the specification is plan {found:?}")]
+    IdMismatch { plan_id: String, found: String },
+    #[error("stored plan {plan_id:?}: its MD5 does not match its bytes")]
+    Md5Mismatch { plan_id: String },
+    #[error("stored plan {plan_id:?}: {why}")]
+    Unusable { plan_id: String, why: String },
+}
+
+/// A change to make durable, in the order the database made them.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanDbWrite {
+    /// Store or replace this plan.
+    Set(NeptusPlanRecord),
+    /// Remove `plan_id`.
+    Delete {
+        plan_id: String,
+        change: PlanDbChange,
+    },
+    /// Remove every plan.
+    Clear(PlanDbChange),
 }
 
 /// A stored plan: what Neptus sent, its summary, and the Kelpie plan it becomes.
@@ -36,6 +68,8 @@ pub struct PlanDb {
     change_time: f64,
     change_sid: u16,
     change_sname: String,
+    /// Changes not yet taken by the shell.
+    writes: Vec<PlanDbWrite>,
 }
 
 impl PlanDb {
@@ -61,7 +95,15 @@ impl PlanDb {
         let converted = convert(&spec)?;
         let info =
             plan_info(&spec, t_s, sid, sname).map_err(|e| StoreError::TooLarge(e.to_string()))?;
+        let bytes = payload_bytes(&Message::PlanSpecification(spec.clone()))
+            .map_err(|e| StoreError::TooLarge(e.to_string()))?;
         self.touch(t_s, sid, sname);
+        self.writes.push(PlanDbWrite::Set(NeptusPlanRecord {
+            plan_id: plan_id.to_string(),
+            spec: bytes,
+            md5: info.md5.clone(),
+            change: self.change(),
+        }));
         let stored = StoredPlan {
             spec,
             info,
@@ -82,6 +124,43 @@ impl PlanDb {
         self.change_sname = sname.to_string();
     }
 
+    fn change(&self) -> PlanDbChange {
+        PlanDbChange {
+            time_unix_s: self.change_time,
+            sid: self.change_sid,
+            sname: self.change_sname.clone(),
+        }
+    }
+
+    /// The changes made since the last call, oldest first, for the shell to store.
+    pub fn take_writes(&mut self) -> Vec<PlanDbWrite> {
+        std::mem::take(&mut self.writes)
+    }
+
+    /// The database as it was stored: every plan that still decodes, converts and matches its
+    /// MD5 (the others are left out, each with the reason), and the last change.
+    pub fn restore(stored: &NeptusPlanDb) -> (Self, Vec<RestoreError>) {
+        let mut db = PlanDb::default();
+        let mut errors = Vec::new();
+        for record in &stored.plans {
+            match restore_plan(record) {
+                Ok(plan) => {
+                    db.plans.insert(record.plan_id.clone(), plan);
+                }
+                Err(e) => errors.push(e),
+            }
+        }
+        let latest = stored
+            .plans
+            .iter()
+            .map(|p| &p.change)
+            .max_by(|a, b| a.time_unix_s.total_cmp(&b.time_unix_s));
+        if let Some(change) = stored.change.as_ref().or(latest) {
+            db.touch(change.time_unix_s, change.sid, &change.sname);
+        }
+        (db, errors)
+    }
+
     /// The plan stored as `plan_id`.
     pub fn get(&self, plan_id: &str) -> Option<&StoredPlan> {
         self.plans.get(plan_id)
@@ -92,6 +171,10 @@ impl PlanDb {
         let removed = self.plans.remove(plan_id).is_some();
         if removed {
             self.touch(t_s, sid, sname);
+            self.writes.push(PlanDbWrite::Delete {
+                plan_id: plan_id.to_string(),
+                change: self.change(),
+            });
         }
         removed
     }
@@ -100,6 +183,7 @@ impl PlanDb {
     pub fn clear(&mut self, t_s: f64, sid: u16, sname: &str) {
         self.plans.clear();
         self.touch(t_s, sid, sname);
+        self.writes.push(PlanDbWrite::Clear(self.change()));
     }
 
     /// Number of plans.
@@ -122,6 +206,50 @@ impl PlanDb {
             &self.change_sname,
         )
     }
+}
+
+/// One stored plan back from its bytes, checked against its id and MD5.
+fn restore_plan(record: &NeptusPlanRecord) -> Result<StoredPlan, RestoreError> {
+    let plan_id = record.plan_id.clone();
+    let spec = match decode_payload(PlanSpecification::ID, &record.spec, ByteOrder::Little) {
+        Ok(Message::PlanSpecification(spec)) => spec,
+        Ok(other) => {
+            return Err(RestoreError::Undecodable {
+                plan_id,
+                why: format!("decoded as {}", other.name()),
+            })
+        }
+        Err(e) => {
+            return Err(RestoreError::Undecodable {
+                plan_id,
+                why: e.to_string(),
+            })
+        }
+    };
+    if spec.plan_id != plan_id {
+        return Err(RestoreError::IdMismatch {
+            plan_id,
+            found: spec.plan_id,
+        });
+    }
+    let c = &record.change;
+    let info =
+        plan_info(&spec, c.time_unix_s, c.sid, &c.sname).map_err(|e| RestoreError::Unusable {
+            plan_id: plan_id.clone(),
+            why: e.to_string(),
+        })?;
+    if info.md5 != record.md5 {
+        return Err(RestoreError::Md5Mismatch { plan_id });
+    }
+    let converted = convert(&spec).map_err(|e| RestoreError::Unusable {
+        plan_id: plan_id.clone(),
+        why: e.to_string(),
+    })?;
+    Ok(StoredPlan {
+        spec,
+        info,
+        converted,
+    })
 }
 
 #[cfg(test)]
@@ -168,5 +296,125 @@ mod tests {
         db.clear(4.0, 0x4001, "ccu");
         assert!(db.is_empty());
         assert_eq!(db.state().plan_count, 0);
+    }
+
+    /// What a store holding every write of `db` would give back.
+    fn stored_after(writes: &[PlanDbWrite]) -> NeptusPlanDb {
+        let mut plans: BTreeMap<String, NeptusPlanRecord> = BTreeMap::new();
+        let mut change = None;
+        for w in writes {
+            match w {
+                PlanDbWrite::Set(r) => {
+                    change = Some(r.change.clone());
+                    plans.insert(r.plan_id.clone(), r.clone());
+                }
+                PlanDbWrite::Delete { plan_id, change: c } => {
+                    plans.remove(plan_id);
+                    change = Some(c.clone());
+                }
+                PlanDbWrite::Clear(c) => {
+                    plans.clear();
+                    change = Some(c.clone());
+                }
+            }
+        }
+        NeptusPlanDb {
+            plans: plans.into_values().collect(),
+            change,
+        }
+    }
+
+    #[test]
+    fn every_change_is_queued_and_restoring_gives_the_same_state_and_md5s() {
+        let mut db = PlanDb::default();
+        let a = spec("a", vec![("1", goto(58.0, 11.0, 2.0))]);
+        let b = spec("b", vec![("1", goto(58.1, 11.0, 2.0))]);
+        db.set("a", a.clone(), 1.0, 0x4001, "ccu").unwrap();
+        db.set("b", b, 2.0, 0x4002, "other").unwrap();
+        db.set(
+            "c",
+            spec("c", vec![("1", goto(58.2, 11.0, 2.0))]),
+            3.0,
+            0x4001,
+            "ccu",
+        )
+        .unwrap();
+        assert!(db.delete("c", 4.0, 0x4002, "other"));
+        let writes = db.take_writes();
+        assert_eq!(writes.len(), 4);
+        assert!(db.take_writes().is_empty(), "taken once");
+        let (restored, errors) = PlanDb::restore(&stored_after(&writes));
+        assert!(errors.is_empty(), "{errors:?}");
+        assert_eq!(
+            restored.state(),
+            db.state(),
+            "same plans, md5s and last change"
+        );
+        assert_eq!(restored.get("a").unwrap().spec, a);
+        assert_eq!(
+            restored.get("a").unwrap().converted,
+            db.get("a").unwrap().converted
+        );
+        db.clear(5.0, 0x4001, "ccu");
+        let mut all = writes;
+        all.extend(db.take_writes());
+        let (cleared, _) = PlanDb::restore(&stored_after(&all));
+        assert!(cleared.is_empty());
+        assert_eq!(cleared.state().change_time, 5.0);
+    }
+
+    #[test]
+    fn stored_plans_that_do_not_decode_or_match_their_md5_are_left_out_with_the_reason() {
+        let mut db = PlanDb::default();
+        db.set(
+            "a",
+            spec("a", vec![("1", goto(58.0, 11.0, 2.0))]),
+            1.0,
+            1,
+            "ccu",
+        )
+        .unwrap();
+        db.set(
+            "b",
+            spec("b", vec![("1", goto(58.1, 11.0, 2.0))]),
+            2.0,
+            1,
+            "ccu",
+        )
+        .unwrap();
+        let mut stored = stored_after(&db.take_writes());
+        stored.plans[0].md5[0] ^= 0xFF;
+        stored.plans[1].spec.truncate(5);
+        let mut renamed = stored.plans[1].clone();
+        renamed.plan_id = "c".into();
+        stored.plans.push(renamed);
+        let (restored, errors) = PlanDb::restore(&stored);
+        assert!(restored.is_empty());
+        assert!(
+            matches!(errors[0], RestoreError::Md5Mismatch { .. }),
+            "{errors:?}"
+        );
+        assert!(
+            matches!(errors[1], RestoreError::Undecodable { .. }),
+            "{errors:?}"
+        );
+        assert_eq!(errors.len(), 3);
+        let mut good = stored_after(&[]);
+        let mut other = PlanDb::default();
+        other
+            .set(
+                "a",
+                spec("a", vec![("1", goto(58.0, 11.0, 2.0))]),
+                1.0,
+                1,
+                "ccu",
+            )
+            .unwrap();
+        good.plans = stored_after(&other.take_writes()).plans;
+        good.plans[0].plan_id = "z".into();
+        assert!(matches!(
+            PlanDb::restore(&good).1[..],
+            [RestoreError::IdMismatch { .. }]
+        ));
     }
 }

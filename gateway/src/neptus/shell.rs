@@ -1,5 +1,6 @@
-//! The bridge's imperative shell: one UDP socket and one task per vehicle, the clock, and the
-//! Zenoh queries the core asks for. All decisions are the core's (`core::VehicleBridge`).
+//! The bridge's imperative shell: one UDP socket and one task per vehicle, the clock, the Zenoh
+//! queries the core asks for, and the store its plan database is kept in. All decisions are the
+//! core's (`core::VehicleBridge`).
 
 use std::collections::BTreeSet;
 use std::net::SocketAddr;
@@ -13,9 +14,11 @@ use zenoh::Session;
 
 use super::addresses::AddressBook;
 use super::core::{BridgeConfig, Output, VehicleAnswer, VehicleBridge};
+use super::plandb::PlanDbWrite;
 use super::vehicle_client::carry_out;
 use super::NeptusArgs;
 use crate::fleet::Fleet;
+use crate::store::{Store, StoreError};
 
 /// How often the core is ticked (its periods are 0.25 s and longer).
 const TICK_PERIOD: Duration = Duration::from_millis(50);
@@ -35,13 +38,27 @@ fn now_unix_s() -> f64 {
         .unwrap_or(0.0)
 }
 
-/// Start the bridge: every vehicle the fleet registry knows (now or later) gets its own IMC
-/// system. Runs until `stop` turns true.
+/// Start the bridge with its plan databases in memory only (lost when the gateway stops); the
+/// gateway keeps them in its store through [`start_with_store`].
 pub async fn start(
     args: NeptusArgs,
     fleet: Arc<Fleet>,
     session: Session,
     gateway_name: String,
+    stop: watch::Receiver<bool>,
+) -> anyhow::Result<JoinHandle<()>> {
+    start_with_store(args, fleet, session, gateway_name, None, stop).await
+}
+
+/// Start the bridge: every vehicle the fleet registry knows (now or later) gets its own IMC
+/// system, its plan database loaded from `store` and every change written back to it. Runs
+/// until `stop` turns true.
+pub async fn start_with_store(
+    args: NeptusArgs,
+    fleet: Arc<Fleet>,
+    session: Session,
+    gateway_name: String,
+    store: Option<Arc<Store>>,
     stop: watch::Receiver<bool>,
 ) -> anyhow::Result<JoinHandle<()>> {
     let targets = args.announce_targets();
@@ -57,8 +74,41 @@ pub async fn start(
         fleet,
         session,
         gateway_name,
+        store,
         stop,
     )))
+}
+
+/// Write one change of `vehicle`'s plan database to the store.
+pub(crate) fn persist(store: &Store, vehicle: &str, write: &PlanDbWrite) -> Result<(), StoreError> {
+    match write {
+        PlanDbWrite::Set(record) => store.put_neptus_plan(vehicle, record),
+        PlanDbWrite::Delete { plan_id, change } => store
+            .delete_neptus_plan(vehicle, plan_id, change)
+            .map(|_| ()),
+        PlanDbWrite::Clear(change) => store.clear_neptus_plans(vehicle, change),
+    }
+}
+
+/// A vehicle's bridge with its plan database as `store` has it.
+pub(crate) fn bridge_from_store(config: BridgeConfig, store: Option<&Store>) -> VehicleBridge {
+    let mut bridge = VehicleBridge::new(config);
+    let Some(store) = store else {
+        return bridge;
+    };
+    let id = bridge.config().vehicle_id.clone();
+    match store.neptus_plans(&id) {
+        Ok(stored) => {
+            for e in bridge.restore_plans(&stored) {
+                tracing::warn!(vehicle = %id, "Neptus plan database: {e}");
+            }
+            if !bridge.plans().is_empty() {
+                tracing::info!(vehicle = %id, plans = bridge.plans().len(), "Neptus plan database restored");
+            }
+        }
+        Err(e) => tracing::error!(vehicle = %id, "loading the Neptus plan database: {e}"),
+    }
+    bridge
 }
 
 async fn bind(args: &NeptusArgs, taken: &BTreeSet<u16>) -> std::io::Result<UdpSocket> {
@@ -84,6 +134,7 @@ async fn supervise(
     fleet: Arc<Fleet>,
     session: Session,
     gateway_name: String,
+    store: Option<Arc<Store>>,
     mut stop: watch::Receiver<bool>,
 ) {
     let mut book = AddressBook::default();
@@ -137,10 +188,11 @@ async fn supervise(
             );
             tasks.push(tokio::spawn(serve_vehicle(
                 socket,
-                VehicleBridge::new(config),
+                bridge_from_store(config, store.as_deref()),
                 fleet.clone(),
                 session.clone(),
                 format!("neptus@{gateway_name}"),
+                store.clone(),
                 stop.clone(),
             )));
         }
@@ -156,6 +208,7 @@ async fn serve_vehicle(
     fleet: Arc<Fleet>,
     session: Session,
     issued_by: String,
+    store: Option<Arc<Store>>,
     mut stop: watch::Receiver<bool>,
 ) {
     let id = bridge.config().vehicle_id.clone();
@@ -185,6 +238,13 @@ async fn serve_vehicle(
                 Output::Send { to, bytes } => {
                     if let Err(e) = socket.send_to(&bytes, to).await {
                         tracing::debug!(vehicle = %id, %to, "IMC send: {e}");
+                    }
+                }
+                Output::Persist(write) => {
+                    if let Some(store) = &store {
+                        if let Err(e) = persist(store, &id, &write) {
+                            tracing::error!(vehicle = %id, "storing the Neptus plan database: {e}");
+                        }
                     }
                 }
                 Output::Ask { ticket, request } => {
