@@ -5,8 +5,11 @@ from its own UDP socket, and checks what Neptus relies on: the vehicle counts as
 messages in 3 s), PlanDB SET / GET_INFO (md5 of the plan's payload) / GET_STATE, PlanControl
 START (EXECUTING, EstimatedState moving toward the first Goto), pause / resume text commands,
 STOP, malformed datagrams dropped while the bridge keeps serving, and Abort (BLOCKED).
+Scenario `station` flies Goto -> StationKeeping and checks the hold; `upload` stores a plan and
+`synced` checks, without uploading, that the bridge still has it (across a gateway restart).
 
-usage: console.py --announce-base PORT --vehicles N --service-ports FIRST-LAST [--scenario full|discover]
+usage: console.py --announce-base PORT --vehicles N --service-ports FIRST-LAST
+                  [--scenario full|discover|station|upload|synced] [--plan-id ID] [--hold-s S]
 Prints one JSON object; exits 1 with {"ok": false, "error": ...} on the first failed check.
 """
 
@@ -190,6 +193,46 @@ def two_goto_plan(plan_id, lat, lon):
     return spec, (lat + north, lon)
 
 
+def offset(lat, lon, north_m, east_m):
+    m_per_rad = 6371000.0
+    return lat + north_m / m_per_rad, lon + east_m / (m_per_rad * math.cos(lat))
+
+
+def station_keeping(lat, lon, radius, duration):
+    sk = imcpy.StationKeeping()
+    sk.lat = lat
+    sk.lon = lon
+    sk.z = 0.0
+    sk.z_units = 1  # DEPTH: 0 is the surface
+    sk.radius = radius
+    sk.duration = duration
+    sk.speed = 1.5
+    sk.speed_units = 0  # m/s
+    return sk
+
+
+def station_plan(plan_id, lat, lon, radius, duration):
+    """A Goto 60 m north of the vehicle (farther than its turning circle), then StationKeeping
+    40 m north of that."""
+    spec = imcpy.PlanSpecification()
+    spec.plan_id = plan_id
+    spec.start_man_id = "1"
+    goto_at = offset(lat, lon, 60.0, 0.0)
+    station_at = offset(lat, lon, 100.0, 0.0)
+    for man_id, data in (("1", goto(goto_at[0], goto_at[1], 1.5)),
+                         ("2", station_keeping(station_at[0], station_at[1], radius, duration))):
+        pm = imcpy.PlanManeuver()
+        pm.maneuver_id = man_id
+        pm.data = data
+        spec.maneuvers.append(pm)
+    t = imcpy.PlanTransition()
+    t.source_man = "1"
+    t.dest_man = "2"
+    t.conditions = "ManeuverIsDone"
+    spec.transitions.append(t)
+    return spec, station_at
+
+
 def distance_m(lat1, lon1, lat2, lon2):
     dn = (lat2 - lat1) * 6371000.0
     de = (lon2 - lon1) * 6371000.0 * math.cos(lat1)
@@ -311,6 +354,91 @@ def check_mission(console, v, spec, first_goto):
             "pause": paused, "resume": resumed}
 
 
+def check_station(console, v, hold_s):
+    """Goto -> StationKeeping(radius 10 m, hold_s): the vehicle reaches the station, stays within
+    the radius while PlanControlState stays EXECUTING on the StationKeeping, and the plan ends
+    (READY, SUCCESS) no sooner than hold_s after it got there."""
+    radius = 10.0
+    state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
+    spec, station = station_plan("station-" + v.name, state.lat, state.lon, radius, hold_s)
+    check_plan_db(console, v, spec)
+    r, since = plan_control(console, v, 0, spec.plan_id)  # START
+    if int(r.type) != 1:
+        raise Failure("%s: START failed: %s" % (v.name, r.info))
+    try:
+        console.plan_state(v, since, lambda m: int(m.state) == 3 and m.man_id == "2",
+                           "PlanControlState EXECUTING the StationKeeping", timeout=120.0)
+    except Failure as e:
+        last = v.received("PlanControlState", since)[-1:]
+        pos = v.received("EstimatedState", since)[-1:]
+        raise Failure("%s; last PlanControlState %r; %r m from the station" % (
+            e, [(int(m.state), m.man_id, m.plan_id, m.plan_progress) for m in last],
+            [round(distance_m(m.lat, m.lon, *station), 1) for m in pos]))
+
+    def inside():
+        for (t, m) in v.inbox:
+            if t >= since and type(m).__name__ == "EstimatedState" \
+                    and distance_m(m.lat, m.lon, *station) <= radius:
+                return t
+        return None
+    arrived = console.wait_for("%s within %.0f m of the station" % (v.name, radius), 120.0, inside)
+    done = console.plan_state(v, arrived, lambda m: int(m.state) != 3, "the end of the hold",
+                              timeout=hold_s + 90.0)
+    done_t = [t for (t, m) in v.inbox if m is done][0]
+    if int(done.state) != 1 or int(done.last_outcome) != 1:
+        raise Failure("%s: after the hold PlanControlState is %d, outcome %d (want READY, SUCCESS)"
+                      % (v.name, int(done.state), int(done.last_outcome)))
+    held = done_t - arrived
+    if held < hold_s - 1.0:
+        raise Failure("%s: the plan ended %.1f s after reaching the station, before the %d s hold"
+                      % (v.name, held, hold_s))
+    during = [m for (t, m) in v.inbox if arrived <= t < done_t]
+    states = [m for m in during if type(m).__name__ == "PlanControlState"]
+    if not states or any(int(m.state) != 3 or m.man_id != "2" for m in states):
+        raise Failure("%s: during the hold PlanControlState was %r" % (
+            v.name, sorted({(int(m.state), m.man_id) for m in states})))
+    offsets = [distance_m(m.lat, m.lon, *station) for m in during if type(m).__name__ == "EstimatedState"]
+    if not offsets or max(offsets) > radius:
+        raise Failure("%s: left the %.0f m station circle while holding (up to %.1f m)"
+                      % (v.name, radius, max(offsets or [float("nan")])))
+    return {"held_s": round(held, 1), "max_offset_m": round(max(offsets), 1),
+            "plan_states_during_hold": len(states), "positions_during_hold": len(offsets)}
+
+
+def plan_db_request(console, v, op, plan_id):
+    since = time.time()
+    rid = console.next_request_id()
+    db = imcpy.PlanDB()
+    db.type = 0
+    db.op = op
+    db.request_id = rid
+    db.plan_id = plan_id
+    console.send(v, db)
+    return console.reply(v, "PlanDB", rid, since)
+
+
+def check_synced(console, v, plan_id):
+    """Without uploading: the bridge lists plan_id, GET gives a plan whose payload MD5 is the
+    md5 GET_INFO reports (what Neptus compares), and that md5 is returned for the test to compare."""
+    state = plan_db_request(console, v, 5, "")  # GET_STATE
+    if int(state.type) != 1 or not isinstance(state.arg, imcpy.PlanDBState):
+        raise Failure("%s: GET_STATE failed: %s" % (v.name, state.info))
+    listed = [p.plan_id for p in state.arg.plans_info]
+    if plan_id not in listed:
+        raise Failure("%s: GET_STATE does not list %s: %r" % (v.name, plan_id, listed))
+    info = plan_db_request(console, v, 3, plan_id)  # GET_INFO
+    if int(info.type) != 1 or not isinstance(info.arg, imcpy.PlanDBInformation):
+        raise Failure("%s: GET_INFO %s failed: %s" % (v.name, plan_id, info.info))
+    got = plan_db_request(console, v, 2, plan_id)  # GET
+    if int(got.type) != 1 or not isinstance(got.arg, imcpy.PlanSpecification):
+        raise Failure("%s: GET %s failed: %s" % (v.name, plan_id, got.info))
+    md5 = bytes(info.arg.md5).hex()
+    if hashlib.md5(bytes(got.arg.serialize_fields())).hexdigest() != md5:
+        raise Failure("%s: the plan GET returns does not hash to GET_INFO's md5" % v.name)
+    return {"md5": md5, "plans_listed": listed, "maneuvers": len(got.arg.maneuvers),
+            "change_time": info.arg.change_time}
+
+
 def check_malformed(console, v):
     junk = [b"", b"not imc at all", b"\x54\xfe" + b"\x00" * 10, bytes(range(256)) * 3]
     hb = imcpy.Heartbeat()
@@ -350,7 +478,10 @@ def main():
     ap.add_argument("--announce-base", type=int, required=True)
     ap.add_argument("--vehicles", type=int, required=True)
     ap.add_argument("--service-ports", required=True)
-    ap.add_argument("--scenario", choices=["full", "discover"], default="full")
+    ap.add_argument("--scenario", choices=["full", "discover", "station", "upload", "synced"],
+                    default="full")
+    ap.add_argument("--plan-id", default="kept")
+    ap.add_argument("--hold-s", type=int, default=20)
     args = ap.parse_args()
     first, last = (int(p) for p in args.service_ports.split("-"))
     result = {"ok": False}
@@ -374,6 +505,17 @@ def main():
                 r["mission"] = check_mission(console, v, spec, first_goto)
                 r["malformed"] = check_malformed(console, v)
                 r["abort"] = check_abort(console, v)
+        if args.scenario == "station":
+            for v in vehicles:
+                result["vehicles"][v.name]["station"] = check_station(console, v, args.hold_s)
+        if args.scenario == "upload":
+            for v in vehicles:
+                state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
+                spec, _ = station_plan(args.plan_id, state.lat, state.lon, 10.0, args.hold_s)
+                result["vehicles"][v.name]["plan_db"] = check_plan_db(console, v, spec)
+        if args.scenario == "synced":
+            for v in vehicles:
+                result["vehicles"][v.name]["plan_db"] = check_synced(console, v, args.plan_id)
         result["ignored_announces"] = console.ignored_announces
         result["ok"] = True
     except Failure as e:

@@ -1,13 +1,14 @@
 //! The Neptus bridge end to end: `gateway --sim 2` on loopback and a Neptus console emulated in
 //! Python on imcpy (`tests/neptus/console.py`), which checks discovery, connection, plan upload and
-//! sync, start / pause / resume / stop, malformed datagrams and Abort for both vehicles.
+//! sync, start / pause / resume / stop, malformed datagrams and Abort for both vehicles; a
+//! StationKeeping that holds; and a plan database that outlives a gateway restart.
 
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
-use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard};
+use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard, TempDir};
 use serde_json::Value;
 
 /// Ports Neptus listens for Announce on by default.
@@ -56,22 +57,14 @@ fn free_udp_range(count: u16) -> u16 {
 }
 
 struct Gateway {
-    _child: ChildGuard,
+    child: ChildGuard,
     service_base: u16,
-    data: PathBuf,
 }
 
-impl Drop for Gateway {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.data);
-    }
-}
-
-fn start_gateway(sim: usize, announce: Option<u16>) -> Gateway {
+/// A gateway with `sim` simulated vehicles keeping its state in `data`.
+fn start_gateway(sim: usize, announce: Option<u16>, data: &Path) -> Gateway {
     let http_port = free_port();
     let service_base = free_udp_range(SERVICE_PORT_SPAN);
-    let data =
-        std::env::temp_dir().join(format!("kelpie-neptus-{}-{http_port}", std::process::id()));
     let mut args = vec![
         "--http".to_string(),
         format!("127.0.0.1:{http_port}"),
@@ -96,13 +89,22 @@ fn start_gateway(sim: usize, announce: Option<u16>) -> Gateway {
     });
     assert!(up.is_some(), "the gateway's HTTP API did not come up");
     Gateway {
-        _child: child,
+        child,
         service_base,
-        data,
     }
 }
 
 fn run_console(announce_base: u16, gateway: &Gateway, vehicles: usize, scenario: &str) -> Value {
+    run_console_with(announce_base, gateway, vehicles, scenario, &[])
+}
+
+fn run_console_with(
+    announce_base: u16,
+    gateway: &Gateway,
+    vehicles: usize,
+    scenario: &str,
+    extra: &[&str],
+) -> Value {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("neptus/console.py");
     let out = Command::new(python())
         .arg(&script)
@@ -117,6 +119,7 @@ fn run_console(announce_base: u16, gateway: &Gateway, vehicles: usize, scenario:
             ),
         ])
         .args(["--scenario", scenario])
+        .args(extra)
         .output()
         .expect("running the Python console");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -138,7 +141,8 @@ fn run_console(announce_base: u16, gateway: &Gateway, vehicles: usize, scenario:
 fn neptus_console_plans_starts_stops_and_aborts_two_vehicles() {
     // A free announce range, so this test never fights another gateway or a real Neptus.
     let announce = free_udp_range(5);
-    let gateway = start_gateway(2, Some(announce));
+    let data = TempDir::new("neptus-full");
+    let gateway = start_gateway(2, Some(announce), &data.0);
     let report = run_console(announce, &gateway, 2, "full");
     let vehicles = report["vehicles"].as_object().expect("vehicles");
     assert_eq!(vehicles.len(), 2, "{report:#}");
@@ -180,11 +184,72 @@ fn neptus_console_plans_starts_stops_and_aborts_two_vehicles() {
 fn neptus_console_on_the_default_ports_sees_both_vehicles_connect() {
     // Ports 30100-30104 are machine-wide: the console waits (up to a minute) until it can bind
     // them, so runs of this test from several checkouts take turns instead of failing.
-    let gateway = start_gateway(2, None);
+    let data = TempDir::new("neptus-discover");
+    let gateway = start_gateway(2, None, &data.0);
     let report = run_console(DEFAULT_ANNOUNCE_BASE, &gateway, 2, "discover");
     assert_eq!(
         report["vehicles"].as_object().map(|v| v.len()),
         Some(2),
         "{report:#}"
     );
+}
+
+/// Seconds the StationKeeping of the station test holds.
+const HOLD_S: u64 = 20;
+
+#[test]
+#[ignore = "needs kinematic.rs to fly holds through WaypointExecutor::step_at (the neptus helper's patch)"]
+fn a_station_keeping_holds_near_the_station_for_its_duration_then_the_plan_ends() {
+    let announce = free_udp_range(5);
+    let data = TempDir::new("neptus-station");
+    let gateway = start_gateway(1, Some(announce), &data.0);
+    let hold = HOLD_S.to_string();
+    let report = run_console_with(
+        announce,
+        &gateway,
+        1,
+        "station",
+        &["--hold-s", hold.as_str()],
+    );
+    let station = &report["vehicles"]["sim-1"]["station"];
+    let held_s = station["held_s"].as_f64().expect("held_s");
+    assert!(
+        held_s >= HOLD_S as f64 - 1.0,
+        "the plan went on only after the hold: {station:#}"
+    );
+    assert!(
+        station["max_offset_m"].as_f64().expect("offset") <= 10.0,
+        "within the 10 m radius: {station:#}"
+    );
+    assert!(
+        station["plan_states_during_hold"].as_u64().expect("count") >= HOLD_S / 2,
+        "PlanControlState EXECUTING kept coming during the hold: {station:#}"
+    );
+}
+
+#[test]
+#[ignore = "needs lib.rs to pass the store to neptus::start_with_store (the neptus helper's patch)"]
+fn the_plan_database_outlives_a_gateway_restart_with_the_same_md5() {
+    let announce = free_udp_range(5);
+    let data = TempDir::new("neptus-restart");
+    let mut gateway = start_gateway(1, Some(announce), &data.0);
+    let uploaded = run_console_with(announce, &gateway, 1, "upload", &["--plan-id", "kept"]);
+    let md5 = uploaded["vehicles"]["sim-1"]["plan_db"]["md5"]
+        .as_str()
+        .expect("md5")
+        .to_string();
+    assert_eq!(md5.len(), 32);
+    // kill -9, then a new gateway on the same data directory.
+    gateway.child.kill();
+    drop(gateway);
+    let gateway = start_gateway(1, Some(announce), &data.0);
+    let synced = run_console_with(announce, &gateway, 1, "synced", &["--plan-id", "kept"]);
+    let db = &synced["vehicles"]["sim-1"]["plan_db"];
+    assert_eq!(
+        db["md5"],
+        md5.as_str(),
+        "Neptus finds the plan synchronized: {db:#}"
+    );
+    assert_eq!(db["plans_listed"], serde_json::json!(["kept"]), "{db:#}");
+    assert_eq!(db["maneuvers"], 2, "{db:#}");
 }
