@@ -29,6 +29,8 @@ CONSOLE_NAME = "kelpie-test-ccu"
 NOT_CONNECTING = {"Announce", "EntityList"}
 # How long to wait for busy announce ports (held by another run of the test).
 BIND_WAIT_S = 60.0
+# A vehicle this close to a station is on it: SAM's 1.5 m waypoint tolerance plus about a metre to stop.
+ON_STATION_M = 3.0
 
 
 class Failure(Exception):
@@ -357,7 +359,8 @@ def check_mission(console, v, spec, first_goto):
 def check_station(console, v, hold_s):
     """Goto -> StationKeeping(radius 10 m, hold_s): the vehicle reaches the station, stays within
     the radius while PlanControlState stays EXECUTING on the StationKeeping, and the plan ends
-    (READY, SUCCESS) no sooner than hold_s after it got there."""
+    (READY, SUCCESS) hold_s after the vehicle got onto the station: not sooner, and not much later
+    (15 s of slack for a loaded machine)."""
     radius = 10.0
     state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
     spec, station = station_plan("station-" + v.name, state.lat, state.lon, radius, hold_s)
@@ -375,29 +378,34 @@ def check_station(console, v, hold_s):
             e, [(int(m.state), m.man_id, m.plan_id, m.plan_progress) for m in last],
             [round(distance_m(m.lat, m.lon, *station), 1) for m in pos]))
 
-    def inside():
-        for (t, m) in v.inbox:
-            if t >= since and type(m).__name__ == "EstimatedState" \
-                    and distance_m(m.lat, m.lon, *station) <= radius:
-                return t
-        return None
-    arrived = console.wait_for("%s within %.0f m of the station" % (v.name, radius), 120.0, inside)
+    def within(metres):
+        def probe():
+            for (t, m) in v.inbox:
+                if t >= since and type(m).__name__ == "EstimatedState" \
+                        and distance_m(m.lat, m.lon, *station) <= metres:
+                    return t
+            return None
+        return probe
+    arrived = console.wait_for("%s within %.0f m of the station" % (v.name, radius), 120.0, within(radius))
+    # On station: inside SAM's 1.5 m waypoint tolerance plus the metre it takes to stop.
+    on_station = console.wait_for("%s on the station" % v.name, 30.0, within(ON_STATION_M))
     done = console.plan_state(v, arrived, lambda m: int(m.state) != 3, "the end of the hold",
                               timeout=hold_s + 90.0)
     done_t = [t for (t, m) in v.inbox if m is done][0]
     if int(done.state) != 1 or int(done.last_outcome) != 1:
         raise Failure("%s: after the hold PlanControlState is %d, outcome %d (want READY, SUCCESS)"
                       % (v.name, int(done.state), int(done.last_outcome)))
-    held = done_t - arrived
-    if held < hold_s - 1.0:
-        raise Failure("%s: the plan ended %.1f s after reaching the station, before the %d s hold"
+    held = done_t - on_station
+    if not hold_s - 1.0 <= held <= hold_s + 15.0:
+        raise Failure("%s: the plan ended %.1f s after the vehicle got onto the station, not after the %d s hold"
                       % (v.name, held, hold_s))
     during = [m for (t, m) in v.inbox if arrived <= t < done_t]
     states = [m for m in during if type(m).__name__ == "PlanControlState"]
     if not states or any(int(m.state) != 3 or m.man_id != "2" for m in states):
         raise Failure("%s: during the hold PlanControlState was %r" % (
             v.name, sorted({(int(m.state), m.man_id) for m in states})))
-    offsets = [distance_m(m.lat, m.lon, *station) for m in during if type(m).__name__ == "EstimatedState"]
+    holding = [m for (t, m) in v.inbox if on_station <= t < done_t]
+    offsets = [distance_m(m.lat, m.lon, *station) for m in holding if type(m).__name__ == "EstimatedState"]
     if not offsets or max(offsets) > radius:
         raise Failure("%s: left the %.0f m station circle while holding (up to %.1f m)"
                       % (v.name, radius, max(offsets or [float("nan")])))

@@ -212,6 +212,7 @@ fn a_station_keeping_holds_near_the_station_for_its_duration_then_the_plan_ends(
         &["--hold-s", hold.as_str()],
     );
     let station = &report["vehicles"]["sim-1"]["station"];
+    eprintln!("station keeping: {station}");
     let held_s = station["held_s"].as_f64().expect("held_s");
     assert!(
         held_s >= HOLD_S as f64 - 1.0,
