@@ -59,6 +59,7 @@ fn free_udp_range(count: u16) -> u16 {
 struct Gateway {
     child: ChildGuard,
     service_base: u16,
+    http_port: u16,
 }
 
 /// A gateway with `sim` simulated vehicles keeping its state in `data`.
@@ -91,6 +92,7 @@ fn start_gateway(sim: usize, announce: Option<u16>, data: &Path) -> Gateway {
     Gateway {
         child,
         service_base,
+        http_port,
     }
 }
 
@@ -253,4 +255,44 @@ fn the_plan_database_outlives_a_gateway_restart_with_the_same_md5() {
     );
     assert_eq!(db["plans_listed"], serde_json::json!(["kept"]), "{db:#}");
     assert_eq!(db["maneuvers"], 2, "{db:#}");
+}
+
+#[test]
+fn the_http_plan_model_takes_a_station_hold_and_names_a_bad_one() {
+    let data = TempDir::new("neptus-http-hold");
+    let gateway = start_gateway(1, Some(free_udp_range(5)), &data.0);
+    let online = wait_for(Duration::from_secs(20), || {
+        let v = http(gateway.http_port, "GET", "/api/vehicles/sim-1", None, None).ok()?;
+        (v.status == 200 && v.json()["online"] == true).then_some(())
+    });
+    assert!(online.is_some(), "sim-1 came online");
+    let put = |radius_m: f64| {
+        let plan = serde_json::json!({
+            "plan_id": "hold-http",
+            "waypoints": [{"lat": 58.2496, "lon": 11.4462, "depth_m": 0.0, "speed_mps": 1.0,
+                           "hold": {"duration_s": 30.0, "radius_m": radius_m}}]
+        });
+        http(
+            gateway.http_port,
+            "PUT",
+            "/api/vehicles/sim-1/mission",
+            Some("test-token"),
+            Some(&plan.to_string()),
+        )
+        .expect("http")
+    };
+    let accepted = put(10.0);
+    assert_eq!(accepted.status, 200, "{}", accepted.body);
+    assert_eq!(accepted.json()["accepted"], true, "{}", accepted.body);
+    let refused = put(1.0);
+    assert_eq!(refused.status, 422, "{}", refused.body);
+    assert_eq!(
+        refused.json()["field"],
+        "waypoints[0].hold.radius_m",
+        "{}",
+        refused.body
+    );
+    let schema = http(gateway.http_port, "GET", "/api/openapi.json", None, None).expect("http");
+    let hold = &schema.json()["components"]["schemas"]["Waypoint"]["properties"]["hold"];
+    assert!(hold.is_object(), "the OpenAPI Waypoint documents hold");
 }
