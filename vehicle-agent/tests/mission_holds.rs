@@ -2,6 +2,7 @@
 //! waypoint executor flies it (go to the station, hold within the radius for the duration, go
 //! back after drifting out, then move on), with a stand-in for guidance and a drifting sea.
 
+use proptest::prelude::*;
 use protocol::geo::LocalFrame;
 use protocol::{CommandKind, MissionPlan, PlanBody, PlanPoint, StationHold, Waypoint};
 use rand::{Rng, SeedableRng};
@@ -386,4 +387,41 @@ fn unusable_holds_and_times_are_errors() {
         ex.step_at(f64::NAN, &NedPosition::default(), &leg_0),
         Err(ExecutorError::BadTime(t)) if t.is_nan()
     ));
+}
+
+fn finite_or_not() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -100.0..2000.0f64,
+        1 => Just(0.0),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => any::<f64>(),
+    ]
+}
+
+proptest! {
+    #[test]
+    fn any_hold_numbers_give_a_verdict_and_accepted_holds_are_flown_without_error(
+        duration in proptest::option::of(finite_or_not()), radius in finite_or_not(),
+    ) {
+        let plan = plan_with_hold(hold(duration, radius));
+        let limits = VehicleLimits::sam();
+        match validate(&plan, &limits, None) {
+            Ok(valid) => {
+                prop_assert!(duration.is_none_or(|d| d > 0.0 && d.is_finite()));
+                prop_assert!(radius >= limits.min_hold_radius_m && radius.is_finite());
+                let mut ex = WaypointExecutor::from_plan(&valid.to_local(&frame()), ArrivalTolerance::default())
+                    .and_then(|e| e.with_holds_from(&plan))
+                    .expect("an accepted hold builds");
+                let at = NedPosition { north_m: STATION.north_m, east_m: STATION.east_m, depth_m: 2.0 };
+                let step = ex.step_at(0.0, &at, &PlanPoint::Waypoint { leg: 1, along_m: 0.0 });
+                prop_assert!(step.is_ok_and(|s| s.hold.is_some()));
+            }
+            Err(e) => {
+                prop_assert!(e.field.starts_with("waypoints[1].hold."), "{}", e);
+                prop_assert!(!e.reason().is_empty());
+            }
+        }
+    }
 }
