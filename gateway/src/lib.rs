@@ -77,11 +77,12 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         None
     } else {
         Some(
-            neptus::start(
+            neptus::start_with_store(
                 args.neptus.clone(),
                 fleet.clone(),
                 session.clone(),
                 args.name.clone(),
+                Some(store.clone()),
                 stop_rx.clone(),
             )
             .await?,

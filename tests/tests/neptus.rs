@@ -200,7 +200,6 @@ fn neptus_console_on_the_default_ports_sees_both_vehicles_connect() {
 const HOLD_S: u64 = 20;
 
 #[test]
-#[ignore = "needs kinematic.rs to fly holds through WaypointExecutor::step_at (the neptus helper's patch)"]
 fn a_station_keeping_holds_near_the_station_for_its_duration_then_the_plan_ends() {
     let announce = free_udp_range(5);
     let data = TempDir::new("neptus-station");
@@ -231,7 +230,6 @@ fn a_station_keeping_holds_near_the_station_for_its_duration_then_the_plan_ends(
 }
 
 #[test]
-#[ignore = "needs lib.rs to pass the store to neptus::start_with_store (the neptus helper's patch)"]
 fn the_plan_database_outlives_a_gateway_restart_with_the_same_md5() {
     let announce = free_udp_range(5);
     let data = TempDir::new("neptus-restart");

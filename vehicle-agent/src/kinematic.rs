@@ -124,12 +124,17 @@ impl KinematicVehicle {
             _ => return surface,
         }
         if self.executor_revision != self.manager.revision() || self.executor.is_none() {
-            self.executor = self.manager.local_plan().and_then(|plan| {
-                WaypointExecutor::from_plan(plan, ArrivalTolerance::default()).ok()
-            });
+            self.executor = match (self.manager.local_plan(), self.manager.plan()) {
+                (Some(local), Some(valid)) => {
+                    WaypointExecutor::from_plan(local, ArrivalTolerance::default())
+                        .and_then(|e| e.with_holds_from(valid.plan()))
+                        .ok()
+                }
+                _ => None,
+            };
             self.executor_revision = self.manager.revision();
         }
-        let (Some(executor), Some(current)) = (&self.executor, self.manager.current().cloned())
+        let (Some(executor), Some(current)) = (&mut self.executor, self.manager.current().cloned())
         else {
             return surface;
         };
@@ -138,7 +143,7 @@ impl KinematicVehicle {
             east_m: self.east_m,
             depth_m: self.depth_m,
         };
-        let Ok(step) = executor.step(&position, &current) else {
+        let Ok(step) = executor.step_at(self.t_s, &position, &current) else {
             return surface;
         };
         let leg = executor.legs()[step.leg].clone();
@@ -157,6 +162,14 @@ impl KinematicVehicle {
         let _ = self
             .manager
             .report_progress(step.point.clone(), step.progress);
+        if let Some(hold) = step.hold {
+            // On station: stop and keep depth; drifted out: straight back to the station.
+            if !hold.returning {
+                return (None, leg.depth_m, 0.0);
+            }
+            let back = (leg.to.east_m - self.east_m).atan2(leg.to.north_m - self.north_m);
+            return (Some(back), leg.depth_m, leg.speed_mps);
+        }
         let heading = match leg.from {
             Some(from) if leg.length_m() > 0.0 => {
                 let path = (leg.to.east_m - from.east_m).atan2(leg.to.north_m - from.north_m);

@@ -407,7 +407,11 @@ impl Brain {
                     horizontal_m: WAYPOINT_ARRIVAL_M,
                     ..ArrivalTolerance::default()
                 };
-                match WaypointExecutor::new(legs.clone(), tolerance) {
+                let plan = self.mission.plan().map(|p| p.plan());
+                match WaypointExecutor::new(legs.clone(), tolerance).and_then(|e| match plan {
+                    Some(plan) => e.with_holds_from(plan),
+                    None => Ok(e),
+                }) {
                     Ok(e) => Run::Waypoints(e),
                     Err(_) => return false,
                 }
@@ -445,12 +449,12 @@ impl Brain {
                     self.steer = Steer::Surface;
                     return Status::Running;
                 }
-                let Ok(step) = exec.step(&NedPosition::from(&pose), &current) else {
+                let Ok(step) = exec.step_at(t_s, &NedPosition::from(&pose), &current) else {
                     return Status::Failure;
                 };
                 let leg = &exec.legs()[step.leg];
                 let heading = match leg.from {
-                    Some(from) if step.leg == leg_of(&current) => {
+                    Some(from) if step.leg == leg_of(&current) && step.hold.is_none() => {
                         let los = self.los.segment(
                             (from.north_m, from.east_m),
                             (leg.to.north_m, leg.to.east_m),
@@ -461,8 +465,13 @@ impl Brain {
                     }
                     _ => (leg.to.east_m - pose.east_m).atan2(leg.to.north_m - pose.north_m),
                 };
-                let steer = if step.complete {
+                let on_station = step.hold.is_some_and(|h| !h.returning);
+                let steer = if step.complete || (on_station && leg.depth_m <= SURFACED_DEPTH_M) {
                     Steer::Surface
+                } else if on_station {
+                    Steer::Hold {
+                        depth_m: leg.depth_m,
+                    }
                 } else {
                     Steer::Go {
                         heading_rad: heading,
