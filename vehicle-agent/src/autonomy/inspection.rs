@@ -5,7 +5,9 @@
 
 use protocol::{PlanPoint, Side};
 
-use crate::control::{line_turn, path_turn_rate_radps, LosGuidance, PathFollower};
+use crate::control::{
+    heading_for_course, line_turn, path_turn_rate_radps, LosGuidance, PathFollower,
+};
 use crate::mission::LocalInspection;
 use crate::perception::{offset_path, BuoyClusterer, FarmMap, MapBuoy, VbgmmConfig};
 use crate::pose::{wrap_angle, PoseEstimate};
@@ -19,6 +21,8 @@ use super::survey_map::{fit_line_trimmed, lines_from_ropes, PriorShape};
 pub const MIN_ROPE_INLIERS: usize = 15;
 /// A rope fit whose inliers straddle less than this is too short to steer by, m.
 pub const MIN_ROPE_SPAN_M: f64 = 3.0;
+/// The last believable rope fit is kept this far past its last confirmation, m.
+const ROPE_HOLD_M: f64 = 15.0;
 /// A pass's detections farther than this from their own line are not the rope, m.
 const PASS_FIT_TRIM_M: f64 = 1.0;
 /// A pass's detections must cover this share of the line to place it.
@@ -164,6 +168,8 @@ pub struct Inspection {
     surveyed: Vec<bool>,
     /// The offset path of the last believable rope fit of the current pass.
     rope_held: Option<([f64; 2], [f64; 2])>,
+    /// Along-track metres at which `rope_held` was last confirmed by a believable fit.
+    rope_held_at_m: f64,
     los: LosGuidance,
 }
 
@@ -207,6 +213,7 @@ impl Inspection {
             map_source: MapSource::Prior,
             surveyed: vec![false; n],
             rope_held: None,
+            rope_held_at_m: 0.0,
             los: LosGuidance {
                 lookahead_m: tuning.lookahead_m,
             },
@@ -290,7 +297,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = Steer::Go {
-                        heading_rad: los.heading_setpoint_rad,
+                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
                         depth_m: tu.survey_depth_m,
                         speed_mps: speed,
                         sonar_on: true,
@@ -342,7 +349,7 @@ impl Inspection {
                         self.finish_pass(pass);
                         continue;
                     }
-                    let rope = self.rope_track(pass, sss);
+                    let rope = self.rope_track(pass, sss, on_track.along_m);
                     let now_on_rope = rope.is_some();
                     if now_on_rope != on_rope {
                         self.phase = Phase::Follow {
@@ -355,10 +362,18 @@ impl Inspection {
                             self.los
                                 .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m)
                         }
-                        None => on_track,
+                        None => {
+                            // Searching: wider than the standoff, so a believed line that is
+                            // off towards the rope does not put the rope inside the sonar's
+                            // blind zone under the vehicle.
+                            let (a, b) =
+                                self.track_at(pass, self.plan.standoff_m + tu.search_extra_m);
+                            self.los
+                                .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m)
+                        }
                     };
                     let steer = Steer::Go {
-                        heading_rad: los.heading_setpoint_rad,
+                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,
@@ -373,7 +388,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = Steer::Go {
-                        heading_rad: los.heading_setpoint_rad,
+                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,
@@ -463,11 +478,16 @@ impl Inspection {
     /// The track of pass `p` (the line shifted by the standoff to the pass's side), in travel
     /// order.
     fn track(&self, p: usize) -> ([f64; 2], [f64; 2]) {
+        self.track_at(p, self.plan.standoff_m)
+    }
+
+    /// The track of pass `p` at `standoff_m` from the believed line.
+    fn track_at(&self, p: usize, standoff_m: f64) -> ([f64; 2], [f64; 2]) {
         let pass = self.passes[p];
         let offset = if pass.starboard {
-            self.plan.standoff_m
+            standoff_m
         } else {
-            -self.plan.standoff_m
+            -standoff_m
         };
         let t = self.expected(pass.line).shifted(offset);
         if pass.forward {
@@ -508,7 +528,17 @@ impl Inspection {
     }
 
     /// The offset path from the rope fit, when it is believable.
-    fn rope_track(&mut self, p: usize, sss: &Sidescan) -> Option<([f64; 2], [f64; 2])> {
+    fn rope_track(
+        &mut self,
+        p: usize,
+        sss: &Sidescan,
+        along_m: f64,
+    ) -> Option<([f64; 2], [f64; 2])> {
+        // A held fit nothing has confirmed for a while is stale (its rope left the view, and
+        // the estimate drifts under it).
+        if along_m - self.rope_held_at_m > ROPE_HOLD_M {
+            self.rope_held = None;
+        }
         let pass = self.passes[p];
         let Some(fit) = sss.rope_fit() else {
             return self.rope_held;
@@ -545,6 +575,7 @@ impl Inspection {
             end: on_rope(expected.end),
         });
         self.rope_held = Some((path.start, path.end));
+        self.rope_held_at_m = along_m;
         self.rope_held
     }
 

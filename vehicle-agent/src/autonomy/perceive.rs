@@ -11,9 +11,10 @@ use crate::pose::PoseEstimate;
 /// Most buoy detections kept (a long mission cannot grow without bound).
 pub const MAX_BUOY_POINTS: usize = 20_000;
 
-/// Survey rope detections need this signal-change ratio. The detector admits anything above
-/// 1.55 (the original's threshold, for following a rope known to be there); in simulated
-/// circuits clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4.
+/// Rope detections used on board (survey and following) need this signal-change ratio. The
+/// detector admits anything above 1.55 (the original's threshold); in simulated circuits
+/// clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4, and clutter
+/// at a steady range lines up into a false rope parallel to the track.
 pub const SURVEY_ROPE_MIN_RATIO: f64 = 3.0;
 
 /// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
@@ -43,7 +44,8 @@ pub struct Sidescan {
     pub rope_watch: Option<RopeWatch>,
     /// Keep every rope detection, projected at this rope depth, for the survey's farm map.
     pub survey_rope_depth_m: Option<f64>,
-    /// ... when at least this much brighter than its background (see [`SURVEY_ROPE_MIN_RATIO`]).
+    /// Rope detections (survey and following) need at least this signal-change ratio (see
+    /// [`SURVEY_ROPE_MIN_RATIO`]).
     pub survey_rope_min_ratio: f64,
     survey_ropes: Vec<[f64; 2]>,
     /// Signal-change ratio of each survey rope detection.
@@ -111,7 +113,7 @@ impl Sidescan {
             }
         }
         if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
-            if watch.side.is_none_or(|s| s == ping.side) {
+            if watch.side.is_none_or(|s| s == ping.side) && d.ratio >= self.survey_rope_min_ratio {
                 if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
                         self.rope.push(n, e);

@@ -15,6 +15,6 @@ pub mod plot;
 pub mod run;
 
 pub use autopilot::{Autopilot, AutopilotConfig, Setpoints};
-pub use los::{path_turn_rate_radps, LosGuidance, LosOutput, PathFollower};
+pub use los::{heading_for_course, path_turn_rate_radps, LosGuidance, LosOutput, PathFollower};
 pub use path::{line_turn, smooth_path, Path, PathError};
 pub use pid::{Pid, PidGains, PidLimits};
