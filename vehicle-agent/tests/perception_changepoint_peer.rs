@@ -1,20 +1,13 @@
 //! Cross-check: Kelpie's window change points against ruptures' `Window(model="l2")` (PyPI), the
 //! same index on every ping, ties and plateaus included; once through the `sss changepoints` CLI.
 
+mod support;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::path::PathBuf;
-use vehicle_agent::perception::cli::peer_python;
 use vehicle_agent::perception::cli_bench::{ruptures_peer, temp_dir};
 use vehicle_agent::perception::synth::{sidescan_ping, to_csv};
 use vehicle_agent::perception::window_changepoint;
-
-fn python() -> PathBuf {
-    match peer_python() {
-        Ok(p) => p,
-        Err(e) => panic!("{e}: run the tests as the README says, e.g. KELPIE_PYTHON=/work/venv/bin/python cargo test"),
-    }
-}
 
 /// Hand-made signals where exact arithmetic ties: constants, alternations, lone spikes, steps.
 fn tie_signals() -> Vec<Vec<f64>> {
@@ -46,7 +39,7 @@ fn tie_signals() -> Vec<Vec<f64>> {
 
 #[test]
 fn changepoints_match_ruptures_on_every_ping() {
-    let py = python();
+    let py = support::python();
     let dir = temp_dir("cp-peer").unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(5064);
     let groups: &[(usize, usize)] = &[

@@ -1,8 +1,9 @@
 //! Cross-check: Kelpie's buoy clustering against scikit-learn's BayesianGaussianMixture and its
 //! rope RANSAC against RANSACRegressor, on the same seeded data: accuracy no worse.
 
+mod support;
+
 use std::path::PathBuf;
-use vehicle_agent::perception::cli::peer_python;
 use vehicle_agent::perception::cli_bench::{
     kelpie_ransac, mixture_labels_means, score_clustering, score_line, sklearn_gmm_peer,
     sklearn_ransac_peer, temp_dir,
@@ -10,16 +11,9 @@ use vehicle_agent::perception::cli_bench::{
 use vehicle_agent::perception::synth::{buoy_set, rope_set, to_csv};
 use vehicle_agent::perception::{fit_vbgmm, VbgmmConfig};
 
-fn python() -> PathBuf {
-    match peer_python() {
-        Ok(p) => p,
-        Err(e) => panic!("{e}: run the tests as the README says, e.g. KELPIE_PYTHON=/work/venv/bin/python cargo test"),
-    }
-}
-
 #[test]
 fn clustering_is_no_worse_than_sklearn_bayesian_gmm() {
-    let py = python();
+    let py = support::python();
     let dir = temp_dir("gmm-peer").unwrap();
     for n in [200usize, 1000, 5000] {
         let sets: Vec<_> = (0..3).map(|s| buoy_set(7000 + s + n as u64, n)).collect();
@@ -69,7 +63,7 @@ fn clustering_is_no_worse_than_sklearn_bayesian_gmm() {
 
 #[test]
 fn ransac_is_no_worse_than_sklearn_ransac_regressor() {
-    let py = python();
+    let py = support::python();
     let dir = temp_dir("ransac-peer").unwrap();
     for n in [50usize, 200, 1000] {
         let sets: Vec<_> = (0..20).map(|s| rope_set(9000 + s + n as u64, n)).collect();

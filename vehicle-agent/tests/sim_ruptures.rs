@@ -5,8 +5,9 @@
 //! Needs the Python peers: `KELPIE_PYTHON` (or `<workspace>/.venv/bin/python3`) with ruptures and
 //! numpy. Run: `KELPIE_PYTHON=/work/venv/bin/python cargo test -p vehicle-agent --test sim_ruptures`.
 
+mod support;
+
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 use vehicle_agent::hardware::{ActuatorCommand, Hardware, SensorReading, Side};
@@ -25,19 +26,6 @@ for ping in json.load(sys.stdin):
     out.append([int(nadir), int(rope)])
 print(json.dumps(out))
 "#;
-
-fn python() -> PathBuf {
-    if let Ok(p) = std::env::var("KELPIE_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
-    assert!(
-        venv.exists(),
-        "the Python peers are missing: set KELPIE_PYTHON or create {} (see the README's test command)",
-        venv.display()
-    );
-    venv
-}
 
 /// (ping samples, expected nadir index, expected rope index) with the vehicle left of line 0.
 fn pings() -> Vec<(Vec<f32>, usize, usize)> {
@@ -96,7 +84,7 @@ fn pings() -> Vec<(Vec<f32>, usize, usize)> {
 fn ruptures_finds_the_nadir_and_the_rope_in_simulated_pings() {
     let cases = pings();
     let input: Vec<&Vec<f32>> = cases.iter().map(|c| &c.0).collect();
-    let mut child = Command::new(python())
+    let mut child = Command::new(support::python())
         .args(["-c", PEER])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())

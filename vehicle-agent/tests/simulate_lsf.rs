@@ -1,24 +1,13 @@
 //! The mission log of a simulated mission is an LSF log that imcpy (DUNE's own codec) parses, with
 //! EstimatedState and SonarData in it: what Neptus MRA needs to replay the run and its sidescan.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::process::Command;
 
 use vehicle_agent::harness::run::{run_mission, RunOptions};
 use vehicle_agent::sim::Scenario;
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
-    assert!(
-        venv.exists(),
-        "the Python peers are missing: set KELPIE_PYTHON or run the README's test command (it creates {})",
-        venv.display()
-    );
-    venv
-}
 
 #[test]
 fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {
@@ -34,7 +23,7 @@ fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {
     let report = run_mission(&scenario, 1, options);
     assert!(report.sim_time_s > 100.0, "ran {} s", report.sim_time_s);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/neptus/lsf_check.py");
-    let out = Command::new(python())
+    let out = Command::new(support::python())
         .arg(&script)
         .arg(dir.join("Data.lsf.gz"))
         .output()
