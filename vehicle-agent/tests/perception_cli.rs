@@ -53,3 +53,34 @@ fn detect_prints_nadir_and_rope_per_ping_as_json_lines() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 2"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn evaluate_prints_pass_and_circuit_scores_as_json() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vehicle-agent"))
+        .args([
+            "sss",
+            "evaluate",
+            "--scenario",
+            "kristineberg",
+            "--seed",
+            "2",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["passes"].as_array().unwrap().len(), 4);
+    assert_eq!(v["circuit"]["buoys_true"], 6);
+    assert!(v["circuit"]["buoy_rmse_m"].as_f64().is_some());
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_vehicle-agent"))
+        .args(["sss", "evaluate", "--scenario", "atlantis"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("atlantis"));
+}

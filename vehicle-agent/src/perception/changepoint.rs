@@ -57,6 +57,8 @@ pub struct ChangepointWorkspace {
     exact: Vec<f64>,
     scratch: Vec<f64>,
     peaks: Vec<usize>,
+    /// Highest fast score, its candidate, and the second highest (from the last `fast_scores`).
+    best: (usize, f64, f64),
 }
 
 /// Validated parameters of one run.
@@ -80,11 +82,12 @@ fn plan(signal: &[f64], width: usize, jump: usize, n_bkps: usize) -> Result<Plan
     if half == 0 {
         return Err(PerceptionError::WidthTooSmall { width });
     }
-    check_finite(signal)?;
     let len = signal.len();
     // ruptures.utils.sanity_check(n_samples, n_bkps, jump, min_size)
     let needed = n_bkps * RUPTURES_WINDOW_MIN_SIZE.div_ceil(jump) * jump + RUPTURES_WINDOW_MIN_SIZE;
     if n_bkps > len / jump || needed > len {
+        // A bad sample is the more useful report (the fast path checks them on its one pass).
+        check_finite(signal)?;
         return Err(PerceptionError::SignalTooShort {
             len,
             n_bkps,
@@ -118,7 +121,7 @@ impl ChangepointWorkspace {
         jump: usize,
     ) -> Result<Option<usize>, PerceptionError> {
         let plan = plan(signal, width, jump, 1)?;
-        let tol = self.fast_scores(signal, &plan);
+        let tol = self.fast_scores(signal, &plan)?;
         let m = plan.count;
         if m == 0 || plan.order >= m {
             // argrelmax(mode="wrap") compares a point with itself: no peak at all.
@@ -126,16 +129,7 @@ impl ChangepointWorkspace {
         }
         // Fast path: a global maximum clear of every other candidate by more than the error bound
         // is the unique maximum of ruptures' curve too, hence its highest peak.
-        let (mut best, mut best_v, mut second_v) = (0usize, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for (i, &v) in self.fast.iter().enumerate() {
-            if v > best_v {
-                second_v = best_v;
-                best_v = v;
-                best = i;
-            } else if v > second_v {
-                second_v = v;
-            }
-        }
+        let (best, best_v, second_v) = self.best;
         if best_v - second_v > 2.0 * tol {
             return Ok(Some(plan.first + best * plan.jump));
         }
@@ -152,12 +146,36 @@ impl ChangepointWorkspace {
         jump: usize,
     ) -> Result<Option<usize>, PerceptionError> {
         let plan = plan(signal, width, jump, 1)?;
-        self.fast_scores(signal, &plan);
+        self.fast_scores(signal, &plan)?;
         let (mut best, mut best_v) = (None, 0.0);
         for (i, &v) in self.fast.iter().enumerate() {
             if v > best_v {
                 best_v = v;
                 best = Some(plan.first + i * plan.jump);
+            }
+        }
+        Ok(best)
+    }
+
+    /// The candidate where the mean rises most from the `width / 2` samples before it to those
+    /// after (ties to the smallest index), `None` when it never rises. ruptures' l2 score is
+    /// symmetric; this tells a step up (the seabed's first return) from a step down (a shadow).
+    pub fn strongest_rise(
+        &mut self,
+        signal: &[f64],
+        width: usize,
+        jump: usize,
+    ) -> Result<Option<usize>, PerceptionError> {
+        let plan = plan(signal, width, jump, 1)?;
+        self.fast_scores(signal, &plan)?;
+        let p = &self.prefix;
+        let (mut best, mut best_v) = (None, 0.0);
+        for i in 0..plan.count {
+            let k = plan.first + i * plan.jump;
+            let rise = (p[k + plan.half] - p[k]) - (p[k] - p[k - plan.half]);
+            if rise > best_v {
+                best_v = rise;
+                best = Some(k);
             }
         }
         Ok(best)
@@ -172,7 +190,7 @@ impl ChangepointWorkspace {
         n_bkps: usize,
     ) -> Result<Vec<usize>, PerceptionError> {
         let plan = plan(signal, width, jump, n_bkps.max(1))?;
-        let tol = self.fast_scores(signal, &plan);
+        let tol = self.fast_scores(signal, &plan)?;
         if plan.count == 0 || plan.order >= plan.count {
             return Ok(Vec::new());
         }
@@ -181,31 +199,36 @@ impl ChangepointWorkspace {
         Ok(bkps)
     }
 
-    /// Fill `fast` with (L-R)^2/(2t) per candidate; return a bound on |fast - ruptures' score|.
-    fn fast_scores(&mut self, signal: &[f64], plan: &Plan) -> f64 {
+    /// Fill `fast` with (L-R)^2/(2t) per candidate and `best` with its two highest values; return
+    /// a bound on |fast - ruptures' score|. Checks the samples are finite on the way (one pass).
+    fn fast_scores(&mut self, signal: &[f64], plan: &Plan) -> Result<f64, PerceptionError> {
         let (half, jump, first, m) = (plan.half, plan.jump, plan.first, plan.count);
         self.fast.clear();
+        // The exact-score cache is filled lazily, only when two candidates need exact ranking.
         self.exact.clear();
-        if m == 0 {
-            return 0.0;
-        }
+        self.best = (0, f64::NEG_INFINITY, f64::NEG_INFINITY);
         self.prefix.clear();
         self.prefix.reserve(signal.len() + 1);
         let mut acc = 0.0;
         let mut abs_sum = 0.0f64;
         let mut abs_max = 0.0f64;
         self.prefix.push(0.0);
-        for &x in signal {
+        self.prefix.extend(signal.iter().map(|&x| {
             acc += x;
             abs_sum += x.abs();
             abs_max = abs_max.max(x.abs());
-            self.prefix.push(acc);
+            acc
+        }));
+        if !abs_sum.is_finite() {
+            // A NaN or infinity (or an overflowing sum, which the exact check lets through).
+            check_finite(signal)?;
+        }
+        if m == 0 {
+            return Ok(0.0);
         }
         let p = &self.prefix;
         let inv = 1.0 / (2 * half) as f64;
-        self.fast.clear();
         self.fast.reserve(m);
-        let mut fmax = 0.0f64;
         if jump == 1 {
             let lo = &p[first - half..first - half + m];
             let mid = &p[first..first + m];
@@ -216,17 +239,27 @@ impl ChangepointWorkspace {
                     d * d * inv
                 }));
         } else {
-            for i in 0..m {
+            self.fast.extend((0..m).map(|i| {
                 let k = first + i * jump;
                 let d = (p[k] - p[k - half]) - (p[k + half] - p[k]);
-                self.fast.push(d * d * inv);
+                d * d * inv
+            }));
+        }
+        let (mut best, mut best_v, mut second_v) = (0usize, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for (i, &v) in self.fast.iter().enumerate() {
+            if v > second_v {
+                if v > best_v {
+                    second_v = best_v;
+                    best_v = v;
+                    best = i;
+                } else {
+                    second_v = v;
+                }
             }
         }
-        for &v in &self.fast {
-            fmax = fmax.max(v);
-        }
-        self.exact.clear();
-        self.exact.resize(m, f64::NAN);
+        self.best = (best, best_v, second_v);
+        // Scores are squares: the highest is the largest magnitude.
+        let fmax = best_v.max(0.0);
         // Rounding-error bound (first order, generous): recursive prefix sums err by at most
         // len*u*sum|x| each; numpy's two-pass variance errs by about (w+5)*w*u*(2A)^2 per window.
         let u = f64::EPSILON / 2.0;
@@ -237,15 +270,15 @@ impl ChangepointWorkspace {
         let e_fast = (4.0 * t * abs_max + delta_d) * delta_d / w + 2.0 * u * fmax;
         let e_numpy = 8.0 * (w + 6.0) * (w + 6.0) * u * abs_max * abs_max;
         let tol = BOUND_SAFETY * (e_fast + e_numpy);
-        if tol.is_finite() {
-            tol
-        } else {
-            f64::INFINITY
-        }
+        Ok(if tol.is_finite() { tol } else { f64::INFINITY })
     }
 
     /// ruptures' score of candidate `i`, replaying numpy's arithmetic (cached).
     fn exact(&mut self, signal: &[f64], plan: &Plan, i: usize) -> f64 {
+        if self.exact.len() != plan.count {
+            self.exact.clear();
+            self.exact.resize(plan.count, f64::NAN);
+        }
         let cached = self.exact[i];
         if !cached.is_nan() {
             return cached;
@@ -370,7 +403,7 @@ mod tests {
     fn reference(signal: &[f64], width: usize, jump: usize, n_bkps: usize) -> Vec<usize> {
         let p = plan(signal, width, jump, n_bkps).unwrap();
         let mut ws = ChangepointWorkspace::default();
-        ws.fast_scores(signal, &p);
+        ws.fast_scores(signal, &p).unwrap();
         let scores: Vec<f64> = (0..p.count).map(|i| ws.exact(signal, &p, i)).collect();
         let m = scores.len();
         let mut peaks: Vec<(f64, usize)> = Vec::new();
@@ -393,6 +426,19 @@ mod tests {
         let mut s = vec![0.0; 50];
         s.extend(vec![5.0; 50]);
         assert_eq!(window_changepoint(&s, 10, 1).unwrap(), Some(50));
+    }
+
+    #[test]
+    fn strongest_rise_prefers_a_step_up_to_a_larger_step_down() {
+        // Up by 1 at 40, down by 2 at 80: ruptures' symmetric score prefers the fall.
+        let mut s = vec![0.0; 40];
+        s.extend(vec![1.0; 40]);
+        s.extend(vec![-1.0; 40]);
+        let mut ws = ChangepointWorkspace::default();
+        assert_eq!(ws.strongest_rise(&s, 20, 1).unwrap(), Some(40));
+        assert_eq!(window_changepoint(&s, 20, 1).unwrap(), Some(80));
+        let falling: Vec<f64> = (0..50).map(|i| -(i as f64)).collect();
+        assert_eq!(ws.strongest_rise(&falling, 10, 1).unwrap(), None);
     }
 
     #[test]

@@ -3,7 +3,9 @@
 
 use super::changepoint::{window_changepoint, RUPTURES_DEFAULT_JUMP};
 use super::detector::SidescanDetector;
+use super::evaluate::{evaluate, render_text, EvaluateOptions};
 use crate::hardware::{Side, SonarPing};
+use crate::sim::Scenario;
 use anyhow::{bail, Context};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -42,6 +44,31 @@ pub enum SssCommand {
         /// Fewer and shorter inputs (for a smoke test).
         #[arg(long)]
         quick: bool,
+    },
+    /// Fly simulated straight passes along every line (both sides, at the standoff) and one
+    /// circuit round the farm; score rope detection per pass and the buoy map against the truth.
+    Evaluate {
+        /// Built-in scenario name or path to a scenario TOML file.
+        #[arg(long, default_value = "kristineberg")]
+        scenario: String,
+        /// World seed (farm shape and sonar noise).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print the evaluation as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Constant navigation error added to the pose perception sees, "north,east" in m.
+        #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
+        nav_offset_m: Option<[f64; 2]>,
+        /// Circuit distance outside the prior farm (default: the autonomy's survey margin), m.
+        #[arg(long)]
+        margin_m: Option<f64>,
+        /// Circuit depth (default: the autonomy's survey depth), m.
+        #[arg(long)]
+        survey_depth_m: Option<f64>,
+        /// Circuit speed (default: the inspection speed), m/s.
+        #[arg(long)]
+        survey_speed_mps: Option<f64>,
     },
 }
 
@@ -101,7 +128,54 @@ impl SssCommand {
                 };
                 super::cli_bench::run(&python, quick)
             }
+            SssCommand::Evaluate {
+                scenario,
+                seed,
+                json,
+                nav_offset_m,
+                margin_m,
+                survey_depth_m,
+                survey_speed_mps,
+            } => {
+                let scen =
+                    Scenario::load(&scenario).with_context(|| format!("scenario {scenario}"))?;
+                let mut o = EvaluateOptions {
+                    seed,
+                    ..EvaluateOptions::default()
+                };
+                if let Some(v) = nav_offset_m {
+                    o.nav_offset_m = v;
+                }
+                if let Some(v) = margin_m {
+                    o.survey_margin_m = v;
+                }
+                if let Some(v) = survey_depth_m {
+                    o.survey_depth_m = v;
+                }
+                if let Some(v) = survey_speed_mps {
+                    if !(v > 0.0 && v.is_finite()) {
+                        bail!("--survey-speed-mps must be a positive number, found {v}");
+                    }
+                    o.survey_speed_mps = v;
+                }
+                let e = evaluate(&scen, &o)?;
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&e)?);
+                } else {
+                    print!("{}", render_text(&e));
+                }
+                Ok(())
+            }
         }
+    }
+}
+
+/// "north,east" as two finite numbers.
+fn parse_pair(text: &str) -> Result<[f64; 2], String> {
+    let mut it = text.split(',').map(|s| s.trim().parse::<f64>());
+    match (it.next(), it.next(), it.next()) {
+        (Some(Ok(a)), Some(Ok(b)), None) if a.is_finite() && b.is_finite() => Ok([a, b]),
+        _ => Err(format!("expected \"north,east\" in metres, found {text:?}")),
     }
 }
 

@@ -3,7 +3,7 @@
 //!
 //! Shell code (processes, files, wall-clock timing); the algorithms it times never do any of that.
 
-use super::changepoint::window_changepoint;
+use super::changepoint::{window_changepoint, ChangepointWorkspace};
 use super::metrics::{adjusted_rand_index, line_angle_error_rad, mean_nearest_distance_m};
 use super::rope::{ransac_line, RopeLine};
 use super::synth::{buoy_set, rope_set, sidescan_ping, to_csv, BuoySet, RopeSet};
@@ -220,8 +220,10 @@ pub fn run(python: &Path, quick: bool) -> anyhow::Result<()> {
             for p in &pings {
                 ours.push(window_changepoint(p, 100, jump)?.unwrap_or(p.len()));
             }
+            // Per ping as the detector runs it: one workspace reused along the ping stream.
+            let mut ws = ChangepointWorkspace::default();
             let t = time_per_item(&pings, |p| {
-                std::hint::black_box(window_changepoint(std::hint::black_box(p), 100, jump).ok());
+                std::hint::black_box(ws.changepoint(std::hint::black_box(p), 100, jump).ok());
             });
             let tp = peer.seconds.iter().sum::<f64>() / peer.seconds.len().max(1) as f64;
             let equal = ours

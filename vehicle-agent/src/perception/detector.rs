@@ -33,8 +33,14 @@ pub struct SidescanConfig {
     pub buoy_max_len_factor: f64,
     /// Background samples on each side of an object's region (original: 50).
     pub background_samples: usize,
-    /// Minimum region mean / background mean for a rope or buoy (original: 1.55).
+    /// Minimum region mean / background mean for a rope (Kelpie: 2.5; the original's 1.55, for
+    /// ropes and buoys alike, lets water-column speckle through as ropes on about one ping-side in
+    /// four, while true rope returns measure 3.5x or more on 99 % of pings in `sss evaluate`).
     pub object_min_ratio: f64,
+    /// Minimum region mean / background mean for a buoy (Kelpie). A kelp curtain below a rope is
+    /// a buoy-length return too, up to about 10x the water; a surface float gives 10-30x
+    /// (measured with `sss evaluate` on the simulator; the original's 1.55 mapped kelp as buoys).
+    pub buoy_min_ratio: f64,
     /// Change-point sub-sampling step (ruptures' default 5 misses ropes; at Rust speed 1 is free).
     pub jump: usize,
 }
@@ -52,7 +58,8 @@ impl Default for SidescanConfig {
             buoy_min_len_factor: 0.5,
             buoy_max_len_factor: 2.0,
             background_samples: 50,
-            object_min_ratio: 1.55,
+            object_min_ratio: 2.5,
+            buoy_min_ratio: 10.0,
             jump: 1,
         }
     }
@@ -100,12 +107,38 @@ impl PingDetections {
     }
 }
 
+/// Nadir candidates tried per ping before giving up (each skips one bright water-column object).
+const NADIR_ATTEMPTS: usize = 4;
+/// This many consecutive water-dark samples after a step mean it was an object, not the seabed
+/// (0.3 m at 4 cm; speckled seabed near the nadir practically never has such a run).
+const NADIR_DARK_RUN: usize = 8;
+
+/// Start of the first run of at least `run` consecutive samples below `dark`.
+fn dark_run(samples: &[f64], dark: f64, run: usize) -> Option<usize> {
+    let mut len = 0;
+    for (i, &v) in samples.iter().enumerate() {
+        if v < dark {
+            len += 1;
+            if len >= run {
+                return Some(i + 1 - len);
+            }
+        } else {
+            len = 0;
+        }
+    }
+    None
+}
+
 /// The per-ping detector; holds its buffers so a ping stream runs without allocation.
 #[derive(Debug, Clone, Default)]
 pub struct SidescanDetector {
     pub config: SidescanConfig,
     samples: Vec<f64>,
     workspace: ChangepointWorkspace,
+    /// The nadir search region with rejected objects masked out.
+    masked: Vec<f64>,
+    /// Scratch for the water column's median.
+    scratch: Vec<f64>,
 }
 
 /// Confidence from a signal-change ratio: 0 at no change, towards 1 for strong contrast.
@@ -141,6 +174,8 @@ impl SidescanDetector {
             config,
             samples: Vec::new(),
             workspace: ChangepointWorkspace::default(),
+            masked: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 
@@ -173,24 +208,69 @@ impl SidescanDetector {
             ratio,
             confidence: confidence(ratio),
         };
-        // Pass 1: the nadir.
+        // Pass 1: the nadir, the strongest step up of the mean over the nadir window (a step down
+        // is a shadow, never the first bottom return). A bright object in the water column (a
+        // buoy, with the kelp behind it) is a step up too, but dark water follows it, while the
+        // seabed's return lasts: a candidate followed within one window by a run of dark samples
+        // is masked with the water level up to that run and the search repeated.
         let mut nadir = None;
         let half = c.nadir_width / 2;
         if s.len() > c.nadir_search_start {
-            let region = &s[c.nadir_search_start..];
-            let cp = match self.workspace.changepoint(region, c.nadir_width, c.jump) {
-                Ok(None) => self
+            let mut masked = std::mem::take(&mut self.masked);
+            masked.clear();
+            masked.extend_from_slice(&s[c.nadir_search_start..]);
+            for _ in 0..NADIR_ATTEMPTS {
+                let cp = self
                     .workspace
-                    .argmax_discrepancy(region, c.nadir_width, c.jump),
-                other => other,
-            };
-            if let Ok(Some(k)) = cp {
-                let before: f64 = region[k - half..k].iter().sum();
-                let ratio = mean_ratio(&region[k..k + half], before, half);
-                if ratio >= c.nadir_min_ratio {
-                    nadir = Some(make(DetectionKind::Nadir, c.nadir_search_start + k, ratio));
+                    .strongest_rise(&masked, c.nadir_width, c.jump);
+                let Ok(Some(k)) = cp else { break };
+                // Water level: the median of the water column searched so far (robust to ropes,
+                // kelp and masked objects); the step's level: the mean of the window after it.
+                self.scratch.clear();
+                self.scratch.extend_from_slice(&masked[..k]);
+                let mid = self.scratch.len() / 2;
+                let (_, water, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
+                let water = *water;
+                let level = masked[k..k + half].iter().sum::<f64>() / half as f64;
+                let ratio = mean_ratio(&[level], water, 1);
+                if ratio < c.nadir_min_ratio {
+                    break;
+                }
+                // Halfway (in log intensity) between the water and the step.
+                let dark = (water * level).sqrt();
+                let is_dark = |v: f64| v < dark;
+                // The bright region behind the step: from its first bright sample, back over
+                // speckle dips shorter than a dark run (a window-wide rise can land past the true
+                // edge, or before a short object lying wholly inside the window).
+                let mut edge = k + masked[k..k + half]
+                    .iter()
+                    .position(|&v| !is_dark(v))
+                    .unwrap_or(0);
+                let mut run = 0;
+                for i in (edge.saturating_sub(half)..edge).rev() {
+                    if is_dark(masked[i]) {
+                        run += 1;
+                        if run >= NADIR_DARK_RUN {
+                            break;
+                        }
+                    } else {
+                        run = 0;
+                        edge = i;
+                    }
+                }
+                let stop = (edge + half).min(masked.len());
+                match dark_run(&masked[edge..stop], dark, NADIR_DARK_RUN) {
+                    None => {
+                        let index = c.nadir_search_start + edge;
+                        nadir = Some(make(DetectionKind::Nadir, index, ratio));
+                        break;
+                    }
+                    Some(gap) => masked[edge..edge + gap.max(1)]
+                        .iter_mut()
+                        .for_each(|v| *v = water),
                 }
             }
+            self.masked = masked;
         }
         let end = nadir.map_or(s.len(), |d| d.index);
         let start = c.object_search_start;
@@ -198,52 +278,36 @@ impl SidescanDetector {
         let mut buoy = None;
         if end > start {
             let region = &s[start..end];
-            // Pass 2a: a rope, a short bright return.
-            // ruptures' strict peak search finds nothing when an exact tie straddles the spike
-            // (noiseless data); then the highest discrepancy nearest the vehicle stands in.
-            let cp = match self.workspace.changepoint(region, c.rope_width, c.jump) {
-                Ok(None) => self
-                    .workspace
-                    .argmax_discrepancy(region, c.rope_width, c.jump),
-                other => other,
-            };
-            if let Ok(Some(k)) = cp {
-                let h = c.rope_width / 2;
-                // The change point marks an edge of the spike; the brightest sample in its window is
-                // the rope (the original took the edge itself +-1, which can miss a 1-sample spike).
-                let lo = k.saturating_sub(h);
-                let hi = (k + h).min(region.len());
-                let peak = (lo..hi).fold(k.min(region.len() - 1), |b, i| {
-                    if region[i] > region[b] {
-                        i
-                    } else {
-                        b
-                    }
-                });
-                let a = peak.saturating_sub(c.rope_half_region);
-                let b = (peak + c.rope_half_region + 1).min(region.len());
-                let ratio = region_ratio(region, a, b, c.background_samples);
-                if ratio >= c.object_min_ratio {
-                    rope = Some(make(DetectionKind::Rope, start + peak, ratio));
-                }
-            }
-            // Pass 2b: a buoy, a longer bright return between two change points.
+            // Pass 2a: a buoy, a longer bright return between two change points.
+            let mut span = None;
             if let Ok(bk) = self.workspace.breakpoints(region, c.buoy_width, c.jump, 2) {
                 if let [a, b] = bk[..] {
                     let len = (b - a) as f64;
                     let w = c.buoy_width as f64;
                     if len >= c.buoy_min_len_factor * w && len <= c.buoy_max_len_factor * w {
                         let ratio = region_ratio(region, a, b, c.background_samples);
-                        if ratio >= c.object_min_ratio {
+                        if ratio >= c.buoy_min_ratio {
                             buoy = Some(make(DetectionKind::Buoy, start + (a + b) / 2, ratio));
-                            // A rope inside the buoy's return is the buoy itself.
-                            if rope.is_some_and(|r| r.index >= start + a && r.index < start + b) {
-                                rope = None;
-                            }
+                            span = Some((a, b));
                         }
                     }
                 }
             }
+            // Pass 2b: a rope, a short bright return, searched with the buoy's return (whose
+            // edges would outrank a rope's) masked with the water level.
+            let mut masked = std::mem::take(&mut self.masked);
+            let region = match span {
+                Some((a, b)) => {
+                    masked.clear();
+                    masked.extend_from_slice(region);
+                    let level = self.water_level(region);
+                    masked[a..b].iter_mut().for_each(|v| *v = level);
+                    &masked[..]
+                }
+                None => region,
+            };
+            rope = self.rope_in(region, start, &make);
+            self.masked = masked;
         }
         PingDetections {
             side,
@@ -251,6 +315,53 @@ impl SidescanDetector {
             rope,
             buoy,
         }
+    }
+}
+
+impl SidescanDetector {
+    /// The median of `region` (the water column's level).
+    fn water_level(&mut self, region: &[f64]) -> f64 {
+        self.scratch.clear();
+        self.scratch.extend_from_slice(region);
+        let mid = self.scratch.len() / 2;
+        let (_, v, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
+        *v
+    }
+
+    /// The rope in `region` (which starts at sample `start`): the strongest short change, at its
+    /// brightest sample, if it stands out from its background.
+    fn rope_in(
+        &mut self,
+        region: &[f64],
+        start: usize,
+        make: &impl Fn(DetectionKind, usize, f64) -> Detection,
+    ) -> Option<Detection> {
+        let c = &self.config;
+        // ruptures' strict peak search finds nothing when an exact tie straddles the spike
+        // (noiseless data); then the highest discrepancy nearest the vehicle stands in.
+        let cp = match self.workspace.changepoint(region, c.rope_width, c.jump) {
+            Ok(None) => self
+                .workspace
+                .argmax_discrepancy(region, c.rope_width, c.jump),
+            other => other,
+        };
+        let k = cp.ok().flatten()?;
+        let h = c.rope_width / 2;
+        // The change point marks an edge of the spike; the brightest sample in its window is the
+        // rope (the original took the edge itself +-1, which can miss a 1-sample spike).
+        let lo = k.saturating_sub(h);
+        let hi = (k + h).min(region.len());
+        let peak = (lo..hi).fold(k.min(region.len() - 1), |b, i| {
+            if region[i] > region[b] {
+                i
+            } else {
+                b
+            }
+        });
+        let a = peak.saturating_sub(c.rope_half_region);
+        let b = (peak + c.rope_half_region + 1).min(region.len());
+        let ratio = region_ratio(region, a, b, c.background_samples);
+        (ratio >= c.object_min_ratio).then(|| make(DetectionKind::Rope, start + peak, ratio))
     }
 }
 
@@ -286,8 +397,9 @@ mod tests {
                 if rope.is_some_and(|r| i == r || i == r + 1) {
                     v += 0.6;
                 }
+                // A surface float returns strongly (the simulator's buoys: 10-30x the water).
                 if buoy.is_some_and(|b| i >= b && i < b + 18) {
-                    v += 0.4;
+                    v += 0.8;
                 }
                 v as f32
             })
@@ -312,6 +424,48 @@ mod tests {
             let buoy = d.buoy.unwrap();
             assert!((buoy.index as i64 - 309).abs() <= 3, "buoy {buoy:?}");
             assert!(rope.confidence > 0.5 && rope.confidence < 1.0);
+        }
+    }
+
+    #[test]
+    fn a_buoy_just_before_the_seabed_is_not_taken_for_the_nadir() {
+        // Buoy 30 samples before the first bottom return: both are steps up, only the seabed lasts.
+        for seed in 0..10 {
+            let p = SonarPing {
+                side: Side::Starboard,
+                range_m: 40.0,
+                samples: ping(seed, None, Some(302), 350),
+            };
+            let d = SidescanDetector::default().detect(&p).unwrap();
+            let nadir = d.nadir.unwrap();
+            assert!(
+                (nadir.index as i64 - 350).abs() <= 2,
+                "seed {seed}: {nadir:?}"
+            );
+            let buoy = d.buoy.unwrap();
+            assert!(
+                (buoy.index as i64 - 311).abs() <= 3,
+                "seed {seed}: {buoy:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_dim_kelp_like_return_is_not_a_buoy() {
+        // A buoy-length return only ~4x the water (kelp below a rope) passes the rope ratio but
+        // not the buoy's.
+        for seed in 0..10 {
+            let mut samples = ping(seed, None, None, 600);
+            for s in &mut samples[300..325] {
+                *s += 0.2;
+            }
+            let p = SonarPing {
+                side: Side::Port,
+                range_m: 40.0,
+                samples,
+            };
+            let d = SidescanDetector::default().detect(&p).unwrap();
+            assert_eq!(d.buoy, None, "seed {seed}");
         }
     }
 

@@ -7,6 +7,7 @@ pub mod cli;
 pub mod cli_bench;
 pub mod detector;
 pub mod error;
+pub mod evaluate;
 pub mod farm_map;
 pub mod metrics;
 pub mod pipeline;

@@ -14,6 +14,10 @@ use rand_chacha::ChaCha8Rng;
 const LOG_RESP_CUTOFF: f64 = 36.0;
 /// scikit-learn's guard against empty components (10 * float eps).
 const COUNT_EPS: f64 = 10.0 * f64::EPSILON;
+/// Most Lloyd iterations of one trimmed k-means start (the VB iterations refine after it).
+const LLOYD_MAX_ITER: usize = 5;
+/// A Lloyd iteration lowering the trimmed cost by less than this fraction ends the start.
+const LLOYD_REL_TOL: f64 = 1e-4;
 
 /// Priors and stopping rules. Defaults are Kelpie's: a weak mean prior (scikit-learn's default 1
 /// pulls means toward the data centroid when detections are few) and a covariance prior at the
@@ -39,11 +43,13 @@ pub struct VbgmmConfig {
     /// Added to the diagonal of every covariance, m^2 (scikit-learn's reg_covar).
     pub reg_covar_m2: f64,
     pub max_iter: usize,
-    /// Convergence: largest change of a component mean between iterations, m.
+    /// Convergence: largest change of a component mean between iterations, m (the default 1 mm is
+    /// far below a buoy's position uncertainty; tighter only adds iterations).
     pub tol_m: f64,
     /// Trimmed k-means restarts for the initialisation; the lowest cost wins.
     pub n_init: usize,
-    /// At most this many points (a seeded sample) seed the initialisation.
+    /// At most this many points (a seeded sample) seed the initialisation (500 is 60 per buoy
+    /// of an 8-buoy farm; the variational iterations then use every point).
     pub init_sample: usize,
     /// Fraction of farthest points ignored by the trimmed k-means.
     pub trim_fraction: f64,
@@ -63,9 +69,9 @@ impl Default for VbgmmConfig {
             merge_distance_m: 1.0,
             reg_covar_m2: 1e-6,
             max_iter: 200,
-            tol_m: 1e-5,
+            tol_m: 1e-3,
             n_init: 3,
-            init_sample: 1000,
+            init_sample: 500,
             trim_fraction: 0.15,
             seed: 0,
         }
@@ -147,24 +153,23 @@ struct Params {
     count: f64,
 }
 
-/// Sufficient statistics accumulated over the responsibilities.
+/// Sufficient statistics over the responsibilities, flat: n, sum x, sum y, sum xx, sum xy, sum yy.
+type Stats = [f64; 6];
+
+/// What the E-step needs of one component: its mean, its expected precision (upper triangle) and
+/// the constant part of its log responsibility.
 #[derive(Debug, Clone, Copy)]
-struct Stats {
-    n: f64,
-    s1: Vector2<f64>,
-    s2: Matrix2<f64>,
+struct Gauss {
+    mean: [f64; 2],
+    prec: [f64; 3],
+    log_const: f64,
 }
 
-impl Stats {
-    const ZERO: Stats = Stats {
-        n: 0.0,
-        s1: Vector2::new(0.0, 0.0),
-        s2: Matrix2::new(0.0, 0.0, 0.0, 0.0),
-    };
-    fn add(&mut self, r: f64, x: &Vector2<f64>) {
-        self.n += r;
-        self.s1 += x * r;
-        self.s2 += x * x.transpose() * r;
+impl Gauss {
+    fn log_rho(&self, x: &[f64; 2]) -> f64 {
+        let (dx, dy) = (x[0] - self.mean[0], x[1] - self.mean[1]);
+        self.log_const
+            - 0.5 * (self.prec[0] * dx * dx + 2.0 * self.prec[1] * dx * dy + self.prec[2] * dy * dy)
     }
 }
 
@@ -191,37 +196,36 @@ pub fn fit_vbgmm(
     // Centre the data so second moments do not cancel.
     let centre = points
         .iter()
-        .fold(Vector2::zeros(), |a, p| a + Vector2::new(p[0], p[1]))
-        / n as f64;
-    let xs: Vec<Vector2<f64>> = points
+        .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
+    let centre = [centre[0] / n as f64, centre[1] / n as f64];
+    let xs: Vec<[f64; 2]> = points
         .iter()
-        .map(|p| Vector2::new(p[0], p[1]) - centre)
+        .map(|p| [p[0] - centre[0], p[1] - centre[1]])
         .collect();
-    let (mut lo, mut hi) = (
-        Vector2::repeat(f64::INFINITY),
-        Vector2::repeat(f64::NEG_INFINITY),
-    );
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for x in &xs {
-        lo = lo.inf(x);
-        hi = hi.sup(x);
+        for d in 0..2 {
+            lo[d] = lo[d].min(x[d]);
+            hi[d] = hi[d].max(x[d]);
+        }
     }
-    let extent = hi - lo;
-    let log_area = (extent.x.max(1.0) * extent.y.max(1.0)).ln();
+    let log_area = ((hi[0] - lo[0]).max(1.0) * (hi[1] - lo[1]).max(1.0)).ln();
 
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let centres = init_centres(&xs, k_max, config, &mut rng);
 
     // Hard initial responsibilities: nearest centre, the farthest trim_fraction to the background.
-    let mut stats = vec![Stats::ZERO; centres.len()];
+    let mut stats = vec![[0.0; 6]; centres.len()];
     let mut bg_count = 0.0;
     {
         let d2: Vec<(usize, f64)> = xs.iter().map(|x| nearest(&centres, x)).collect();
-        let thr = trim_threshold(d2.iter().map(|d| d.1).collect(), config.trim_fraction);
+        let mut scratch: Vec<f64> = d2.iter().map(|d| d.1).collect();
+        let thr = trim_threshold(&mut scratch, config.trim_fraction);
         for (x, &(k, d)) in xs.iter().zip(&d2) {
             if config.outlier_component && d > thr {
                 bg_count += 1.0;
             } else {
-                stats[k].add(1.0, x);
+                add_stats(&mut stats[k], 1.0, x);
             }
         }
     }
@@ -231,9 +235,10 @@ pub fn fit_vbgmm(
     let psi0 = Matrix2::identity()
         * (config.degrees_of_freedom_prior * config.covariance_prior_std_m.powi(2));
     let m_step = |s: &Stats| -> Params {
-        let nk = s.n + COUNT_EPS;
-        let xbar = s.s1 / nk;
-        let sk = s.s2 / nk - xbar * xbar.transpose() + Matrix2::identity() * config.reg_covar_m2;
+        let nk = s[0] + COUNT_EPS;
+        let xbar = Vector2::new(s[1], s[2]) / nk;
+        let s2 = Matrix2::new(s[3], s[4], s[4], s[5]);
+        let sk = s2 / nk - xbar * xbar.transpose() + Matrix2::identity() * config.reg_covar_m2;
         let beta = config.mean_precision_prior + nk;
         let nu = config.degrees_of_freedom_prior + nk;
         // Prior mean m0 = data mean = 0 after centring.
@@ -254,78 +259,21 @@ pub fn fit_vbgmm(
 
     let mut iterations = 0;
     let converged;
-    let mut log_rho = vec![0.0; k_max + 1];
+    let mut log_rho = vec![0.0; k_max];
+    let mut gauss: Vec<Gauss> = Vec::with_capacity(k_max);
+    let mut acc: Vec<Stats> = Vec::with_capacity(k_max);
     loop {
         // One E-step (responsibilities folded straight into the statistics) and one M-step.
-        let k = params.len();
-        let sum_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
-            + if config.outlier_component {
-                bg_alpha
-            } else {
-                0.0
-            };
-        let psi_sum = digamma(sum_alpha);
-        let consts: Vec<(f64, Matrix2<f64>)> = params
-            .iter()
-            .map(|p| {
-                let det = p.cov.determinant().max(f64::MIN_POSITIVE);
-                let inv = p.cov.try_inverse().unwrap_or_else(Matrix2::identity);
-                let e_log_det = digamma(0.5 * p.nu) + digamma(0.5 * (p.nu - 1.0)) + 2.0 * 2f64.ln()
-                    - 2.0 * p.nu.ln()
-                    - det.ln();
-                let c = digamma(p.alpha) - psi_sum + 0.5 * e_log_det
-                    - (2.0 * std::f64::consts::PI).ln()
-                    - 1.0 / p.beta;
-                (c, inv)
-            })
-            .collect();
-        let bg_const = if config.outlier_component {
-            digamma(bg_alpha) - psi_sum - log_area
-        } else {
-            f64::NEG_INFINITY
-        };
-        let mut acc = vec![Stats::ZERO; k];
-        let mut bg_acc = 0.0;
-        for x in &xs {
-            let mut best = bg_const;
-            for (j, (c, inv)) in consts.iter().enumerate() {
-                let d = x - params[j].mean;
-                let q = inv[(0, 0)] * d.x * d.x
-                    + 2.0 * inv[(0, 1)] * d.x * d.y
-                    + inv[(1, 1)] * d.y * d.y;
-                let l = c - 0.5 * q;
-                log_rho[j] = l;
-                best = best.max(l);
-            }
-            let mut total = 0.0;
-            for l in log_rho.iter_mut().take(k) {
-                *l = if *l > best - LOG_RESP_CUTOFF {
-                    (*l - best).exp()
-                } else {
-                    0.0
-                };
-                total += *l;
-            }
-            let bg = if bg_const > best - LOG_RESP_CUTOFF {
-                (bg_const - best).exp()
-            } else {
-                0.0
-            };
-            total += bg;
-            for (j, r) in log_rho.iter().take(k).enumerate() {
-                if *r > 0.0 {
-                    acc[j].add(r / total, x);
-                }
-            }
-            bg_acc += bg / total;
+        let bg_const = expectations(&params, bg_alpha, log_area, config, &mut gauss);
+        acc.clear();
+        acc.resize(params.len(), [0.0; 6]);
+        let bg_acc = e_step(&xs, &gauss, bg_const, &mut log_rho, &mut acc);
+        let mut shift: f64 = 0.0;
+        for (p, s) in params.iter_mut().zip(&acc) {
+            let new = m_step(s);
+            shift = shift.max((new.mean - p.mean).norm());
+            *p = new;
         }
-        let new: Vec<Params> = acc.iter().map(m_step).collect();
-        let shift = new
-            .iter()
-            .zip(&params)
-            .map(|(a, b)| (a.mean - b.mean).norm())
-            .fold(0.0, f64::max);
-        params = new;
         bg_alpha = config.outlier_concentration_prior + bg_acc;
         iterations += 1;
         let settled = shift < config.tol_m;
@@ -341,7 +289,20 @@ pub fn fit_vbgmm(
     }
 
     // Labels from the final parameters.
-    let (labels, outliers) = label(&xs, &params, bg_alpha, log_area, config);
+    let bg_const = expectations(&params, bg_alpha, log_area, config, &mut gauss);
+    let (labels, outliers) = xs
+        .iter()
+        .map(|x| {
+            let mut best = (f64::NEG_INFINITY, None);
+            for (j, g) in gauss.iter().enumerate() {
+                let l = g.log_rho(x);
+                if l > best.0 {
+                    best = (l, Some(j));
+                }
+            }
+            (best.1, bg_const > best.0)
+        })
+        .unzip();
     let total_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
         + if config.outlier_component {
             bg_alpha
@@ -351,7 +312,7 @@ pub fn fit_vbgmm(
     let components = params
         .iter()
         .map(|p| Component {
-            mean: [p.mean.x + centre.x, p.mean.y + centre.y],
+            mean: [p.mean.x + centre[0], p.mean.y + centre[1]],
             covariance: [
                 [p.cov[(0, 0)], p.cov[(0, 1)]],
                 [p.cov[(1, 0)], p.cov[(1, 1)]],
@@ -373,6 +334,96 @@ pub fn fit_vbgmm(
         iterations,
         converged,
     })
+}
+
+fn add_stats(s: &mut Stats, r: f64, x: &[f64; 2]) {
+    let (rx, ry) = (r * x[0], r * x[1]);
+    s[0] += r;
+    s[1] += rx;
+    s[2] += ry;
+    s[3] += rx * x[0];
+    s[4] += rx * x[1];
+    s[5] += ry * x[1];
+}
+
+/// Per-component E-step constants into `out`; returns the background's log responsibility
+/// (minus infinity without a background).
+fn expectations(
+    params: &[Params],
+    bg_alpha: f64,
+    log_area: f64,
+    config: &VbgmmConfig,
+    out: &mut Vec<Gauss>,
+) -> f64 {
+    let sum_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
+        + if config.outlier_component {
+            bg_alpha
+        } else {
+            0.0
+        };
+    let psi_sum = digamma(sum_alpha.max(f64::MIN_POSITIVE));
+    out.clear();
+    out.extend(params.iter().map(|p| {
+        let det = p.cov.determinant().max(f64::MIN_POSITIVE);
+        let inv = p.cov.try_inverse().unwrap_or_else(Matrix2::identity);
+        let e_log_det = digamma(0.5 * p.nu) + digamma(0.5 * (p.nu - 1.0)) + 2.0 * 2f64.ln()
+            - 2.0 * p.nu.ln()
+            - det.ln();
+        Gauss {
+            mean: [p.mean.x, p.mean.y],
+            prec: [inv[(0, 0)], inv[(0, 1)], inv[(1, 1)]],
+            log_const: digamma(p.alpha) - psi_sum + 0.5 * e_log_det
+                - (2.0 * std::f64::consts::PI).ln()
+                - 1.0 / p.beta,
+        }
+    }));
+    if config.outlier_component {
+        digamma(bg_alpha) - psi_sum - log_area
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
+/// Responsibilities of every point, accumulated straight into `acc` (one entry per component);
+/// returns the background's total responsibility. `log_rho` is scratch of at least `gauss.len()`.
+fn e_step(
+    xs: &[[f64; 2]],
+    gauss: &[Gauss],
+    bg_const: f64,
+    log_rho: &mut [f64],
+    acc: &mut [Stats],
+) -> f64 {
+    let k = gauss.len();
+    let log_rho = &mut log_rho[..k];
+    let acc = &mut acc[..k];
+    let mut bg_acc = 0.0;
+    for x in xs {
+        let mut best = bg_const;
+        for (l, g) in log_rho.iter_mut().zip(gauss) {
+            *l = g.log_rho(x);
+            best = fmax(best, *l);
+        }
+        let floor = best - LOG_RESP_CUTOFF;
+        let mut total = 0.0;
+        for l in log_rho.iter_mut() {
+            *l = if *l > floor { (*l - best).exp() } else { 0.0 };
+            total += *l;
+        }
+        let bg = if bg_const > floor {
+            (bg_const - best).exp()
+        } else {
+            0.0
+        };
+        total += bg;
+        let inv_total = 1.0 / total;
+        for (r, a) in log_rho.iter().zip(acc.iter_mut()) {
+            if *r > 0.0 {
+                add_stats(a, r * inv_total, x);
+            }
+        }
+        bg_acc += bg * inv_total;
+    }
+    bg_acc
 }
 
 fn validate(c: &VbgmmConfig) -> Result<(), PerceptionError> {
@@ -413,6 +464,9 @@ fn validate(c: &VbgmmConfig) -> Result<(), PerceptionError> {
     if !(0.0..1.0).contains(&c.trim_fraction) {
         return bad("trim_fraction", c.trim_fraction, "must be in [0, 1)");
     }
+    if !(c.tol_m > 0.0 && c.tol_m.is_finite()) {
+        return bad("tol_m", c.tol_m, "must be positive");
+    }
     Ok(())
 }
 
@@ -433,60 +487,35 @@ fn prune(params: &mut Vec<Params>, config: &VbgmmConfig) {
     *params = kept;
 }
 
-/// Most responsible Gaussian per point, and whether the background beats it.
-fn label(
-    xs: &[Vector2<f64>],
-    params: &[Params],
-    bg_alpha: f64,
-    log_area: f64,
-    config: &VbgmmConfig,
-) -> (Vec<Option<usize>>, Vec<bool>) {
-    let sum_alpha: f64 = params.iter().map(|p| p.alpha).sum::<f64>()
-        + if config.outlier_component {
-            bg_alpha
-        } else {
-            0.0
-        };
-    let psi_sum = digamma(sum_alpha.max(f64::MIN_POSITIVE));
-    let consts: Vec<(f64, Matrix2<f64>)> = params
-        .iter()
-        .map(|p| {
-            let det = p.cov.determinant().max(f64::MIN_POSITIVE);
-            let e_log_det = digamma(0.5 * p.nu) + digamma(0.5 * (p.nu - 1.0)) + 2.0 * 2f64.ln()
-                - 2.0 * p.nu.ln()
-                - det.ln();
-            let c = digamma(p.alpha) - psi_sum + 0.5 * e_log_det
-                - (2.0 * std::f64::consts::PI).ln()
-                - 1.0 / p.beta;
-            (c, p.cov.try_inverse().unwrap_or_else(Matrix2::identity))
-        })
-        .collect();
-    let bg = if config.outlier_component {
-        digamma(bg_alpha) - psi_sum - log_area
+/// Minimum and maximum of numbers known not to be NaN (the inputs are checked finite), without
+/// `f64::min`'s NaN handling in the hot loops.
+fn fmin(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
     } else {
-        f64::NEG_INFINITY
-    };
-    xs.iter()
-        .map(|x| {
-            let mut best = (f64::NEG_INFINITY, None);
-            for (j, (c, inv)) in consts.iter().enumerate() {
-                let d = x - params[j].mean;
-                let l = c - 0.5 * (d.transpose() * inv * d)[(0, 0)];
-                if l > best.0 {
-                    best = (l, Some(j));
-                }
-            }
-            (best.1, bg > best.0)
-        })
-        .unzip()
+        a
+    }
 }
 
-fn nearest(centres: &[Vector2<f64>], x: &Vector2<f64>) -> (usize, f64) {
+fn fmax(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+fn dist2(a: &[f64; 2], b: &[f64; 2]) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    dx * dx + dy * dy
+}
+
+fn nearest(centres: &[[f64; 2]], x: &[f64; 2]) -> (usize, f64) {
     centres
         .iter()
         .enumerate()
         .fold((0, f64::INFINITY), |b, (j, c)| {
-            let d = (x - c).norm_squared();
+            let d = dist2(x, c);
             if d < b.1 {
                 (j, d)
             } else {
@@ -495,8 +524,8 @@ fn nearest(centres: &[Vector2<f64>], x: &Vector2<f64>) -> (usize, f64) {
         })
 }
 
-/// The squared distance beyond which the farthest `trim` fraction lies.
-fn trim_threshold(mut d2: Vec<f64>, trim: f64) -> f64 {
+/// The squared distance beyond which the farthest `trim` fraction lies (reorders `d2`).
+fn trim_threshold(d2: &mut [f64], trim: f64) -> f64 {
     if d2.is_empty() || trim <= 0.0 {
         return f64::INFINITY;
     }
@@ -508,12 +537,12 @@ fn trim_threshold(mut d2: Vec<f64>, trim: f64) -> f64 {
 
 /// Trimmed k-means with greedy k-means++ seeding on a seeded sample; best of `n_init`.
 fn init_centres(
-    xs: &[Vector2<f64>],
+    xs: &[[f64; 2]],
     k: usize,
     config: &VbgmmConfig,
     rng: &mut ChaCha8Rng,
-) -> Vec<Vector2<f64>> {
-    let sample: Vec<Vector2<f64>> = if xs.len() > config.init_sample.max(k) {
+) -> Vec<[f64; 2]> {
+    let sample: Vec<[f64; 2]> = if xs.len() > config.init_sample.max(k) {
         let mut idx: Vec<usize> = (0..xs.len()).collect();
         let m = config.init_sample.max(k);
         for i in 0..m {
@@ -524,28 +553,35 @@ fn init_centres(
     } else {
         xs.to_vec()
     };
-    let mut best: Option<(f64, Vec<Vector2<f64>>)> = None;
+    let mut assign: Vec<(usize, f64)> = Vec::with_capacity(sample.len());
+    let mut scratch: Vec<f64> = Vec::with_capacity(sample.len());
+    let mut sums = vec![([0.0; 2], 0usize); k];
+    let mut best: Option<(f64, Vec<[f64; 2]>)> = None;
     for _ in 0..config.n_init.max(1) {
         let mut c = kmeans_pp(&sample, k, rng);
         let mut cost = f64::INFINITY;
-        for _ in 0..30 {
-            let assign: Vec<(usize, f64)> = sample.iter().map(|x| nearest(&c, x)).collect();
-            let thr = trim_threshold(assign.iter().map(|a| a.1).collect(), config.trim_fraction);
-            let mut sums = vec![(Vector2::zeros(), 0usize); k];
+        for _ in 0..LLOYD_MAX_ITER {
+            assign.clear();
+            assign.extend(sample.iter().map(|x| nearest(&c, x)));
+            scratch.clear();
+            scratch.extend(assign.iter().map(|a| a.1));
+            let thr = trim_threshold(&mut scratch, config.trim_fraction);
+            sums.iter_mut().for_each(|s| *s = ([0.0; 2], 0));
             let mut new_cost = 0.0;
             for (x, &(j, d)) in sample.iter().zip(&assign) {
                 if d <= thr {
-                    sums[j].0 += x;
+                    sums[j].0[0] += x[0];
+                    sums[j].0[1] += x[1];
                     sums[j].1 += 1;
                     new_cost += d;
                 }
             }
             for (cj, (s, m)) in c.iter_mut().zip(&sums) {
                 if *m > 0 {
-                    *cj = s / *m as f64;
+                    *cj = [s[0] / *m as f64, s[1] / *m as f64];
                 }
             }
-            let done = new_cost >= cost * (1.0 - 1e-9);
+            let done = new_cost >= cost * (1.0 - LLOYD_REL_TOL);
             cost = new_cost;
             if done {
                 break;
@@ -559,9 +595,9 @@ fn init_centres(
 }
 
 /// Greedy k-means++ (2 + ln k candidates per step, as scikit-learn).
-fn kmeans_pp(xs: &[Vector2<f64>], k: usize, rng: &mut ChaCha8Rng) -> Vec<Vector2<f64>> {
+fn kmeans_pp(xs: &[[f64; 2]], k: usize, rng: &mut ChaCha8Rng) -> Vec<[f64; 2]> {
     let mut centres = vec![xs[rng.random_range(0..xs.len())]];
-    let mut d2: Vec<f64> = xs.iter().map(|x| (x - centres[0]).norm_squared()).collect();
+    let mut d2: Vec<f64> = xs.iter().map(|x| dist2(x, &centres[0])).collect();
     let trials = 2 + (k as f64).ln() as usize;
     while centres.len() < k {
         let total: f64 = d2.iter().sum();
@@ -581,10 +617,11 @@ fn kmeans_pp(xs: &[Vector2<f64>], k: usize, rng: &mut ChaCha8Rng) -> Vec<Vector2
             } else {
                 rng.random_range(0..xs.len())
             };
+            let c = xs[pick];
             let pot: f64 = xs
                 .iter()
                 .zip(&d2)
-                .map(|(x, d)| d.min((x - xs[pick]).norm_squared()))
+                .map(|(x, d)| fmin(*d, dist2(x, &c)))
                 .sum();
             if best.is_none_or(|b| pot < b.0) {
                 best = Some((pot, pick));
@@ -593,7 +630,7 @@ fn kmeans_pp(xs: &[Vector2<f64>], k: usize, rng: &mut ChaCha8Rng) -> Vec<Vector2
         let Some((_, pick)) = best else { break };
         let c = xs[pick];
         for (x, d) in xs.iter().zip(d2.iter_mut()) {
-            *d = d.min((x - c).norm_squared());
+            *d = fmin(*d, dist2(x, &c));
         }
         centres.push(c);
     }
