@@ -59,6 +59,8 @@ pub struct ChangepointWorkspace {
     peaks: Vec<usize>,
     /// Highest fast score, its candidate, and the second highest (from the last `fast_scores`).
     best: (usize, f64, f64),
+    /// Whether `fast` holds the last `fast_scores` run's scores (filled on demand).
+    fast_ready: bool,
 }
 
 /// Validated parameters of one run.
@@ -147,6 +149,7 @@ impl ChangepointWorkspace {
     ) -> Result<Option<usize>, PerceptionError> {
         let plan = plan(signal, width, jump, 1)?;
         self.fast_scores(signal, &plan)?;
+        self.ensure_fast(&plan);
         let (mut best, mut best_v) = (None, 0.0);
         for (i, &v) in self.fast.iter().enumerate() {
             if v > best_v {
@@ -199,61 +202,92 @@ impl ChangepointWorkspace {
         Ok(bkps)
     }
 
-    /// Fill `fast` with (L-R)^2/(2t) per candidate and `best` with its two highest values; return
-    /// a bound on |fast - ruptures' score|. Checks the samples are finite on the way (one pass).
+    /// Score every candidate (L-R)^2/(2t) and put the two highest in `best`; return a bound on
+    /// |fast score - ruptures' score|. Checks the samples are finite on the way (one pass).
     fn fast_scores(&mut self, signal: &[f64], plan: &Plan) -> Result<f64, PerceptionError> {
         let (half, jump, first, m) = (plan.half, plan.jump, plan.first, plan.count);
         self.fast.clear();
         // The exact-score cache is filled lazily, only when two candidates need exact ranking.
         self.exact.clear();
         self.best = (0, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        self.prefix.clear();
-        self.prefix.reserve(signal.len() + 1);
-        let mut acc = 0.0;
-        let mut abs_sum = 0.0f64;
-        let mut abs_max = 0.0f64;
-        self.prefix.push(0.0);
-        self.prefix.extend(signal.iter().map(|&x| {
-            acc += x;
-            abs_sum += x.abs();
-            abs_max = abs_max.max(x.abs());
-            acc
-        }));
-        if !abs_sum.is_finite() {
-            // A NaN or infinity (or an overflowing sum, which the exact check lets through).
-            check_finite(signal)?;
-        }
-        if m == 0 {
-            return Ok(0.0);
-        }
-        let p = &self.prefix;
+        let n = signal.len();
+        let (mut acc, mut abs_sum, mut abs_max) = (0.0, 0.0f64, 0.0f64);
+        let (mut best, mut best_v, mut second_v) = (0usize, f64::NEG_INFINITY, f64::NEG_INFINITY);
         let inv = 1.0 / (2 * half) as f64;
-        self.fast.reserve(m);
-        if jump == 1 {
-            let lo = &p[first - half..first - half + m];
-            let mid = &p[first..first + m];
-            let hi = &p[first + half..first + half + m];
-            self.fast
-                .extend(lo.iter().zip(mid).zip(hi).map(|((&a, &b), &c)| {
-                    let d = (b - a) - (c - b);
-                    d * d * inv
-                }));
+        if jump == 1 && m > 0 {
+            // One pass: prefix sums, and each candidate's score as soon as the sum `half` samples
+            // past it is known (candidate k = q - half when the prefix reaches q). The scores are
+            // only stored if two candidates need ranking (`ensure_fast`).
+            self.fast_ready = false;
+            self.prefix.clear();
+            self.prefix.resize(n + 1, 0.0);
+            let p = &mut self.prefix[..];
+            let w = 2 * half;
+            for q in 1..w {
+                let x = signal[q - 1];
+                acc += x;
+                abs_sum += x.abs();
+                abs_max = if x.abs() > abs_max { x.abs() } else { abs_max };
+                p[q] = acc;
+            }
+            for q in w..=n {
+                let x = signal[q - 1];
+                acc += x;
+                abs_sum += x.abs();
+                abs_max = if x.abs() > abs_max { x.abs() } else { abs_max };
+                p[q] = acc;
+                if q < n {
+                    let (a, b) = (p[q - w], p[q - half]);
+                    let d = (b - a) - (acc - b);
+                    let v = d * d * inv;
+                    if v > second_v {
+                        if v > best_v {
+                            second_v = best_v;
+                            best_v = v;
+                            best = q - w;
+                        } else {
+                            second_v = v;
+                        }
+                    }
+                }
+            }
+            if !abs_sum.is_finite() {
+                check_finite(signal)?;
+            }
         } else {
+            self.prefix.clear();
+            self.prefix.reserve(n + 1);
+            self.prefix.push(0.0);
+            self.prefix.extend(signal.iter().map(|&x| {
+                acc += x;
+                abs_sum += x.abs();
+                abs_max = abs_max.max(x.abs());
+                acc
+            }));
+            if !abs_sum.is_finite() {
+                // A NaN or infinity (or an overflowing sum, which the exact check lets through).
+                check_finite(signal)?;
+            }
+            if m == 0 {
+                return Ok(0.0);
+            }
+            let p = &self.prefix;
+            self.fast.reserve(m);
             self.fast.extend((0..m).map(|i| {
                 let k = first + i * jump;
                 let d = (p[k] - p[k - half]) - (p[k + half] - p[k]);
                 d * d * inv
             }));
-        }
-        let (mut best, mut best_v, mut second_v) = (0usize, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for (i, &v) in self.fast.iter().enumerate() {
-            if v > second_v {
-                if v > best_v {
-                    second_v = best_v;
-                    best_v = v;
-                    best = i;
-                } else {
-                    second_v = v;
+            self.fast_ready = true;
+            for (i, &v) in self.fast.iter().enumerate() {
+                if v > second_v {
+                    if v > best_v {
+                        second_v = best_v;
+                        best_v = v;
+                        best = i;
+                    } else {
+                        second_v = v;
+                    }
                 }
             }
         }
@@ -271,6 +305,23 @@ impl ChangepointWorkspace {
         let e_numpy = 8.0 * (w + 6.0) * (w + 6.0) * u * abs_max * abs_max;
         let tol = BOUND_SAFETY * (e_fast + e_numpy);
         Ok(if tol.is_finite() { tol } else { f64::INFINITY })
+    }
+
+    /// Store every candidate's fast score in `fast` (the fused pass only keeps the best two).
+    fn ensure_fast(&mut self, plan: &Plan) {
+        if self.fast_ready {
+            return;
+        }
+        let (half, jump, first, m) = (plan.half, plan.jump, plan.first, plan.count);
+        let p = &self.prefix;
+        let inv = 1.0 / (2 * half) as f64;
+        self.fast.clear();
+        self.fast.extend((0..m).map(|i| {
+            let k = first + i * jump;
+            let d = (p[k] - p[k - half]) - (p[k + half] - p[k]);
+            d * d * inv
+        }));
+        self.fast_ready = true;
     }
 
     /// ruptures' score of candidate `i`, replaying numpy's arithmetic (cached).
@@ -309,6 +360,7 @@ impl ChangepointWorkspace {
     /// (ties to the larger index), `n_bkps` of them.
     fn select(&mut self, signal: &[f64], plan: &Plan, tol: f64, n_bkps: usize) -> Vec<usize> {
         let m = plan.count;
+        self.ensure_fast(plan);
         self.peaks.clear();
         if m == 0 {
             return Vec::new();

@@ -1,7 +1,8 @@
 //! Sidescan perception: change points, detection to position, buoy clustering, rope RANSAC, farm map.
 //!
-//! Plain synchronous functions of their inputs: no clock, IO or threads. Ground truth never enters;
-//! pings come from the [`crate::hardware::Hardware`] stream and poses from the navigation filter.
+//! Plain synchronous functions of their inputs: no clock, IO or threads. Ground truth never enters
+//! the pipeline; pings come from the [`crate::hardware::Hardware`] stream and poses from the
+//! navigation filter. Only [`evaluate`] (offline scoring on the simulator) reads the truth.
 pub mod changepoint;
 pub mod cli;
 pub mod cli_bench;
