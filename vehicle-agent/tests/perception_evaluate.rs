@@ -75,3 +75,28 @@ fn evaluation_is_repeatable_for_a_seed() {
         evaluate(&scenario, &o).unwrap()
     );
 }
+
+#[test]
+fn options_no_vehicle_could_fly_are_errors() {
+    let scenario = Scenario::load("kristineberg").unwrap();
+    for o in [
+        EvaluateOptions {
+            survey_depth_m: 30.0,
+            ..EvaluateOptions::default()
+        },
+        EvaluateOptions {
+            survey_speed_mps: 0.0,
+            ..EvaluateOptions::default()
+        },
+        EvaluateOptions {
+            survey_margin_m: -1.0,
+            ..EvaluateOptions::default()
+        },
+        EvaluateOptions {
+            nav_offset_m: [f64::NAN, 0.0],
+            ..EvaluateOptions::default()
+        },
+    ] {
+        assert!(evaluate(&scenario, &o).is_err(), "{o:?}");
+    }
+}

@@ -61,7 +61,7 @@ pub enum SssCommand {
         #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
         nav_offset_m: Option<[f64; 2]>,
         /// Circuit distance outside the prior farm (default: the autonomy's survey margin), m.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         margin_m: Option<f64>,
         /// Circuit depth (default: the autonomy's survey depth), m.
         #[arg(long)]
@@ -153,9 +153,6 @@ impl SssCommand {
                     o.survey_depth_m = v;
                 }
                 if let Some(v) = survey_speed_mps {
-                    if !(v > 0.0 && v.is_finite()) {
-                        bail!("--survey-speed-mps must be a positive number, found {v}");
-                    }
                     o.survey_speed_mps = v;
                 }
                 let e = evaluate(&scen, &o)?;

@@ -411,6 +411,43 @@ fn match_buoys(truth: &[[f64; 2]], mapped: &[[f64; 2]], max_m: f64) -> Vec<Optio
     out
 }
 
+/// Reject options no vehicle could fly: negative distances, non-positive speeds, depths out of
+/// the water.
+fn validate(o: &EvaluateOptions, seabed_depth_m: f64) -> Result<(), PerceptionError> {
+    let bad = |name, value: f64, why| Err(PerceptionError::BadConfig { name, value, why });
+    for (name, v) in [
+        ("standoff_m", o.standoff_m),
+        ("lead_m", o.lead_m),
+        ("survey_margin_m", o.survey_margin_m),
+        ("rope_tolerance_m", o.rope_tolerance_m),
+        ("buoy_match_m", o.buoy_match_m),
+    ] {
+        if !(v >= 0.0 && v.is_finite()) {
+            return bad(name, v, "must be a finite distance >= 0");
+        }
+    }
+    for (name, v) in [
+        ("line_speed_mps", o.line_speed_mps),
+        ("survey_speed_mps", o.survey_speed_mps),
+    ] {
+        if !(v > 0.0 && v.is_finite()) {
+            return bad(name, v, "must be a positive speed");
+        }
+    }
+    for (name, v) in [
+        ("line_depth_m", o.line_depth_m),
+        ("survey_depth_m", o.survey_depth_m),
+    ] {
+        if !(v >= 0.0 && v < seabed_depth_m) {
+            return bad(name, v, "must be between the surface and the seabed");
+        }
+    }
+    if !o.nav_offset_m.iter().all(|v| v.is_finite()) {
+        return bad("nav_offset_m", o.nav_offset_m[0], "must be finite");
+    }
+    Ok(())
+}
+
 /// Fly every line on both sides and one circuit, and score the pipeline against the truth.
 pub fn evaluate(scenario: &Scenario, o: &EvaluateOptions) -> Result<Evaluation, PerceptionError> {
     let env = Environment::new(
@@ -418,6 +455,10 @@ pub fn evaluate(scenario: &Scenario, o: &EvaluateOptions) -> Result<Evaluation, 
         scenario.farm.center_n_m,
         scenario.farm.center_e_m,
     );
+    validate(
+        o,
+        env.seabed_depth_m(scenario.farm.center_n_m, scenario.farm.center_e_m),
+    )?;
     let farm = Farm::new(&scenario.farm, &env, &scenario.prior.missing_buoys, o.seed);
     let range_m = scenario.sonar.range_m;
     let resolution_m = range_m / scenario.sonar.samples.max(1) as f64;
