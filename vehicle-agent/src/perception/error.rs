@@ -41,6 +41,9 @@ pub enum PerceptionError {
         got: usize,
         needed: usize,
     },
+    /// The buoys do not make the expected number of separate lines (some lines were not seen).
+    #[error("fitted farm lines only {gap_m:.2} m apart (at least {needed_m} m expected): not enough lines seen")]
+    LinesNotSeparated { gap_m: f64, needed_m: f64 },
     /// A configuration value out of its valid range.
     #[error("configuration {name} = {value} is invalid: {why}")]
     BadConfig {

@@ -11,6 +11,11 @@ use crate::pose::wrap_angle;
 const HEADING_GRID_STEPS: usize = 64;
 /// Golden-section refinement iterations (shrinks the bracket by 0.618 each).
 const HEADING_REFINE_ITERS: usize = 40;
+/// Neighbouring lines' buoys must lie at least this far apart across the heading, m. A line's
+/// buoys wander about +-0.5 m with its bow and waves (sim/farm.rs), and farm lines are 5-10 m
+/// apart (sam-system.md: 10 m; commercial: 8 m): closer groups are one line split in two, which
+/// happens when only some lines' buoys were seen.
+pub const MIN_LINE_GAP_M: f64 = 2.0;
 
 /// A buoy as the map sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,6 +130,20 @@ impl FarmMap {
         let mid = 0.5 * (a + b);
         let heading = if cost(mid) <= best.0 { mid } else { best.1 };
         let (_, groups) = partition_lateral(buoys, heading, expected_lines);
+        let centres: Vec<f64> = groups
+            .iter()
+            .map(|g| g.iter().map(|&i| lateral(&buoys[i], heading)).sum::<f64>() / g.len() as f64)
+            .collect();
+        if let Some(gap_m) = centres
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .find(|&gap| gap < MIN_LINE_GAP_M)
+        {
+            return Err(PerceptionError::LinesNotSeparated {
+                gap_m,
+                needed_m: MIN_LINE_GAP_M,
+            });
+        }
         let lines = groups
             .iter()
             .map(|g| fit_line(buoys, g, heading, prior_heading_rad, tol))
@@ -286,6 +305,19 @@ mod tests {
         let fit = FarmMap::fit(&b, 0.0, 10f64.to_radians(), 1).unwrap();
         assert!((fit.lines[0].heading_rad - 10f64.to_radians()).abs() < 1e-9);
         assert!(fit.lines[0].rms_m > 1.0);
+    }
+
+    #[test]
+    fn one_line_of_buoys_is_not_split_into_two_lines() {
+        // Only line 0 of a two-line farm was seen: no second line may be invented next to it.
+        let b: Vec<MapBuoy> = (0..6)
+            .map(|i| buoy(i as f64 * 5.0, 0.1 * (i % 2) as f64))
+            .collect();
+        assert!(matches!(
+            FarmMap::fit(&b, 0.0, 0.1, 2),
+            Err(PerceptionError::LinesNotSeparated { .. })
+        ));
+        assert_eq!(FarmMap::fit(&b, 0.0, 0.1, 1).unwrap().lines.len(), 1);
     }
 
     #[test]
