@@ -81,10 +81,6 @@ pub struct InspectionTuning {
     pub gps_good_std_m: f64,
     /// Shortest time at the surface averaging fixes before diving, s.
     pub gps_min_wait_s: f64,
-    /// Until the rope is found a pass keeps this much wider than the standoff, m: the sidescan
-    /// sees nothing within about 1.6 m of slant range (its first 40 samples), so a believed line
-    /// 2 m off towards the rope would hide it.
-    pub search_extra_m: f64,
     /// Line-of-sight lookahead, m. SAM's 3 m makes the simulated SAM weave +-3 m about its
     /// track (heading lag of the thrust-vector loop); 6 m converges without overshoot.
     pub lookahead_m: f64,
@@ -96,7 +92,7 @@ impl Default for InspectionTuning {
             survey_margin_m: 12.0,
             survey_depth_m: 1.0,
             lead_in_m: 25.0,
-            overrun_m: 10.0,
+            overrun_m: 15.0,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),
@@ -105,7 +101,6 @@ impl Default for InspectionTuning {
             gps_wait_s: 120.0,
             gps_good_std_m: 2.0,
             gps_min_wait_s: 20.0,
-            search_extra_m: 2.0,
             lookahead_m: 6.0,
         }
     }

@@ -297,7 +297,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = Steer::Go {
-                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
+                        heading_rad: los.heading_setpoint_rad,
                         depth_m: tu.survey_depth_m,
                         speed_mps: speed,
                         sonar_on: true,
@@ -362,18 +362,16 @@ impl Inspection {
                             self.los
                                 .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m)
                         }
-                        None => {
-                            // Searching: wider than the standoff, so a believed line that is
-                            // off towards the rope does not put the rope inside the sonar's
-                            // blind zone under the vehicle.
-                            let (a, b) =
-                                self.track_at(pass, self.plan.standoff_m + tu.search_extra_m);
-                            self.los
-                                .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m)
-                        }
+                        None => on_track,
                     };
+                    // Along a line the course over ground is what matters: crab into the
+                    // cross current by the sideslip the DVL sees.
                     let steer = Steer::Go {
-                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
+                        heading_rad: heading_for_course(
+                            los.heading_setpoint_rad,
+                            pose.u_mps,
+                            pose.v_mps,
+                        ),
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,
@@ -388,7 +386,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = Steer::Go {
-                        heading_rad: heading_for_course(los.heading_setpoint_rad, pose.u_mps, pose.v_mps),
+                        heading_rad: los.heading_setpoint_rad,
                         depth_m: depth,
                         speed_mps: speed,
                         sonar_on: true,

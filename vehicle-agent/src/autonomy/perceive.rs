@@ -93,12 +93,8 @@ impl Sidescan {
         let seabed = pose.altitude_m.map(|a| a + pose.depth_m);
         if self.collect_buoys && self.buoys.len() < MAX_BUOY_POINTS {
             if let Some(d) = found.buoy {
-                // The detection marks the buoy's near edge; its centre is half the detector's
-                // segment width farther out.
-                let mut centre = d;
-                centre.slant_range_m +=
-                    0.5 * self.detector.config.buoy_width as f64 * ping.resolution_m();
-                if let Some((n, e)) = project(&centre, ping.side, pose, 0.0, seabed) {
+                // The detection's index is already the centre of the buoy's return.
+                if let Some((n, e)) = project(&d, ping.side, pose, 0.0, seabed) {
                     self.buoys.push([n, e]);
                     self.buoy_ratios.push(d.ratio);
                 }
