@@ -286,9 +286,8 @@ impl Inspection {
                     if los.along_m >= len - tu.arrival_m {
                         if corner + 1 >= k {
                             self.build_map(sss);
-                            // Along the lines the detector mistakes kelp for buoys: the map
-                            // is the circuit's.
-                            sss.collect_buoys = false;
+                            // Buoys are still collected along the lines: they pass 3 m away
+                            // there, and the final map clusters every detection.
                             sss.survey_rope_depth_m = None;
                             self.phase = Phase::Approach { pass: 0 };
                         } else {
@@ -346,6 +345,10 @@ impl Inspection {
                     if on_track.along_m >= len + tu.overrun_m {
                         sss.rope_watch = None;
                         self.learn_line(pass, sss);
+                        if pass + 1 == self.passes.len() {
+                            self.cluster_buoys(sss);
+                            sss.collect_buoys = false;
+                        }
                         self.finish_pass(pass);
                         continue;
                     }

@@ -66,7 +66,7 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     }
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
     println!(
-        "{} seed {}: {:?} in {:.0} s sim / {:.2} s wall ({:.0}x); lines {}/{} inspected, xtrack rms {} m, depth rms {} m; buoys {}/{} mapped, rmse {} m; nav error max {:.2} m final {:.2} m; emergencies {}",
+        "{} seed {}: {:?} in {:.0} s sim / {:.2} s wall ({:.0}x); lines {}/{} inspected, xtrack rms {} m, depth rms {} m; buoys {}/{} mapped, rmse {} m (shape: {} matched, rmse {} m, offset {} m); nav error max {:.2} m final {:.2} m; emergencies {}",
         report.scenario,
         report.seed,
         report.outcome,
@@ -80,6 +80,9 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         report.buoys_mapped,
         report.buoys_total,
         opt(report.buoy_rmse_m),
+        report.buoys_mapped_aligned,
+        opt(report.buoy_rmse_aligned_m),
+        opt(report.map_offset_m),
         report.nav_error_max_m,
         report.nav_error_final_m,
         report.emergencies.iter().map(|e| format!("{:.1} s: {}", e.t_s, e.reason)).collect::<Vec<_>>().join("; ")

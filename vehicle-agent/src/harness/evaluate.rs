@@ -189,3 +189,78 @@ pub fn score_buoys(truth: &Truth, map: Option<&FarmMap>) -> (usize, usize, Optio
         (matched > 0).then(|| (sq / matched as f64).sqrt()),
     )
 }
+
+/// The map's shape against the truth: the translation that best lays the mapped buoys on the
+/// true ones (the navigation offset the whole map shares, mostly the GPS error at the dive),
+/// and (buoys matched, RMSE) after removing it. `None` when nothing matches.
+pub fn score_buoys_aligned(truth: &Truth, map: Option<&FarmMap>) -> Option<AlignedBuoys> {
+    let present: Vec<[f64; 2]> = truth
+        .buoys()
+        .iter()
+        .filter(|b| b.present)
+        .map(|b| [b.north_m, b.east_m])
+        .collect();
+    let mapped: Vec<[f64; 2]> = map?.buoys.iter().map(|b| [b.north_m, b.east_m]).collect();
+    if present.is_empty() || mapped.is_empty() {
+        return None;
+    }
+    // Translation-only ICP with a shrinking match radius.
+    let mut shift = [0.0, 0.0];
+    for radius in ALIGN_RADII_M {
+        let pairs = nearest_pairs(&present, &mapped, shift, radius);
+        if pairs.is_empty() {
+            continue;
+        }
+        let n = pairs.len() as f64;
+        shift = [
+            pairs.iter().map(|(t, m)| t[0] - m[0]).sum::<f64>() / n,
+            pairs.iter().map(|(t, m)| t[1] - m[1]).sum::<f64>() / n,
+        ];
+    }
+    let pairs = nearest_pairs(&present, &mapped, shift, BUOY_MATCH_M);
+    if pairs.is_empty() {
+        return None;
+    }
+    let sq: f64 = pairs
+        .iter()
+        .map(|(t, m)| (t[0] - m[0] - shift[0]).powi(2) + (t[1] - m[1] - shift[1]).powi(2))
+        .sum();
+    Some(AlignedBuoys {
+        matched: pairs.len(),
+        rmse_m: (sq / pairs.len() as f64).sqrt(),
+        offset_m: shift[0].hypot(shift[1]),
+    })
+}
+
+/// Match radii of the alignment, coarse to fine, m.
+const ALIGN_RADII_M: [f64; 4] = [10.0, 5.0, 3.0, 1.5];
+
+/// The map's shape error once its common offset is removed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlignedBuoys {
+    pub matched: usize,
+    pub rmse_m: f64,
+    /// Length of the removed offset, m.
+    pub offset_m: f64,
+}
+
+/// (true, mapped) pairs: each true buoy with its nearest mapped one within `radius_m` after
+/// moving the map by `shift`.
+fn nearest_pairs(
+    truth: &[[f64; 2]],
+    mapped: &[[f64; 2]],
+    shift: [f64; 2],
+    radius_m: f64,
+) -> Vec<([f64; 2], [f64; 2])> {
+    truth
+        .iter()
+        .filter_map(|t| {
+            mapped
+                .iter()
+                .map(|m| (m, (m[0] + shift[0] - t[0]).hypot(m[1] + shift[1] - t[1])))
+                .filter(|(_, d)| *d <= radius_m)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(m, _)| (*t, *m))
+        })
+        .collect()
+}

@@ -57,6 +57,14 @@ pub struct Report {
     pub buoys_total: usize,
     pub buoys_mapped: usize,
     pub buoy_rmse_m: Option<f64>,
+    /// The map's shape: buoys matched and their RMSE once the offset the whole map shares (the
+    /// navigation error when it was made) is removed, and that offset's length.
+    #[serde(default)]
+    pub buoys_mapped_aligned: usize,
+    #[serde(default)]
+    pub buoy_rmse_aligned_m: Option<f64>,
+    #[serde(default)]
+    pub map_offset_m: Option<f64>,
     pub nav_error_max_m: f64,
     pub nav_error_final_m: f64,
     pub emergencies: Vec<EmergencyReport>,

@@ -15,7 +15,7 @@ use crate::logbook::{LogConfig, MissionLog};
 use crate::mission::OperatingArea;
 use crate::sim::Scenario;
 
-use super::evaluate::{score_buoys, Evaluator};
+use super::evaluate::{score_buoys, score_buoys_aligned, Evaluator};
 use super::report::{EmergencyReport, OperatorExchange, Outcome, Report};
 
 /// The inspection's line depth, m (1 m above the ropes at 2 m, as SAM's runs).
@@ -351,6 +351,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let status = vehicle.autonomy.mission_status();
     let map = vehicle.autonomy.farm_map();
     let (buoys_total, buoys_mapped, buoy_rmse_m) = score_buoys(truth, map.as_ref());
+    let aligned = score_buoys_aligned(truth, map.as_ref());
     let lines = eval.lines();
     let lines_inspected = lines
         .iter()
@@ -389,6 +390,9 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         buoys_total,
         buoys_mapped,
         buoy_rmse_m,
+        buoys_mapped_aligned: aligned.map_or(0, |a| a.matched),
+        buoy_rmse_aligned_m: aligned.map(|a| a.rmse_m),
+        map_offset_m: aligned.map(|a| a.offset_m),
         nav_error_max_m: eval.nav_error_max_m,
         nav_error_final_m: eval.nav_error_final_m,
         emergencies,
