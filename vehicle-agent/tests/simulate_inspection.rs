@@ -41,25 +41,30 @@ fn sweep<F: Fn(u64) -> Report + Sync>(seeds: &[u64], f: F) -> Vec<Report> {
 
 fn summary(r: &Report) -> String {
     format!(
-        "seed {} {:?} t {:.0} s lines {}/{} {:?} xtrack {:?} buoys {}/{} rmse {:?} nav max {:.2} rope {:.0} s",
+        "seed {} {:?} t {:.0} s lines {}/{} port/starboard % {:?} xtrack {:?} buoys {}/{} rmse {:?} shape {} rmse {:?} offset {:?} nav max {:.2} rope {:.0} s",
         r.seed,
         r.outcome,
         r.sim_time_s,
         r.lines_inspected,
         r.lines_total,
-        r.lines.iter().map(|l| (l.inspected_fraction * 100.0).round()).collect::<Vec<_>>(),
+        r.lines
+            .iter()
+            .map(|l| ((l.port_fraction * 100.0).round(), (l.starboard_fraction * 100.0).round()))
+            .collect::<Vec<_>>(),
         r.xtrack_rms_m,
         r.buoys_mapped,
         r.buoys_total,
         r.buoy_rmse_m,
+        r.buoys_mapped_aligned,
+        r.buoy_rmse_aligned_m,
+        r.map_offset_m,
         r.nav_error_max_m,
         r.rope_following_s
     )
 }
 
 #[test]
-#[ignore = "fails today: lines 20-70 % inspected, xtrack 1.6-2.1 m, buoy map 0-2/6 (see the autonomy report)"]
-fn kristineberg_with_a_wrong_prior_is_inspected_on_every_seed() {
+fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
     let s = kristineberg_wrong_prior();
     let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
     for r in &reports {
@@ -67,10 +72,28 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_every_seed() {
     }
     for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert!(r.surfaced, "{}", summary(r));
+        // Every line, on both of its sides, at least 90 % within the standoff band.
         assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
         assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
+        // The map's shape: every buoy found, and within 0.6 m (0.1-0.55 m measured) once the
+        // offset the whole map shares (the navigation error) is removed.
+        assert_eq!(r.buoys_mapped_aligned, r.buoys_total, "{}", summary(r));
+        assert!(r.buoy_rmse_aligned_m.is_some_and(|x| x <= 0.6), "{}", summary(r));
+    }
+}
+
+#[test]
+#[ignore = "fails today: the map's shape is within 0.1-0.55 m but the whole map is off by 1.2-3.5 m, the navigation error at the time (GPS wander at the dive plus drift); see the issue note"]
+fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
+    let s = kristineberg_wrong_prior();
+    let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
+    for r in &reports {
+        eprintln!("{}", summary(r));
+    }
+    for r in &reports {
+        assert_eq!(r.buoys_mapped, r.buoys_total, "{}", summary(r));
         assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
-        assert!(r.surfaced);
     }
 }
 
@@ -129,6 +152,7 @@ fn pause_mid_line_and_resume_continues_from_the_paused_point_and_completes() {
         assert!(along >= 12.0, "resumed at {along} m: {again}");
         assert!(resume.t_s - pause.t_s >= 29.9);
         assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
     }
 }
 

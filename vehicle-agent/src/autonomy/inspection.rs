@@ -21,6 +21,8 @@ use super::survey_map::{fit_line_trimmed, lines_from_ropes, PriorShape};
 pub const MIN_ROPE_INLIERS: usize = 15;
 /// A rope fit whose inliers straddle less than this is too short to steer by, m.
 pub const MIN_ROPE_SPAN_M: f64 = 3.0;
+/// A gap this long between steps means the run was paused, s (the tree ticks at 3-10 Hz).
+const RESUME_GAP_S: f64 = 2.0;
 /// The last believable rope fit is kept this far past its last confirmation, m.
 const ROPE_HOLD_M: f64 = 15.0;
 /// A pass's detections farther than this from their own line are not the rope, m.
@@ -130,6 +132,11 @@ enum Phase {
         pass: usize,
         path: Box<PathFollower>,
     },
+    /// Back onto a pass's track after a pause, run in from before the paused metres.
+    Rejoin {
+        pass: usize,
+        along_m: f64,
+    },
     Return,
     Surface,
     Done,
@@ -170,6 +177,8 @@ pub struct Inspection {
     rope_held: Option<([f64; 2], [f64; 2])>,
     /// Along-track metres at which `rope_held` was last confirmed by a believable fit.
     rope_held_at_m: f64,
+    /// When the run was last stepped, s (a gap means the operator paused it).
+    last_step_s: Option<f64>,
     los: LosGuidance,
 }
 
@@ -214,6 +223,7 @@ impl Inspection {
             surveyed: vec![false; n],
             rope_held: None,
             rope_held_at_m: 0.0,
+            last_step_s: None,
             los: LosGuidance {
                 lookahead_m: tuning.lookahead_m,
             },
@@ -244,6 +254,18 @@ impl Inspection {
         let tu = self.tuning;
         let depth = self.plan.depth_m;
         let speed = self.plan.speed_mps;
+        // Not stepped for a while: the operator paused. A pass resumes with a run-in from
+        // before the paused metres, since the vehicle drifted while it held.
+        let resumed = self.last_step_s.is_some_and(|last| t_s - last > RESUME_GAP_S);
+        self.last_step_s = Some(t_s);
+        if resumed {
+            if let Phase::Follow { pass, .. } = self.phase {
+                self.phase = Phase::Rejoin {
+                    pass,
+                    along_m: self.along_m[pass],
+                };
+            }
+        }
         loop {
             let phase = self.phase.clone();
             match phase {
@@ -396,6 +418,33 @@ impl Inspection {
                         turn_rate_radps: path_turn_rate_radps(&path.path, los.along_m, speed),
                     };
                     self.phase = Phase::Turn { pass, path };
+                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
+                }
+                Phase::Rejoin { pass, along_m } => {
+                    let (from, to) = self.track(pass);
+                    let dir = unit(from, to);
+                    let back = along_m - tu.lead_in_m;
+                    let lead = [from[0] + dir[0] * back, from[1] + dir[1] * back];
+                    let on_track =
+                        self.los
+                            .segment((from[0], from[1]), (to[0], to[1]), pose.north_m, pose.east_m);
+                    let heading_err = wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
+                    let lined_up = on_track.along_m >= back
+                        && on_track.along_m < along_m
+                        && on_track.cross_track_m.abs() <= tu.arrival_m
+                        && heading_err < std::f64::consts::FRAC_PI_4;
+                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up {
+                        // The line learnt before the pause guides the run-in; the rope is
+                        // found afresh (the vehicle drifted while it held).
+                        sss.clear_rope();
+                        self.rope_held = None;
+                        self.phase = Phase::Follow {
+                            pass,
+                            on_rope: false,
+                        };
+                        continue;
+                    }
+                    let steer = self.goto(pose, lead, depth, speed, true);
                     return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
                 Phase::Return => {
