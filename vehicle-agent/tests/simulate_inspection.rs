@@ -79,7 +79,11 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
         // The map's shape: every buoy found, and within 0.6 m (0.1-0.55 m measured) once the
         // offset the whole map shares (the navigation error) is removed.
         assert_eq!(r.buoys_mapped_aligned, r.buoys_total, "{}", summary(r));
-        assert!(r.buoy_rmse_aligned_m.is_some_and(|x| x <= 0.6), "{}", summary(r));
+        assert!(
+            r.buoy_rmse_aligned_m.is_some_and(|x| x <= 0.6),
+            "{}",
+            summary(r)
+        );
     }
 }
 

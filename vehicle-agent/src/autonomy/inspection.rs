@@ -256,7 +256,9 @@ impl Inspection {
         let speed = self.plan.speed_mps;
         // Not stepped for a while: the operator paused. A pass resumes with a run-in from
         // before the paused metres, since the vehicle drifted while it held.
-        let resumed = self.last_step_s.is_some_and(|last| t_s - last > RESUME_GAP_S);
+        let resumed = self
+            .last_step_s
+            .is_some_and(|last| t_s - last > RESUME_GAP_S);
         self.last_step_s = Some(t_s);
         if resumed {
             if let Phase::Follow { pass, .. } = self.phase {
@@ -339,15 +341,21 @@ impl Inspection {
                     // Within a turning circle of the lead-in point, or already on the track's
                     // extension, the track's own line-of-sight takes over: a goto that must hit
                     // a point within the turning circle orbits it.
-                    let on_track =
-                        self.los
-                            .segment((from[0], from[1]), (to[0], to[1]), pose.north_m, pose.east_m);
-                    let heading_err = wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
+                    let on_track = self.los.segment(
+                        (from[0], from[1]),
+                        (to[0], to[1]),
+                        pose.north_m,
+                        pose.east_m,
+                    );
+                    let heading_err =
+                        wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
                     let lined_up = on_track.along_m >= -tu.lead_in_m
-                        && on_track.along_m < 0.5 * self.expected(self.passes[pass].line).length_m()
+                        && on_track.along_m
+                            < 0.5 * self.expected(self.passes[pass].line).length_m()
                         && on_track.cross_track_m.abs() <= tu.arrival_m
                         && heading_err < std::f64::consts::FRAC_PI_4;
-                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up {
+                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up
+                    {
                         self.start_pass(pass, sss);
                         continue;
                     }
@@ -425,15 +433,20 @@ impl Inspection {
                     let dir = unit(from, to);
                     let back = along_m - tu.lead_in_m;
                     let lead = [from[0] + dir[0] * back, from[1] + dir[1] * back];
-                    let on_track =
-                        self.los
-                            .segment((from[0], from[1]), (to[0], to[1]), pose.north_m, pose.east_m);
-                    let heading_err = wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
+                    let on_track = self.los.segment(
+                        (from[0], from[1]),
+                        (to[0], to[1]),
+                        pose.north_m,
+                        pose.east_m,
+                    );
+                    let heading_err =
+                        wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
                     let lined_up = on_track.along_m >= back
                         && on_track.along_m < along_m
                         && on_track.cross_track_m.abs() <= tu.arrival_m
                         && heading_err < std::f64::consts::FRAC_PI_4;
-                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up {
+                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up
+                    {
                         // The line learnt before the pause guides the run-in; the rope is
                         // found afresh (the vehicle drifted while it held).
                         sss.clear_rope();
@@ -639,10 +652,12 @@ impl Inspection {
         let Some((c, d)) = fit_line_trimmed(points, PASS_FIT_TRIM_M) else {
             return;
         };
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-            let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
-            (lo.min(s), hi.max(s))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
+                (lo.min(s), hi.max(s))
+            });
         let along_heading = wrap_angle(d[1].atan2(d[0]) - expected.heading_rad()).abs();
         let parallel = along_heading.min(std::f64::consts::PI - along_heading);
         if points.len() < MIN_ROPE_INLIERS

@@ -104,9 +104,10 @@ pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<Surve
                 .sum();
             let outer = usize::from(
                 port_outer.is_some_and(|r| line_of(r.across_m, offset, prior) == Some(0)),
-            ) + usize::from(starboard_outer.is_some_and(|r| {
-                line_of(r.across_m, offset, prior) == Some(prior.lines - 1)
-            }));
+            ) + usize::from(
+                starboard_outer
+                    .is_some_and(|r| line_of(r.across_m, offset, prior) == Some(prior.lines - 1)),
+            );
             let key = (explained, outer);
             let better = match best_offset {
                 None => true,
@@ -143,7 +144,11 @@ pub fn lines_from_ropes(points: &[[f64; 2]], prior: &PriorShape) -> Option<Surve
     let centre_along = full
         .map(|(a, b)| (a + b) / 2.0)
         .or_else(|| {
-            let seen: Vec<f64> = extent.iter().flatten().map(|(a, b)| (a + b) / 2.0).collect();
+            let seen: Vec<f64> = extent
+                .iter()
+                .flatten()
+                .map(|(a, b)| (a + b) / 2.0)
+                .collect();
             (!seen.is_empty()).then(|| seen.iter().sum::<f64>() / seen.len() as f64)
         })
         .unwrap_or(0.0);
@@ -406,19 +411,26 @@ mod tests {
         let truth = Frame::new([100.0 + shift[0], 200.0 + shift[1]], 38f64.to_radians());
         for (k, line) in farm.lines.iter().enumerate() {
             let (_, across) = truth.coords(line.start);
-            assert!((across - (k as f64 * 8.0 - 8.0)).abs() < 0.3, "line {k}: {across}");
+            assert!(
+                (across - (k as f64 * 8.0 - 8.0)).abs() < 0.3,
+                "line {k}: {across}"
+            );
         }
     }
 
     #[test]
     fn every_rope_seen_places_every_line_on_its_rope() {
-        let farm = lines_from_ropes(&detections(&[0, 1, 2], -5.0, [0.0, 3.0], 2), &prior()).unwrap();
+        let farm =
+            lines_from_ropes(&detections(&[0, 1, 2], -5.0, [0.0, 3.0], 2), &prior()).unwrap();
         assert_eq!(farm.seen, vec![true, true, true]);
         let truth = Frame::new([100.0, 203.0], 25f64.to_radians());
         for (k, line) in farm.lines.iter().enumerate() {
             let (along_s, across) = truth.coords(line.start);
             let (along_e, _) = truth.coords(line.end);
-            assert!((across - (k as f64 * 8.0 - 8.0)).abs() < 0.3, "line {k}: {across}");
+            assert!(
+                (across - (k as f64 * 8.0 - 8.0)).abs() < 0.3,
+                "line {k}: {across}"
+            );
             assert!(along_e - along_s > 30.0, "ends seen: {along_s}..{along_e}");
         }
     }
@@ -439,18 +451,30 @@ mod tests {
         let (c, d) = fit_line_trimmed(&pts, 1.0).unwrap();
         let heading = d[1].atan2(d[0]);
         let err = crate::pose::wrap_angle(heading - h).abs();
-        assert!(err.min(std::f64::consts::PI - err) < 0.1f64.to_radians(), "{heading}");
-        assert!((c[0] * -h.sin() + c[1] * h.cos()).abs() < 0.1, "centroid on the line: {c:?}");
+        assert!(
+            err.min(std::f64::consts::PI - err) < 0.1f64.to_radians(),
+            "{heading}"
+        );
+        assert!(
+            (c[0] * -h.sin() + c[1] * h.cos()).abs() < 0.1,
+            "centroid on the line: {c:?}"
+        );
         assert_eq!(fit_line_trimmed(&[[0.0, 0.0], [1.0, 1.0]], 1.0), None);
     }
 
     #[test]
     fn clutter_alone_or_bad_input_finds_nothing() {
-        assert_eq!(lines_from_ropes(&detections(&[], 0.0, [0.0, 0.0], 3), &prior()), None);
+        assert_eq!(
+            lines_from_ropes(&detections(&[], 0.0, [0.0, 0.0], 3), &prior()),
+            None
+        );
         assert_eq!(lines_from_ropes(&[], &prior()), None);
         assert_eq!(lines_from_ropes(&[[f64::NAN, 1.0]; 50], &prior()), None);
         let mut bad = prior();
         bad.spacing_m = f64::NAN;
-        assert_eq!(lines_from_ropes(&detections(&[0], 0.0, [0.0, 0.0], 4), &bad), None);
+        assert_eq!(
+            lines_from_ropes(&detections(&[0], 0.0, [0.0, 0.0], 4), &bad),
+            None
+        );
     }
 }

@@ -135,7 +135,11 @@ impl Evaluator {
             .map(|(id, s)| {
                 let fraction =
                     |bins: &[bool]| bins.iter().filter(|b| **b).count() as f64 / bins.len() as f64;
-                let both: Vec<bool> = s.bins[0].iter().zip(&s.bins[1]).map(|(p, q)| *p && *q).collect();
+                let both: Vec<bool> = s.bins[0]
+                    .iter()
+                    .zip(&s.bins[1])
+                    .map(|(p, q)| *p && *q)
+                    .collect();
                 LineReport {
                     id,
                     length_m: s.length_m,
