@@ -102,7 +102,7 @@ fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
 }
 
 #[test]
-#[ignore = "fails today: completes but lines 6-70 % inspected, about 140x real time (see the autonomy report)"]
+#[ignore = "fails today: completes at 510-730x real time (dev profile) with every line followed at 0.25-0.45 m, but each side 85-100 % covered, so 2-5 of 8 lines reach 90 % on both sides, and on some seeds a first pass follows the neighbouring rope (the circuit's map is 5-6 m off by the time a line is flown: dead-reckoning drift over a 2-hour dive)"]
 fn commercial_farm_completes_fast() {
     let s = Scenario::builtin("commercial").expect("built-in");
     let reports = sweep(&[1, 2], |seed| run_mission(&s, seed, RunOptions::default()));
