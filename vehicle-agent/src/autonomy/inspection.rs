@@ -744,7 +744,6 @@ impl Inspection {
             heading_tolerance_rad: self.tuning.map_heading_tolerance_rad,
         };
         if let Some(farm) = lines_from_ropes(sss.survey_ropes(), &prior) {
-
             self.lines = farm.lines;
             self.surveyed = farm.seen;
             self.map_source = MapSource::Ropes;
