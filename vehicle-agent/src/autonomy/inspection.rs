@@ -9,7 +9,7 @@ use crate::control::{
     heading_for_course, line_turn, path_turn_rate_radps, LosGuidance, PathFollower,
 };
 use crate::mission::LocalInspection;
-use crate::perception::{offset_path, BuoyClusterer, FarmMap, MapBuoy, VbgmmConfig};
+use crate::perception::{farm_circuit, offset_path, BuoyClusterer, FarmMap, MapBuoy, VbgmmConfig};
 use crate::pose::{wrap_angle, PoseEstimate};
 
 use super::config::InspectionTuning;
@@ -332,35 +332,18 @@ impl Inspection {
                     return self.out(steer, phase_point("survey"), p, true);
                 }
                 Phase::Approach { pass } => {
-                    let (from, to) = self.track(pass);
-                    let dir = unit(from, to);
-                    let lead = [
-                        from[0] - dir[0] * tu.lead_in_m,
-                        from[1] - dir[1] * tu.lead_in_m,
-                    ];
-                    // Within a turning circle of the lead-in point, or already on the track's
-                    // extension, the track's own line-of-sight takes over: a goto that must hit
-                    // a point within the turning circle orbits it.
-                    let on_track = self.los.segment(
-                        (from[0], from[1]),
-                        (to[0], to[1]),
-                        pose.north_m,
-                        pose.east_m,
-                    );
-                    let heading_err =
-                        wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
-                    let lined_up = on_track.along_m >= -tu.lead_in_m
-                        && on_track.along_m
-                            < 0.5 * self.expected(self.passes[pass].line).length_m()
-                        && on_track.cross_track_m.abs() <= tu.arrival_m
-                        && heading_err < std::f64::consts::FRAC_PI_4;
-                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up
-                    {
-                        self.start_pass(pass, sss);
-                        continue;
+                    let half = 0.5 * self.expected(self.passes[pass].line).length_m();
+                    if let Err(lead) = self.run_in(pass, -tu.lead_in_m, half, pose) {
+                        let steer = self.goto(pose, lead, depth, speed, true);
+                        return self.out(
+                            steer,
+                            self.pass_point(pass),
+                            self.pass_progress(pass),
+                            true,
+                        );
                     }
-                    let steer = self.goto(pose, lead, depth, speed, true);
-                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
+                    self.start_pass(pass, sss);
+                    continue;
                 }
                 Phase::Follow { pass, on_rope } => {
                     let (from, to) = self.track(pass);
@@ -429,36 +412,24 @@ impl Inspection {
                     return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
                 }
                 Phase::Rejoin { pass, along_m } => {
-                    let (from, to) = self.track(pass);
-                    let dir = unit(from, to);
-                    let back = along_m - tu.lead_in_m;
-                    let lead = [from[0] + dir[0] * back, from[1] + dir[1] * back];
-                    let on_track = self.los.segment(
-                        (from[0], from[1]),
-                        (to[0], to[1]),
-                        pose.north_m,
-                        pose.east_m,
-                    );
-                    let heading_err =
-                        wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
-                    let lined_up = on_track.along_m >= back
-                        && on_track.along_m < along_m
-                        && on_track.cross_track_m.abs() <= tu.arrival_m
-                        && heading_err < std::f64::consts::FRAC_PI_4;
-                    if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up
-                    {
-                        // The line learnt before the pause guides the run-in; the rope is
-                        // found afresh (the vehicle drifted while it held).
-                        sss.clear_rope();
-                        self.rope_held = None;
-                        self.phase = Phase::Follow {
-                            pass,
-                            on_rope: false,
-                        };
-                        continue;
+                    if let Err(lead) = self.run_in(pass, along_m - tu.lead_in_m, along_m, pose) {
+                        let steer = self.goto(pose, lead, depth, speed, true);
+                        return self.out(
+                            steer,
+                            self.pass_point(pass),
+                            self.pass_progress(pass),
+                            true,
+                        );
                     }
-                    let steer = self.goto(pose, lead, depth, speed, true);
-                    return self.out(steer, self.pass_point(pass), self.pass_progress(pass), true);
+                    // The line learnt before the pause guides the run-in; the rope is found
+                    // afresh (the vehicle drifted while it held).
+                    sss.clear_rope();
+                    self.rope_held = None;
+                    self.phase = Phase::Follow {
+                        pass,
+                        on_rope: false,
+                    };
+                    continue;
                 }
                 Phase::Return => {
                     let home = self.home.unwrap_or([pose.north_m, pose.east_m]);
@@ -557,6 +528,42 @@ impl Inspection {
             (t.start, t.end)
         } else {
             (t.end, t.start)
+        }
+    }
+
+    /// The run-in onto pass `p`'s track from `from_along_m`: done (`Ok`) within a turning circle of
+    /// that point, or once on the track between it and `until_along_m` heading along it; else the
+    /// point to make for. Past the point, the track's own line-of-sight takes over: a goto that
+    /// must hit a point inside the turning circle orbits it.
+    fn run_in(
+        &self,
+        p: usize,
+        from_along_m: f64,
+        until_along_m: f64,
+        pose: &PoseEstimate,
+    ) -> Result<(), [f64; 2]> {
+        let tu = &self.tuning;
+        let (from, to) = self.track(p);
+        let dir = unit(from, to);
+        let lead = [
+            from[0] + dir[0] * from_along_m,
+            from[1] + dir[1] * from_along_m,
+        ];
+        let on_track = self.los.segment(
+            (from[0], from[1]),
+            (to[0], to[1]),
+            pose.north_m,
+            pose.east_m,
+        );
+        let heading_err = wrap_angle(pose.heading_rad - on_track.path_heading_rad).abs();
+        let lined_up = on_track.along_m >= from_along_m
+            && on_track.along_m < until_along_m
+            && on_track.cross_track_m.abs() <= tu.arrival_m
+            && heading_err < std::f64::consts::FRAC_PI_4;
+        if dist(pose, lead) <= tu.arrival_m.max(2.0 * tu.min_turn_radius_m) || lined_up {
+            Ok(())
+        } else {
+            Err(lead)
         }
     }
 
@@ -862,23 +869,12 @@ fn unit(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 
 /// The circuit round the prior farm at `margin_m`, starting at the corner before line 0's start.
 fn survey_corners(plan: &LocalInspection, margin_m: f64) -> Vec<[f64; 2]> {
-    let h = plan.heading_rad;
-    let (along, across) = ([h.cos(), h.sin()], [-h.sin(), h.cos()]);
-    let half_len = plan.line_length_m / 2.0 + margin_m;
-    let half_width = (plan.lines.len().saturating_sub(1)) as f64 * plan.spacing_m / 2.0 + margin_m;
-    let c = [plan.center.north_m, plan.center.east_m];
-    let at = |a: f64, x: f64| {
-        [
-            c[0] + a * along[0] + x * across[0],
-            c[1] + a * along[1] + x * across[1],
-        ]
-    };
-    // Clockwise seen from above with the farm to starboard.
-    vec![
-        at(-half_len, -half_width),
-        at(half_len, -half_width),
-        at(half_len, half_width),
-        at(-half_len, half_width),
-        at(-half_len, -half_width),
-    ]
+    farm_circuit(
+        [plan.center.north_m, plan.center.east_m],
+        plan.heading_rad,
+        plan.lines.len(),
+        plan.spacing_m,
+        plan.line_length_m,
+        margin_m,
+    )
 }

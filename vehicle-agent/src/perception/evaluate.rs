@@ -362,27 +362,17 @@ impl RopeTally {
 /// the corner before line 0's start, farm to starboard), closed.
 pub fn survey_circuit(scenario: &Scenario, margin_m: f64) -> Vec<[f64; 2]> {
     let f = &scenario.farm;
-    let h = (f.heading_deg + scenario.prior.heading_error_deg).to_radians();
-    let c = [
-        f.center_n_m + scenario.prior.offset_n_m,
-        f.center_e_m + scenario.prior.offset_e_m,
-    ];
-    let (along, across) = ([h.cos(), h.sin()], [-h.sin(), h.cos()]);
-    let half_len = f.line_length_m / 2.0 + margin_m;
-    let half_width = f.lines.saturating_sub(1) as f64 * f.spacing_m / 2.0 + margin_m;
-    let at = |a: f64, x: f64| {
+    super::farm_map::farm_circuit(
         [
-            c[0] + a * along[0] + x * across[0],
-            c[1] + a * along[1] + x * across[1],
-        ]
-    };
-    vec![
-        at(-half_len, -half_width),
-        at(half_len, -half_width),
-        at(half_len, half_width),
-        at(-half_len, half_width),
-        at(-half_len, -half_width),
-    ]
+            f.center_n_m + scenario.prior.offset_n_m,
+            f.center_e_m + scenario.prior.offset_e_m,
+        ],
+        (f.heading_deg + scenario.prior.heading_error_deg).to_radians(),
+        f.lines,
+        f.spacing_m,
+        f.line_length_m,
+        margin_m,
+    )
 }
 
 /// Match true buoys to mapped ones one-to-one, closest pairs first, within `max_m`:

@@ -7,6 +7,38 @@ use super::error::PerceptionError;
 use super::vbgmm::Component;
 use crate::pose::wrap_angle;
 
+/// The circuit round a farm outline at `margin_m`, closed: clockwise seen from above with the farm
+/// to starboard, from the corner before line 0's start. `center` (north, east), `heading_rad` the
+/// lines' direction; used by the inspection's survey and by `sss evaluate`.
+pub fn farm_circuit(
+    center: [f64; 2],
+    heading_rad: f64,
+    lines: usize,
+    spacing_m: f64,
+    line_length_m: f64,
+    margin_m: f64,
+) -> Vec<[f64; 2]> {
+    let (along, across) = (
+        [heading_rad.cos(), heading_rad.sin()],
+        [-heading_rad.sin(), heading_rad.cos()],
+    );
+    let half_len = line_length_m / 2.0 + margin_m;
+    let half_width = lines.saturating_sub(1) as f64 * spacing_m / 2.0 + margin_m;
+    let at = |a: f64, x: f64| {
+        [
+            center[0] + a * along[0] + x * across[0],
+            center[1] + a * along[1] + x * across[1],
+        ]
+    };
+    vec![
+        at(-half_len, -half_width),
+        at(half_len, -half_width),
+        at(half_len, half_width),
+        at(-half_len, half_width),
+        at(-half_len, -half_width),
+    ]
+}
+
 /// Grid steps across the heading tolerance before the golden-section refinement.
 const HEADING_GRID_STEPS: usize = 64;
 /// Golden-section refinement iterations (shrinks the bracket by 0.618 each).

@@ -20,7 +20,7 @@ pub mod vbgmm;
 pub use changepoint::{window_breakpoints, window_changepoint, ChangepointWorkspace};
 pub use detector::{Detection, DetectionKind, PingDetections, SidescanConfig, SidescanDetector};
 pub use error::PerceptionError;
-pub use farm_map::{FarmLine, FarmMap, FarmMapFit, MapBuoy};
+pub use farm_map::{farm_circuit, FarmLine, FarmMap, FarmMapFit, MapBuoy};
 pub use pipeline::{farm_lines, map_message, LocatedDetection, Perception, PipelineConfig};
 pub use projection::project;
 pub use rope::{offset_path, ransac_line, OffsetPath, RopeLine, RopeTracker, RopeTrackerConfig};
