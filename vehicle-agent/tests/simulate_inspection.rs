@@ -88,7 +88,7 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
 }
 
 #[test]
-#[ignore = "fails today: the map's shape is within 0.1-0.55 m but the whole map is off by 1.2-3.5 m, the navigation error at the time (GPS wander at the dive plus drift); see the issue note"]
+#[ignore = "fails today: the map's shape is within 0.10-0.53 m but the whole map is off by 0.5-3.6 m, the navigation error at the time (GPS wander at the dive plus drift); see the issue note"]
 fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
     let s = kristineberg_wrong_prior();
     let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
@@ -102,7 +102,7 @@ fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
 }
 
 #[test]
-#[ignore = "fails today: completes at 510-730x real time (dev profile) with every line followed at 0.25-0.45 m, but each side 85-100 % covered, so 2-5 of 8 lines reach 90 % on both sides, and on some seeds a first pass follows the neighbouring rope (the circuit's map is 5-6 m off by the time a line is flown: dead-reckoning drift over a 2-hour dive)"]
+#[ignore = "fails today: completes at 700-730x real time (dev profile); seeds 1-2 follow every line at 0.28-0.54 m with each side 89-98 % covered (the first 8-10 m after each turn are lost), so 2-4 of 8 lines reach 90 % on both sides; on seed 3 line 0's first pass follows the neighbouring rope (the circuit's map is 5-6 m off by then in the drifting dead-reckoning frame)"]
 fn commercial_farm_completes_fast() {
     let s = Scenario::builtin("commercial").expect("built-in");
     let reports = sweep(&[1, 2], |seed| run_mission(&s, seed, RunOptions::default()));

@@ -171,8 +171,6 @@ pub struct Inspection {
     along_m: Vec<f64>,
     mapped: Option<Vec<(MapBuoy, usize)>>,
     map_source: MapSource,
-    /// Lines the circuit placed from their own detections.
-    surveyed: Vec<bool>,
     /// The offset path of the last believable rope fit of the current pass.
     rope_held: Option<([f64; 2], [f64; 2])>,
     /// Along-track metres at which `rope_held` was last confirmed by a believable fit.
@@ -220,7 +218,6 @@ impl Inspection {
             passes,
             mapped: None,
             map_source: MapSource::Prior,
-            surveyed: vec![false; n],
             rope_held: None,
             rope_held_at_m: 0.0,
             last_step_s: None,
@@ -495,13 +492,14 @@ impl Inspection {
         }
     }
 
-    /// The believed line `i`: its own rope fit from its first side, else (when the circuit did
-    /// not see it) the previous line's rope moved by the spacing, else the map's or the prior's.
+    /// The believed line `i`: its own rope fit from its first side, else the previous line's rope
+    /// moved by the spacing (fresh, where the circuit's map was made long ago in a drifting
+    /// dead-reckoning frame), else the map's or the prior's.
     fn expected(&self, line: usize) -> LineGeom {
         if let Some(own) = self.followed[line] {
             return own;
         }
-        if line > 0 && !self.surveyed[line] {
+        if line > 0 {
             if let Some(prev) = self.followed[line - 1] {
                 return prev.shifted(self.plan.spacing_m);
             }
@@ -752,7 +750,6 @@ impl Inspection {
         };
         if let Some(farm) = lines_from_ropes(sss.survey_ropes(), &prior) {
             self.lines = farm.lines;
-            self.surveyed = farm.seen;
             self.map_source = MapSource::Ropes;
             return;
         }
@@ -824,7 +821,6 @@ impl Inspection {
             }
         }
         self.lines = lines;
-        self.surveyed = vec![true; self.lines.len()];
         self.map_source = MapSource::Buoys;
     }
 
