@@ -27,6 +27,8 @@ const RESUME_GAP_S: f64 = 2.0;
 const ROPE_HOLD_M: f64 = 15.0;
 /// A pass's detections farther than this from their own line are not the rope, m.
 const PASS_FIT_TRIM_M: f64 = 1.0;
+/// Largest correction of a line's position at a pass's end for the rope's bow, m.
+const BOW_MAX_M: f64 = 3.0;
 /// A pass's detections must cover this share of the line to place it.
 const PASS_FIT_MIN_SPAN: f64 = 0.3;
 /// Depth below which the vehicle counts as surfaced, m.
@@ -671,6 +673,27 @@ impl Inspection {
         {
             return;
         }
+        // A long rope bows (metres over 200 m) and the next pass starts where this one ended:
+        // the line keeps the whole pass's direction but goes through the rope's position at
+        // the pass's end, from a quadratic fit of the detections' offsets along it.
+        let (a, b) = self.track(p);
+        let travel = unit(a, b);
+        let end_s = if d[0] * travel[0] + d[1] * travel[1] >= 0.0 {
+            hi
+        } else {
+            lo
+        };
+        let normal = [-d[1], d[0]];
+        let samples: Vec<(f64, f64)> = points
+            .iter()
+            .map(|q| {
+                let (dn, de) = (q[0] - c[0], q[1] - c[1]);
+                (dn * d[0] + de * d[1], dn * normal[0] + de * normal[1])
+            })
+            .filter(|(_, r)| r.abs() <= PASS_FIT_TRIM_M)
+            .collect();
+        let shift = quadratic_at(&samples, end_s).unwrap_or(0.0).clamp(-BOW_MAX_M, BOW_MAX_M);
+        let c = [c[0] + shift * normal[0], c[1] + shift * normal[1]];
         let on_line = |q: [f64; 2]| {
             let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
             [c[0] + s * d[0], c[1] + s * d[1]]
@@ -845,6 +868,35 @@ impl Inspection {
         PROGRESS_BEFORE_LINES
             + (1.0 - PROGRESS_BEFORE_LINES - PROGRESS_AFTER_LINES) * (p as f64 + frac) / n
     }
+}
+
+/// The least-squares quadratic r(s) = k0 + k1 s + k2 s^2 through `samples` (s, r), evaluated at
+/// `at_s`; `None` with fewer than 3 samples or no spread along s.
+fn quadratic_at(samples: &[(f64, f64)], at_s: f64) -> Option<f64> {
+    if samples.len() < 3 {
+        return None;
+    }
+    // Centre and scale s for a well-conditioned 3x3 normal system.
+    let n = samples.len() as f64;
+    let mean = samples.iter().map(|(s, _)| s).sum::<f64>() / n;
+    let scale = samples
+        .iter()
+        .map(|(s, _)| (s - mean).abs())
+        .fold(0.0, f64::max);
+    if scale < 1e-6 {
+        return None;
+    }
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for (s, r) in samples {
+        let x = (s - mean) / scale;
+        let row = nalgebra::Vector3::new(1.0, x, x * x);
+        ata += row * row.transpose();
+        atb += row * *r;
+    }
+    let k = ata.lu().solve(&atb)?;
+    let x = (at_s - mean) / scale;
+    Some(k[0] + k[1] * x + k[2] * x * x)
 }
 
 fn phase_point(name: &str) -> PlanPoint {
