@@ -102,7 +102,7 @@ fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
 }
 
 #[test]
-#[ignore = "fails today: completes at 700-730x real time (dev profile); seeds 1-2 follow every line at 0.28-0.54 m with each side 89-98 % covered (the first 8-10 m after each turn are lost), so 2-4 of 8 lines reach 90 % on both sides; on seed 3 line 0's first pass follows the neighbouring rope (the circuit's map is 5-6 m off by then in the drifting dead-reckoning frame)"]
+#[ignore = "fails today: completes at 700-760x real time (dev profile), 7/8, 8/8, 6/8, 5/8 lines inspected on both sides on seeds 1-4 with xtrack 0.13-0.54 m; line 0's first side is the weak one (0-0.9 covered): it is placed by the circuit's map alone, which is up to a spacing off by then in the drifting dead-reckoning frame, and on seed 3 it follows line 1's rope"]
 fn commercial_farm_completes_fast() {
     let s = Scenario::builtin("commercial").expect("built-in");
     let reports = sweep(&[1, 2], |seed| run_mission(&s, seed, RunOptions::default()));

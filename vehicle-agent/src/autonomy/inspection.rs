@@ -692,7 +692,9 @@ impl Inspection {
             })
             .filter(|(_, r)| r.abs() <= PASS_FIT_TRIM_M)
             .collect();
-        let shift = quadratic_at(&samples, end_s).unwrap_or(0.0).clamp(-BOW_MAX_M, BOW_MAX_M);
+        let shift = quadratic_at(&samples, end_s)
+            .unwrap_or(0.0)
+            .clamp(-BOW_MAX_M, BOW_MAX_M);
         let c = [c[0] + shift * normal[0], c[1] + shift * normal[1]];
         let on_line = |q: [f64; 2]| {
             let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
