@@ -17,6 +17,29 @@ pub fn bin_dir() -> PathBuf {
         .to_path_buf()
 }
 
+/// The Python interpreter holding the peers (imcpy for the emulated Neptus console):
+/// `$KELPIE_PYTHON`, else the `.venv` the README's test command creates; fails the test, never
+/// skips it, when neither exists.
+pub fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(
+            p.exists(),
+            "KELPIE_PYTHON={} does not exist: the Python peers are missing (run the README's test command)",
+            p.display()
+        );
+        return p;
+    }
+    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
+    assert!(
+        venv.exists(),
+        "the Python peers are missing: set KELPIE_PYTHON to a Python with imcpy, or run the README's \
+         test command (it creates {})",
+        venv.display()
+    );
+    venv
+}
+
 /// Path of a workspace binary; fails with the command to build it when missing.
 pub fn binary(name: &str) -> PathBuf {
     let path = bin_dir().join(name);

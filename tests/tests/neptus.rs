@@ -4,37 +4,17 @@
 //! StationKeeping that holds; and a plan database that outlives a gateway restart.
 
 use std::net::UdpSocket;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard, TempDir};
+use kelpie_tests::{binary, free_port, http, python, wait_for, ChildGuard, TempDir};
 use serde_json::Value;
 
 /// Ports Neptus listens for Announce on by default.
 const DEFAULT_ANNOUNCE_BASE: u16 = 30100;
 /// Vehicle IMC ports a test's gateway may use, from its base.
 const SERVICE_PORT_SPAN: u16 = 64;
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
-        let p = PathBuf::from(p);
-        assert!(
-            p.exists(),
-            "KELPIE_PYTHON={} does not exist: the Python peers are missing (run the README's test command)",
-            p.display()
-        );
-        return p;
-    }
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
-    assert!(
-        venv.exists(),
-        "the Python peers are missing: set KELPIE_PYTHON to a Python with imcpy, or run the README's \
-         test command (it creates {})",
-        venv.display()
-    );
-    venv
-}
 
 /// `count` consecutive UDP ports on 127.0.0.1 that were all free a moment ago.
 fn free_udp_range(count: u16) -> u16 {

@@ -15,6 +15,7 @@ pub mod logbook;
 pub mod mission;
 pub mod nav;
 pub mod onboard;
+pub mod peers;
 pub mod perception;
 pub mod pose;
 pub mod sim;

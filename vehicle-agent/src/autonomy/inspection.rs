@@ -512,16 +512,11 @@ impl Inspection {
     /// The track of pass `p` (the line shifted by the standoff to the pass's side), in travel
     /// order.
     fn track(&self, p: usize) -> ([f64; 2], [f64; 2]) {
-        self.track_at(p, self.plan.standoff_m)
-    }
-
-    /// The track of pass `p` at `standoff_m` from the believed line.
-    fn track_at(&self, p: usize, standoff_m: f64) -> ([f64; 2], [f64; 2]) {
         let pass = self.passes[p];
         let offset = if pass.starboard {
-            standoff_m
+            self.plan.standoff_m
         } else {
-            -standoff_m
+            -self.plan.standoff_m
         };
         let t = self.expected(pass.line).shifted(offset);
         if pass.forward {

@@ -15,7 +15,7 @@ pub const MAX_BUOY_POINTS: usize = 20_000;
 /// detector admits anything above 1.55 (the original's threshold); in simulated circuits
 /// clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4, and clutter
 /// at a steady range lines up into a false rope parallel to the track.
-pub const SURVEY_ROPE_MIN_RATIO: f64 = 3.0;
+pub const ROPE_MIN_RATIO: f64 = 3.0;
 
 /// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,8 +45,8 @@ pub struct Sidescan {
     /// Keep every rope detection, projected at this rope depth, for the survey's farm map.
     pub survey_rope_depth_m: Option<f64>,
     /// Rope detections (survey and following) need at least this signal-change ratio (see
-    /// [`SURVEY_ROPE_MIN_RATIO`]).
-    pub survey_rope_min_ratio: f64,
+    /// [`ROPE_MIN_RATIO`]).
+    pub rope_min_ratio: f64,
     survey_ropes: Vec<[f64; 2]>,
     /// Signal-change ratio of each survey rope detection.
     survey_rope_ratios: Vec<f64>,
@@ -74,7 +74,7 @@ impl Sidescan {
             collect_buoys: false,
             rope_watch: None,
             survey_rope_depth_m: None,
-            survey_rope_min_ratio: SURVEY_ROPE_MIN_RATIO,
+            rope_min_ratio: ROPE_MIN_RATIO,
             survey_ropes: Vec::new(),
             survey_rope_ratios: Vec::new(),
             pings: 0,
@@ -101,7 +101,7 @@ impl Sidescan {
             }
         }
         if let (Some(depth_m), Some(d)) = (self.survey_rope_depth_m, found.rope) {
-            if self.survey_ropes.len() < MAX_BUOY_POINTS && d.ratio >= self.survey_rope_min_ratio {
+            if self.survey_ropes.len() < MAX_BUOY_POINTS && d.ratio >= self.rope_min_ratio {
                 if let Some((n, e)) = project(&d, ping.side, pose, depth_m, seabed) {
                     self.survey_ropes.push([n, e]);
                     self.survey_rope_ratios.push(d.ratio);
@@ -109,7 +109,7 @@ impl Sidescan {
             }
         }
         if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
-            if watch.side.is_none_or(|s| s == ping.side) && d.ratio >= self.survey_rope_min_ratio {
+            if watch.side.is_none_or(|s| s == ping.side) && d.ratio >= self.rope_min_ratio {
                 if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
                         self.rope.push(n, e);

@@ -168,46 +168,21 @@ impl Evaluator {
     }
 }
 
-/// (buoys present, buoys matched, RMSE of the matched) of a map against the truth.
+/// (buoys present, buoys matched, RMSE of the matched) of a map against the truth: each true
+/// buoy matched to its nearest mapped one within [`BUOY_MATCH_M`].
 pub fn score_buoys(truth: &Truth, map: Option<&FarmMap>) -> (usize, usize, Option<f64>) {
-    let present: Vec<_> = truth.buoys().iter().filter(|b| b.present).collect();
-    let Some(map) = map else {
-        return (present.len(), 0, None);
-    };
-    let mut sq = 0.0;
-    let mut matched = 0;
-    for b in &present {
-        let nearest = map
-            .buoys
-            .iter()
-            .map(|m| (m.north_m - b.north_m).hypot(m.east_m - b.east_m))
-            .fold(f64::INFINITY, f64::min);
-        if nearest <= BUOY_MATCH_M {
-            matched += 1;
-            sq += nearest * nearest;
-        }
-    }
-    (
-        present.len(),
-        matched,
-        (matched > 0).then(|| (sq / matched as f64).sqrt()),
-    )
+    let present = present_buoys(truth);
+    let mapped = mapped_buoys(map);
+    let pairs = nearest_pairs(&present, &mapped, [0.0, 0.0], BUOY_MATCH_M);
+    (present.len(), pairs.len(), rmse(&pairs, [0.0, 0.0]))
 }
 
 /// The map's shape against the truth: the translation that best lays the mapped buoys on the
 /// true ones (the navigation offset the whole map shares, mostly the GPS error at the dive),
 /// and (buoys matched, RMSE) after removing it. `None` when nothing matches.
 pub fn score_buoys_aligned(truth: &Truth, map: Option<&FarmMap>) -> Option<AlignedBuoys> {
-    let present: Vec<[f64; 2]> = truth
-        .buoys()
-        .iter()
-        .filter(|b| b.present)
-        .map(|b| [b.north_m, b.east_m])
-        .collect();
-    let mapped: Vec<[f64; 2]> = map?.buoys.iter().map(|b| [b.north_m, b.east_m]).collect();
-    if present.is_empty() || mapped.is_empty() {
-        return None;
-    }
+    let present = present_buoys(truth);
+    let mapped = mapped_buoys(map);
     // Translation-only ICP with a shrinking match radius.
     let mut shift = [0.0, 0.0];
     for radius in ALIGN_RADII_M {
@@ -222,17 +197,38 @@ pub fn score_buoys_aligned(truth: &Truth, map: Option<&FarmMap>) -> Option<Align
         ];
     }
     let pairs = nearest_pairs(&present, &mapped, shift, BUOY_MATCH_M);
-    if pairs.is_empty() {
-        return None;
-    }
-    let sq: f64 = pairs
-        .iter()
-        .map(|(t, m)| (t[0] - m[0] - shift[0]).powi(2) + (t[1] - m[1] - shift[1]).powi(2))
-        .sum();
     Some(AlignedBuoys {
         matched: pairs.len(),
-        rmse_m: (sq / pairs.len() as f64).sqrt(),
+        rmse_m: rmse(&pairs, shift)?,
         offset_m: shift[0].hypot(shift[1]),
+    })
+}
+
+/// The true buoys still in the water.
+fn present_buoys(truth: &Truth) -> Vec<[f64; 2]> {
+    truth
+        .buoys()
+        .iter()
+        .filter(|b| b.present)
+        .map(|b| [b.north_m, b.east_m])
+        .collect()
+}
+
+/// The map's buoys (none without a map).
+fn mapped_buoys(map: Option<&FarmMap>) -> Vec<[f64; 2]> {
+    map.iter()
+        .flat_map(|m| m.buoys.iter().map(|b| [b.north_m, b.east_m]))
+        .collect()
+}
+
+/// RMS distance of (true, mapped) pairs with the map moved by `shift`; `None` without pairs.
+fn rmse(pairs: &[([f64; 2], [f64; 2])], shift: [f64; 2]) -> Option<f64> {
+    (!pairs.is_empty()).then(|| {
+        let sq: f64 = pairs
+            .iter()
+            .map(|(t, m)| (t[0] - m[0] - shift[0]).powi(2) + (t[1] - m[1] - shift[1]).powi(2))
+            .sum();
+        (sq / pairs.len() as f64).sqrt()
     })
 }
 

@@ -9,23 +9,7 @@ use super::*;
 use crate::pose::PoseEstimate;
 
 fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
-        let p = PathBuf::from(p);
-        assert!(
-            p.exists(),
-            "KELPIE_PYTHON={} does not exist: the Python peers are missing (run the README's test command)",
-            p.display()
-        );
-        return p;
-    }
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
-    assert!(
-        venv.exists(),
-        "the Python peers are missing: set KELPIE_PYTHON to a Python with imcpy, or run the README's \
-         test command (it creates {})",
-        venv.display()
-    );
-    venv
+    crate::peers::python().unwrap_or_else(|e| panic!("{e:#}"))
 }
 
 /// A vehicle driving east at 1 m/s and 2 m depth for 60 s, pinging at 5 Hz, with a plan running.

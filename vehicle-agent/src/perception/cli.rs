@@ -124,7 +124,7 @@ impl SssCommand {
             SssCommand::Bench { python, quick } => {
                 let python = match python {
                     Some(p) => p,
-                    None => peer_python()?,
+                    None => crate::peers::python()?,
                 };
                 super::cli_bench::run(&python, quick)
             }
@@ -201,19 +201,4 @@ fn parse_numbers(line: &str, n: usize) -> anyhow::Result<Vec<f64>> {
                 .with_context(|| format!("line {n}, field {}: {s:?} is not a number", i + 1))
         })
         .collect()
-}
-
-/// The Python interpreter holding the peers: $KELPIE_PYTHON, else <workspace>/.venv/bin/python3.
-pub fn peer_python() -> anyhow::Result<PathBuf> {
-    if let Some(p) = std::env::var_os("KELPIE_PYTHON") {
-        return Ok(PathBuf::from(p));
-    }
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python3");
-    if p.exists() {
-        return Ok(p);
-    }
-    bail!(
-        "the Python peers are missing: set KELPIE_PYTHON or create .venv with ruptures and scikit-learn \
-         (see the README's test command)"
-    )
 }
