@@ -334,7 +334,20 @@ impl Autonomy {
         self.brain.sss.buoy_ratios()
     }
 
-    /// The inspection circuit's rope detections, local frame (north, east).
+    /// The lines as the inspection's circuit placed them, local frame (north, east).
+    pub fn circuit_lines(&self) -> Vec<[[f64; 2]; 2]> {
+        match &self.brain.run {
+            Some((_, Run::Inspection(insp))) => insp
+                .circuit_lines()
+                .unwrap_or_default()
+                .iter()
+                .map(|l| [l.start, l.end])
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The circuit's rope detections (local frame).
     pub fn survey_rope_detections(&self) -> &[[f64; 2]] {
         self.brain.sss.survey_ropes()
     }

@@ -173,6 +173,8 @@ pub struct Inspection {
     along_m: Vec<f64>,
     mapped: Option<Vec<(MapBuoy, usize)>>,
     map_source: MapSource,
+    /// The lines as the circuit placed them, before any pass refined them.
+    circuit_lines: Option<Vec<LineGeom>>,
     /// The offset path of the last believable rope fit of the current pass.
     rope_held: Option<([f64; 2], [f64; 2])>,
     /// Along-track metres at which `rope_held` was last confirmed by a believable fit.
@@ -220,6 +222,7 @@ impl Inspection {
             passes,
             mapped: None,
             map_source: MapSource::Prior,
+            circuit_lines: None,
             rope_held: None,
             rope_held_at_m: 0.0,
             last_step_s: None,
@@ -309,6 +312,7 @@ impl Inspection {
                     if los.along_m >= len - tu.arrival_m {
                         if corner + 1 >= k {
                             self.build_map(sss);
+                            self.circuit_lines = Some(self.lines.clone());
                             // Buoys are still collected along the lines: they pass 3 m away
                             // there, and the final map clusters every detection.
                             sss.survey_rope_depth_m = None;
@@ -842,6 +846,11 @@ impl Inspection {
         }
         self.lines = lines;
         self.map_source = MapSource::Buoys;
+    }
+
+    /// The lines as the circuit placed them (prior, buoy map or ropes), once it is done.
+    pub fn circuit_lines(&self) -> Option<&[LineGeom]> {
+        self.circuit_lines.as_deref()
     }
 
     /// Where the lines the run steers by came from.

@@ -9,6 +9,9 @@ use super::inspection::LineGeom;
 const BIN_M: f64 = 0.25;
 /// Step of the heading search, rad (0.25 deg: 0.2 m across at 45 m along).
 const HEADING_STEP_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// Spread of the density the heading search sharpens, m: about one rope's detections across
+/// (waves of +-0.3 m and the projection's error).
+const SHARPNESS_SIGMA_M: f64 = 0.5;
 /// Detections within this of a rope's position count as that rope's, m.
 const ROPE_HALF_WIDTH_M: f64 = 0.6;
 /// A rope needs this many detections ...
@@ -236,10 +239,32 @@ fn histogram(points: &[[f64; 2]], frame: &Frame) -> (f64, Vec<u32>) {
     (lo, counts)
 }
 
-/// How sharply the detections pile up across the farm at a heading: sum of squared bin counts.
+/// How sharply the detections pile up across the farm at a heading: the sum of squares of the
+/// across-farm density (the histogram smoothed by a Gaussian of `SHARPNESS_SIGMA_M`). Squared
+/// raw bin counts jump as points cross bin edges, and a heading that lines up only part of a
+/// bowed rope can then outscore the rope's chord by a degree or more.
 fn sharpness(points: &[[f64; 2]], heading_rad: f64, center: [f64; 2]) -> f64 {
     let (_, counts) = histogram(points, &Frame::new(center, heading_rad));
-    counts.iter().map(|&c| (c as f64).powi(2)).sum()
+    let reach = (3.0 * SHARPNESS_SIGMA_M / BIN_M).ceil() as i64;
+    let kernel: Vec<f64> = (-reach..=reach)
+        .map(|k| (-0.5 * (k as f64 * BIN_M / SHARPNESS_SIGMA_M).powi(2)).exp())
+        .collect();
+    let n = counts.len() as i64;
+    (-reach..n + reach)
+        .map(|i| {
+            let density: f64 = kernel
+                .iter()
+                .enumerate()
+                .filter_map(|(j, w)| {
+                    let src = i + j as i64 - reach;
+                    (0..n)
+                        .contains(&src)
+                        .then(|| w * f64::from(counts[src as usize]))
+                })
+                .sum();
+            density * density
+        })
+        .sum()
 }
 
 /// A rope found across the farm.
@@ -398,6 +423,36 @@ mod tests {
             ]);
         }
         out
+    }
+
+    #[test]
+    fn bowed_ropes_give_the_heading_of_their_chords() {
+        // A commercial farm's outer ropes seen whole from the circuit: 200 m long, bowed 2 m
+        // toward the farm's inside, waves of 0.3 m. A heading that lines up one flank of a bow
+        // must not beat the chord.
+        let p = PriorShape {
+            lines: 8,
+            line_length_m: 200.0,
+            ..prior()
+        };
+        for (seed, turn_deg) in [(1, 1.5), (2, -2.0), (3, 0.7), (4, -0.4)] {
+            let heading = p.heading_rad + f64::to_radians(turn_deg);
+            let frame = Frame::new(p.center, heading);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut points = Vec::new();
+            for (k, bow) in [(0usize, 2.0), (7, -2.0)] {
+                let across = (k as f64 - 3.5) * p.spacing_m;
+                for _ in 0..1500 {
+                    let s = rng.random_range(0.0..200.0);
+                    let bowed = bow * (std::f64::consts::PI * s / 200.0).sin();
+                    let wave = 0.3 * (s / 1.3).sin() + rng.random_range(-0.15..0.15);
+                    points.push(frame.point(s - 100.0, across + bowed + wave));
+                }
+            }
+            let farm = lines_from_ropes(&points, &p).unwrap();
+            let error = (farm.heading_rad - heading).to_degrees();
+            assert!(error.abs() < 0.3, "seed {seed}: heading off by {error} deg");
+        }
     }
 
     #[test]

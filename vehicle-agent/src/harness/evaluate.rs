@@ -5,6 +5,7 @@
 use protocol::{FarmMap, PlanPoint};
 
 use crate::pose::PoseEstimate;
+use crate::sim::farm::TrueRope;
 use crate::sim::Truth;
 
 use super::report::LineReport;
@@ -13,6 +14,12 @@ use super::report::LineReport;
 pub const STANDOFF_BAND_M: f64 = 1.0;
 /// Coverage is kept in bins of this length along each rope, m.
 pub const COVERAGE_BIN_M: f64 = 0.25;
+/// The vehicle is abeam of a rope bin within this distance along the rope, m (a step of the
+/// harness moves it centimetres).
+const ABEAM_M: f64 = 0.5;
+/// A rope's direction at a bin is taken over this distance either side, m (the polyline's
+/// vertices are 0.5 m apart).
+const TANGENT_BASE_M: f64 = 1.0;
 /// A mapped buoy matches a true one within this distance, m.
 pub const BUOY_MATCH_M: f64 = 3.0;
 /// The estimate counts as initialised once its position sigma is below this, m.
@@ -26,8 +33,76 @@ struct LineScore {
     length_m: f64,
     /// Bins passed within the band, to port and to starboard of the rope.
     bins: [Vec<bool>; 2],
+    /// Where each bin sits on the rope, for the rope's `revision`.
+    frames: Vec<BinFrame>,
+    frames_revision: Option<u64>,
     xtrack_sq: f64,
     xtrack_n: u64,
+}
+
+/// A coverage bin's centre on the rope and the rope's unit direction there.
+#[derive(Debug, Clone, Copy, Default)]
+struct BinFrame {
+    at: [f64; 2],
+    along: [f64; 2],
+}
+
+impl LineScore {
+    /// Each bin's centre and direction on `rope`, recomputed when the rope has moved.
+    fn frames(&mut self, rope: &TrueRope) -> &[BinFrame] {
+        if self.frames_revision != Some(rope.revision) {
+            self.frames_revision = Some(rope.revision);
+            self.frames = (0..self.bins[0].len())
+                .map(|bin| {
+                    let s = (bin as f64 + 0.5) * COVERAGE_BIN_M;
+                    let p = rope.point_at(s);
+                    let (a, b) = (
+                        rope.point_at(s - TANGENT_BASE_M),
+                        rope.point_at(s + TANGENT_BASE_M),
+                    );
+                    let (tn, te) = (b.0 - a.0, b.1 - a.1);
+                    let norm = tn.hypot(te).max(1e-9);
+                    BinFrame {
+                        at: [p.0, p.1],
+                        along: [tn / norm, te / norm],
+                    }
+                })
+                .collect();
+        }
+        &self.frames
+    }
+
+    /// Marks the bins of `rope` that a vehicle at `at` is abeam of within the standoff band:
+    /// a bin counts once the vehicle crosses the normal through it at the standoff. (The
+    /// nearest point of a wavy rope jumps over the troughs facing the vehicle, though the
+    /// vehicle passes them within the band.)
+    fn cover(
+        &mut self,
+        rope: &TrueRope,
+        nearest_along_m: f64,
+        at: [f64; 2],
+        standoff_m: f64,
+        reach_m: f64,
+    ) {
+        let first = ((nearest_along_m - reach_m) / COVERAGE_BIN_M).floor().max(0.0) as usize;
+        let end = ((nearest_along_m + reach_m) / COVERAGE_BIN_M).ceil().max(0.0) as usize;
+        let frames = self.frames(rope);
+        let mut hits = Vec::new();
+        for (bin, f) in frames.iter().enumerate().take(end + 1).skip(first) {
+            let (dn, de) = (at[0] - f.at[0], at[1] - f.at[1]);
+            if (dn * f.along[0] + de * f.along[1]).abs() > ABEAM_M {
+                continue;
+            }
+            // Positive to the right looking along the rope.
+            let lateral = de * f.along[0] - dn * f.along[1];
+            if (lateral.abs() - standoff_m).abs() <= STANDOFF_BAND_M {
+                hits.push((usize::from(lateral > 0.0), bin));
+            }
+        }
+        for (side, bin) in hits {
+            self.bins[side][bin] = true;
+        }
+    }
 }
 
 /// Running scores of one mission.
@@ -95,20 +170,11 @@ impl Evaluator {
         self.nav_error_final_m = nav;
         let reach_m = self.standoff_m + STANDOFF_BAND_M + 1.0;
         for (i, score) in self.lines.iter_mut().enumerate() {
-            if !truth.ropes().get(i).is_some_and(|r| r.near(n, e, reach_m)) {
-                continue;
-            }
-            let Some((along, lateral)) = truth.rope_offset(i, n, e) else {
+            let Some(rope) = truth.ropes().get(i).filter(|r| r.near(n, e, reach_m)) else {
                 continue;
             };
-            if along < 0.0 || along > score.length_m {
-                continue;
-            }
-            if (lateral.abs() - self.standoff_m).abs() <= STANDOFF_BAND_M {
-                let bins = &mut score.bins[usize::from(lateral > 0.0)];
-                let bin = ((along / COVERAGE_BIN_M) as usize).min(bins.len() - 1);
-                bins[bin] = true;
-            }
+            let (along, _) = rope.offset(n, e);
+            score.cover(rope, along, [n, e], self.standoff_m, reach_m);
         }
         if let Some(PlanPoint::Line { line, .. }) = point {
             self.depth_sq += (truth.pose.depth_m - self.line_depth_m).powi(2);

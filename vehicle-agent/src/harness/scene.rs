@@ -21,6 +21,8 @@ pub struct Scene {
     pub mapped_buoys: Vec<Ne>,
     /// The lines the vehicle steered by at the end (prior, map or rope fits), start and end.
     pub believed_lines: Vec<[Ne; 2]>,
+    /// The lines as the circuit placed them, before the passes refined them.
+    pub circuit_lines: Vec<[Ne; 2]>,
     /// Every buoy detection, projected through the estimate at its ping.
     pub buoy_detections: Vec<Ne>,
     /// The signal-change ratio of each buoy detection (how much brighter than its background).
@@ -64,6 +66,7 @@ impl Scene {
                     })
                 })
                 .collect(),
+            circuit_lines: autonomy.circuit_lines(),
             buoy_detections: autonomy.buoy_detections().to_vec(),
             buoy_detection_ratios: autonomy.buoy_detection_ratios().to_vec(),
             rope_detections: autonomy.rope_detections_log().to_vec(),

@@ -45,6 +45,8 @@ pub struct TrueRope {
     pub break_along_m: Option<f64>,
     /// Horizontal bounding box (min n, min e, max n, max e), for quick culling.
     pub bbox: [f64; 4],
+    /// Counts the times the rope moved, so readers can tell a cached shape is stale.
+    pub revision: u64,
 }
 
 /// A surface buoy.
@@ -165,6 +167,7 @@ impl Farm {
                 points,
                 break_along_m: None,
                 bbox: [0.0; 4],
+                revision: 0,
             };
             rope.refresh();
             for k in 0..spec.buoys_per_line {
@@ -286,6 +289,7 @@ impl Farm {
 impl TrueRope {
     /// Recompute arc lengths and the bounding box after the points moved.
     fn refresh(&mut self) {
+        self.revision += 1;
         let mut along = 0.0;
         let mut bbox = [
             f64::INFINITY,
@@ -321,13 +325,14 @@ impl TrueRope {
         if pts.is_empty() {
             return (0.0, 0.0);
         }
-        match pts.iter().position(|p| p.along_m >= along_m) {
-            Some(0) => (pts[0].north_m, pts[0].east_m),
-            None => {
+        // Points are ordered by arc length.
+        match pts.partition_point(|p| p.along_m < along_m) {
+            0 => (pts[0].north_m, pts[0].east_m),
+            i if i == pts.len() => {
                 let p = pts[pts.len() - 1];
                 (p.north_m, p.east_m)
             }
-            Some(i) => {
+            i => {
                 let (a, b) = (pts[i - 1], pts[i]);
                 let span = b.along_m - a.along_m;
                 let t = if span > 0.0 {
