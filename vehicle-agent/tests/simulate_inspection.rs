@@ -1,5 +1,5 @@
 //! The inspection mission of the full stack against the simulator: Kristineberg with a wrong
-//! prior (10 m off, 10 degrees turned) over ten seeds, the commercial farm, pause and resume in
+//! prior (10 m off, 10 degrees turned) and the commercial farm over ten seeds each, pause and resume in
 //! the middle of a line, and a replacement plan with a NaN depth that must be rejected.
 
 use protocol::PlanBody;
@@ -102,14 +102,19 @@ fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
 }
 
 #[test]
-#[ignore = "fails today: completes at 700-760x real time (dev profile), 7/8, 8/8, 6/8, 5/8 lines inspected on both sides on seeds 1-4 with xtrack 0.13-0.54 m; line 0's first side is the weak one (0-0.9 covered): it is placed by the circuit's map alone, which is up to a spacing off by then in the drifting dead-reckoning frame, and on seed 3 it follows line 1's rope"]
-fn commercial_farm_completes_fast() {
+fn commercial_farm_is_inspected_on_both_sides_on_every_seed() {
+    // Speed (at least 500x real time) is a figure for the bench command in the README, not
+    // an assertion here: this machine may be loaded.
     let s = Scenario::builtin("commercial").expect("built-in");
-    let reports = sweep(&[1, 2], |seed| run_mission(&s, seed, RunOptions::default()));
+    let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
     for r in &reports {
         eprintln!("{} speedup {:.0}x", summary(r), r.speedup);
+    }
+    for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert!(r.surfaced, "{}", summary(r));
         assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+        assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
     }
 }
 

@@ -92,7 +92,7 @@ impl Default for InspectionTuning {
             survey_margin_m: 12.0,
             survey_depth_m: 1.0,
             lead_in_m: 25.0,
-            overrun_m: 15.0,
+            overrun_m: 25.0,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),

@@ -15,7 +15,7 @@ use crate::pose::{wrap_angle, PoseEstimate};
 use super::config::InspectionTuning;
 use super::perceive::{RopeWatch, Sidescan};
 use super::steer::Steer;
-use super::survey_map::{fit_line_trimmed, lines_from_ropes, PriorShape};
+use super::survey_map::{fit_line_trimmed, lines_from_ropes, PriorShape, Quadratic};
 
 /// A rope fit is believed once it holds this many inliers (SAM: more than 15 detections).
 pub const MIN_ROPE_INLIERS: usize = 15;
@@ -691,8 +691,8 @@ impl Inspection {
             })
             .filter(|(_, r)| r.abs() <= PASS_FIT_TRIM_M)
             .collect();
-        let shift = quadratic_at(&samples, end_s)
-            .unwrap_or(0.0)
+        let shift = Quadratic::fit(&samples)
+            .map_or(0.0, |q| q.at(end_s))
             .clamp(-BOW_MAX_M, BOW_MAX_M);
         let c = [c[0] + shift * normal[0], c[1] + shift * normal[1]];
         let on_line = |q: [f64; 2]| {
@@ -874,35 +874,6 @@ impl Inspection {
         PROGRESS_BEFORE_LINES
             + (1.0 - PROGRESS_BEFORE_LINES - PROGRESS_AFTER_LINES) * (p as f64 + frac) / n
     }
-}
-
-/// The least-squares quadratic r(s) = k0 + k1 s + k2 s^2 through `samples` (s, r), evaluated at
-/// `at_s`; `None` with fewer than 3 samples or no spread along s.
-fn quadratic_at(samples: &[(f64, f64)], at_s: f64) -> Option<f64> {
-    if samples.len() < 3 {
-        return None;
-    }
-    // Centre and scale s for a well-conditioned 3x3 normal system.
-    let n = samples.len() as f64;
-    let mean = samples.iter().map(|(s, _)| s).sum::<f64>() / n;
-    let scale = samples
-        .iter()
-        .map(|(s, _)| (s - mean).abs())
-        .fold(0.0, f64::max);
-    if scale < 1e-6 {
-        return None;
-    }
-    let mut ata = nalgebra::Matrix3::<f64>::zeros();
-    let mut atb = nalgebra::Vector3::<f64>::zeros();
-    for (s, r) in samples {
-        let x = (s - mean) / scale;
-        let row = nalgebra::Vector3::new(1.0, x, x * x);
-        ata += row * row.transpose();
-        atb += row * *r;
-    }
-    let k = ata.lu().solve(&atb)?;
-    let x = (at_s - mean) / scale;
-    Some(k[0] + k[1] * x + k[2] * x * x)
 }
 
 fn phase_point(name: &str) -> PlanPoint {

@@ -14,6 +14,10 @@ const HEADING_STEP_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
 const SHARPNESS_SIGMA_M: f64 = 0.5;
 /// Detections within this of a rope's position count as that rope's, m.
 const ROPE_HALF_WIDTH_M: f64 = 0.6;
+/// Rounds of growing a rope's detections along its bow, and how far past the stretch fitted
+/// so far the bow is extrapolated each round, m.
+const BOW_ITERATIONS: usize = 4;
+const BOW_REACH_M: f64 = 30.0;
 /// A rope needs this many detections ...
 pub const MIN_ROPE_POINTS: usize = 15;
 /// ... spread over at least this much of its length, m.
@@ -314,7 +318,13 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame, line_length_m: f64) -> Vec<R
         if a_hi - a_lo < MIN_ROPE_SPAN_M {
             continue;
         }
-        let across_m = members.iter().map(|m| m.1).sum::<f64>() / members.len() as f64;
+        let (members, (a_lo, a_hi)) = follow_bow(&coords, members, (a_lo, a_hi), max_gap_m);
+        // A bowed rope's detections pile up at its apex; the line is its chord, where the
+        // rope's ends are (a pass starts there, and bows alternate between neighbours).
+        let across_m = match Quadratic::fit(&members) {
+            Some(q) if a_hi - a_lo >= MIN_ROPE_SPAN_M => 0.5 * (q.at(a_lo) + q.at(a_hi)),
+            _ => members.iter().map(|m| m.1).sum::<f64>() / members.len() as f64,
+        };
         ropes.push(RopeAcross {
             across_m,
             count: members.len(),
@@ -322,6 +332,91 @@ fn ropes_across(points: &[[f64; 2]], frame: &Frame, line_length_m: f64) -> Vec<R
         });
     }
     ropes
+}
+
+/// Grows a rope's members (along, across) from its histogram peak along its bow: a quadratic
+/// through the members, then every detection within `ROPE_HALF_WIDTH_M` of that curve inside
+/// the longest dense stretch, a few times over. Returns the members and that stretch.
+fn follow_bow(
+    coords: &[(f64, f64)],
+    mut members: Vec<(f64, f64)>,
+    mut extent: (f64, f64),
+    max_gap_m: f64,
+) -> (Vec<(f64, f64)>, (f64, f64)) {
+    members.retain(|(a, _)| (extent.0..=extent.1).contains(a));
+    for _ in 0..BOW_ITERATIONS {
+        let Some(curve) = Quadratic::fit(&members) else {
+            break;
+        };
+        // The curve is trusted a little beyond the stretch it was fitted on.
+        let (lo, hi) = (extent.0 - BOW_REACH_M, extent.1 + BOW_REACH_M);
+        let grown: Vec<(f64, f64)> = coords
+            .iter()
+            .copied()
+            .filter(|(a, x)| (lo..=hi).contains(a) && (x - curve.at(*a)).abs() <= ROPE_HALF_WIDTH_M)
+            .collect();
+        let Some(stretch) = longest_run(grown.iter().map(|m| m.0).collect(), max_gap_m) else {
+            break;
+        };
+        let grown: Vec<(f64, f64)> = grown
+            .into_iter()
+            .filter(|(a, _)| (stretch.0..=stretch.1).contains(a))
+            .collect();
+        if grown.len() <= members.len() {
+            break;
+        }
+        members = grown;
+        extent = stretch;
+    }
+    (members, extent)
+}
+
+/// A quadratic r(s) = k0 + k1 x + k2 x^2 in the centred, scaled x = (s - mean) / scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quadratic {
+    k: [f64; 3],
+    mean: f64,
+    scale: f64,
+}
+
+impl Quadratic {
+    /// The least-squares quadratic through `samples` (s, r); `None` with fewer than 3 samples
+    /// or no spread along s.
+    pub fn fit(samples: &[(f64, f64)]) -> Option<Quadratic> {
+        if samples.len() < 3 {
+            return None;
+        }
+        // Centre and scale s for a well-conditioned 3x3 normal system.
+        let n = samples.len() as f64;
+        let mean = samples.iter().map(|(s, _)| s).sum::<f64>() / n;
+        let scale = samples
+            .iter()
+            .map(|(s, _)| (s - mean).abs())
+            .fold(0.0, f64::max);
+        if !(scale > 1e-6) {
+            return None;
+        }
+        let mut ata = nalgebra::Matrix3::<f64>::zeros();
+        let mut atb = nalgebra::Vector3::<f64>::zeros();
+        for (s, r) in samples {
+            let x = (s - mean) / scale;
+            let row = nalgebra::Vector3::new(1.0, x, x * x);
+            ata += row * row.transpose();
+            atb += row * *r;
+        }
+        let k = ata.lu().solve(&atb)?;
+        Some(Quadratic {
+            k: [k[0], k[1], k[2]],
+            mean,
+            scale,
+        })
+    }
+
+    /// The value at `s`.
+    pub fn at(&self, s: f64) -> f64 {
+        let x = (s - self.mean) / self.scale;
+        self.k[0] + self.k[1] * x + self.k[2] * x * x
+    }
 }
 
 /// The longest stretch of along-farm positions with no gap wider than `max_gap_m` (a rope's

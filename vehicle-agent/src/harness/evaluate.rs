@@ -20,6 +20,8 @@ const ABEAM_M: f64 = 0.5;
 /// A rope's direction at a bin is taken over this distance either side, m (the polyline's
 /// vertices are 0.5 m apart).
 const TANGENT_BASE_M: f64 = 1.0;
+/// Uncovered stretches shorter than this are not listed, m.
+const MIN_GAP_M: f64 = 1.0;
 /// A mapped buoy matches a true one within this distance, m.
 pub const BUOY_MATCH_M: f64 = 3.0;
 /// The estimate counts as initialised once its position sigma is below this, m.
@@ -84,8 +86,12 @@ impl LineScore {
         standoff_m: f64,
         reach_m: f64,
     ) {
-        let first = ((nearest_along_m - reach_m) / COVERAGE_BIN_M).floor().max(0.0) as usize;
-        let end = ((nearest_along_m + reach_m) / COVERAGE_BIN_M).ceil().max(0.0) as usize;
+        let first = ((nearest_along_m - reach_m) / COVERAGE_BIN_M)
+            .floor()
+            .max(0.0) as usize;
+        let end = ((nearest_along_m + reach_m) / COVERAGE_BIN_M)
+            .ceil()
+            .max(0.0) as usize;
         let frames = self.frames(rope);
         let mut hits = Vec::new();
         for (bin, f) in frames.iter().enumerate().take(end + 1).skip(first) {
@@ -212,6 +218,8 @@ impl Evaluator {
                     inspected_fraction: fraction(&both),
                     port_fraction: fraction(&s.bins[0]),
                     starboard_fraction: fraction(&s.bins[1]),
+                    port_gaps_m: gaps(&s.bins[0]),
+                    starboard_gaps_m: gaps(&s.bins[1]),
                     xtrack_rms_m: (s.xtrack_n > 0)
                         .then(|| (s.xtrack_sq / s.xtrack_n as f64).sqrt()),
                 }
@@ -232,6 +240,26 @@ impl Evaluator {
     pub fn depth_rms_m(&self) -> Option<f64> {
         (self.depth_n > 0).then(|| (self.depth_sq / self.depth_n as f64).sqrt())
     }
+}
+
+/// The uncovered stretches of at least [`MIN_GAP_M`] in `bins`, (from, to) m.
+fn gaps(bins: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, covered) in bins.iter().chain(std::iter::once(&true)).enumerate() {
+        match (covered, start) {
+            (false, None) => start = Some(i),
+            (true, Some(from)) => {
+                let (a, b) = (from as f64 * COVERAGE_BIN_M, i as f64 * COVERAGE_BIN_M);
+                if b - a >= MIN_GAP_M {
+                    out.push((a, b));
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
 }
 
 /// (buoys present, buoys matched, RMSE of the matched) of a map against the truth: each true

@@ -23,6 +23,12 @@ pub struct LineReport {
     /// Share passed within the band to port / to starboard of the rope (looking along the line).
     pub port_fraction: f64,
     pub starboard_fraction: f64,
+    /// Stretches of at least a metre not passed within the band, (from, to) m along the rope:
+    /// what a re-run would have to cover.
+    #[serde(default)]
+    pub port_gaps_m: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub starboard_gaps_m: Vec<(f64, f64)>,
     /// Cross-track error against the true rope's offset path while following it, m.
     pub xtrack_rms_m: Option<f64>,
 }
