@@ -62,6 +62,42 @@ pub struct GpsFix {
     pub std_m: f64,
 }
 
+/// The class of GNSS receiver a vehicle carries, which sets how good its surface fixes are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GnssReceiver {
+    /// A single-frequency receiver on its own (SAM's class): white noise and a slow wander of
+    /// about 1.5 m per axis each.
+    #[default]
+    Standalone,
+    /// A receiver with RTK corrections from a base on shore, relayed over the radio link while
+    /// the vehicle is at the surface: centimetres (a fixed solution).
+    Rtk,
+}
+
+impl GnssReceiver {
+    /// White noise of each horizontal axis, m.
+    pub fn white_noise_m(self) -> f64 {
+        match self {
+            GnssReceiver::Standalone => 1.5,
+            GnssReceiver::Rtk => 0.02,
+        }
+    }
+
+    /// Sigma of the slowly wandering error of each axis (multipath, atmosphere), m.
+    pub fn wander_m(self) -> f64 {
+        match self {
+            GnssReceiver::Standalone => 1.5,
+            GnssReceiver::Rtk => 0.02,
+        }
+    }
+
+    /// Correlation time of that wander, s (about a minute, assumed typical).
+    pub fn wander_time_s(self) -> f64 {
+        60.0
+    }
+}
+
 /// Water-ingress sensor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeakReading {

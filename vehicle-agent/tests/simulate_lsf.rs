@@ -12,8 +12,9 @@ use vehicle_agent::sim::Scenario;
 #[test]
 fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {
     let mut scenario = Scenario::load("kristineberg").expect("built-in scenario");
-    // The first two minutes: surface fix, transit and the start of the circle, sidescan on.
-    scenario.duration_limit_s = 120.0;
+    // The first four minutes: surface fix, the leg to the farm fix, that fix, and the start of
+    // the circle, sidescan on.
+    scenario.duration_limit_s = 240.0;
     let dir = std::env::temp_dir().join(format!("kelpie-simulate-lsf-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let options = RunOptions {
@@ -21,7 +22,7 @@ fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {
         ..RunOptions::default()
     };
     let report = run_mission(&scenario, 1, options);
-    assert!(report.sim_time_s > 100.0, "ran {} s", report.sim_time_s);
+    assert!(report.sim_time_s > 200.0, "ran {} s", report.sim_time_s);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/neptus/lsf_check.py");
     let out = Command::new(support::python())
         .arg(&script)

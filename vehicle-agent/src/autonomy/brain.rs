@@ -35,6 +35,8 @@ pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
 /// circle (about 3.3 m radius at 1 m/s, more in a current), which makes it orbit a missed
 /// waypoint; SAM's default tolerance, 5 m, does not.
 pub const WAYPOINT_ARRIVAL_M: f64 = 5.0;
+/// Propellers at this speed or more drive the vehicle (SAM cruises at about 600 rpm), rpm.
+pub const PROPELLED_MIN_RPM: f64 = 100.0;
 
 /// The mission being flown.
 pub(crate) enum Run {
@@ -154,6 +156,7 @@ impl Autonomy {
         let b = &mut self.brain;
         let cmd = b.helm.command(t_s, &b.pose, b.steer);
         b.inputs.commanded_rpm = cmd.rpm;
+        b.ekf.set_propelled(cmd.rpm.abs() >= PROPELLED_MIN_RPM);
         cmd
     }
 
@@ -311,6 +314,11 @@ impl Autonomy {
     /// The navigation estimate.
     pub fn pose(&self) -> &PoseEstimate {
         &self.brain.pose
+    }
+
+    /// The navigation filter itself (its biases, gate counts), for review and logs.
+    pub fn navigation(&self) -> &Ekf {
+        &self.brain.ekf
     }
 
     /// Whether the inspection is following a detected rope now.

@@ -64,6 +64,10 @@ pub struct InspectionTuning {
     pub lead_in_m: f64,
     /// Run past each line's end before turning, m.
     pub overrun_m: f64,
+    /// The fix before the circuit is at least this far from home, m: the compass's bias
+    /// shows as the dead reckoning's error across that distance (RTK fixes resolve about
+    /// 0.1 deg over 40 m).
+    pub calibration_leg_m: f64,
     /// Tightest turn planned, m (the simulated SAM turns 5.4 m at full thrust vector at 1 m/s;
     /// a planned turn it cannot fly overshoots into a loop).
     pub min_turn_radius_m: f64,
@@ -93,6 +97,7 @@ impl Default for InspectionTuning {
             survey_depth_m: 1.0,
             lead_in_m: 25.0,
             overrun_m: 25.0,
+            calibration_leg_m: 40.0,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),

@@ -119,7 +119,19 @@ enum Phase {
     GpsFix {
         since_s: Option<f64>,
     },
-    Transit,
+    /// To the farm fix's point, at the survey depth.
+    Transit {
+        fix_at: [f64; 2],
+    },
+    /// At the farm's vicinity, a fix before the circuit: it ends the transit's dead-reckoning
+    /// drift, and the filter learns the compass's bias from how far the dead reckoning moved
+    /// from the fix at home (a bias turns the whole track about the last fix).
+    FarmFix {
+        since_s: f64,
+        surfaced_s: Option<f64>,
+    },
+    /// From the farm fix to the circuit's first corner, lined up with its first leg.
+    ToCircuit,
     Survey {
         corner: usize,
     },
@@ -282,13 +294,60 @@ impl Inspection {
                         && t_s - since >= tu.gps_min_wait_s;
                     if good || t_s - since >= tu.gps_wait_s {
                         // Home is where the vehicle leaves the surface with a good fix.
-                        self.home = Some([pose.north_m, pose.east_m]);
-                        self.phase = Phase::Transit;
+                        let home = [pose.north_m, pose.east_m];
+                        self.home = Some(home);
+                        self.phase = Phase::Transit {
+                            fix_at: farm_fix_point(home, &self.corners, tu.calibration_leg_m),
+                        };
                         continue;
                     }
                     return self.out(Steer::Surface, phase_point("gps_fix"), 0.0, false);
                 }
-                Phase::Transit => {
+                Phase::Transit { fix_at } => {
+                    let target = fix_at;
+                    if dist(pose, target) <= tu.arrival_m {
+                        self.phase = Phase::FarmFix {
+                            since_s: t_s,
+                            surfaced_s: None,
+                        };
+                        continue;
+                    }
+                    let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
+                    return self.out(steer, phase_point("transit"), 0.02, false);
+                }
+                Phase::FarmFix {
+                    since_s,
+                    surfaced_s,
+                } => {
+                    let surfaced_s =
+                        surfaced_s.or((pose.depth_m <= SURFACED_DEPTH_M).then_some(t_s));
+                    let fixed = surfaced_s.is_some_and(|at| {
+                        t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
+                    });
+                    if fixed || t_s - since_s >= tu.gps_wait_s {
+                        self.phase = Phase::ToCircuit;
+                        continue;
+                    }
+                    self.phase = Phase::FarmFix {
+                        since_s,
+                        surfaced_s,
+                    };
+                    // Surfaced under way on the leg's heading: the velocity the filter carries
+                    // from the DVL holds until GPS takes over (a vehicle that stops drifts off
+                    // what the filter knows in the seconds between them).
+                    let heading = self.home.map_or(pose.heading_rad, |h| {
+                        (pose.east_m - h[1]).atan2(pose.north_m - h[0])
+                    });
+                    let steer = Steer::Go {
+                        heading_rad: heading,
+                        depth_m: 0.0,
+                        speed_mps: speed,
+                        sonar_on: false,
+                        turn_rate_radps: 0.0,
+                    };
+                    return self.out(steer, phase_point("gps_fix"), 0.02, false);
+                }
+                Phase::ToCircuit => {
                     let target = self.corners[0];
                     if dist(pose, target) <= tu.arrival_m {
                         self.phase = Phase::Survey { corner: 0 };
@@ -890,6 +949,28 @@ fn unit(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     let (dn, de) = (b[0] - a[0], b[1] - a[1]);
     let l = dn.hypot(de).max(1e-9);
     [dn / l, de / l]
+}
+
+/// Where to surface for the fix before the circuit: the circuit's first corner, or, when that
+/// is nearer home than `leg_m`, the nearest point that far from home on its first leg's
+/// extension back from the corner, so the vehicle then runs into the circuit lined up.
+fn farm_fix_point(home: [f64; 2], corners: &[[f64; 2]], leg_m: f64) -> [f64; 2] {
+    let Some(&first) = corners.first() else {
+        return home;
+    };
+    let back = match corners.get(1) {
+        Some(&next) => unit(next, first),
+        None => return first,
+    };
+    // |first + s * back - home| = leg_m, the smallest s >= 0.
+    let w = [first[0] - home[0], first[1] - home[1]];
+    let b = w[0] * back[0] + w[1] * back[1];
+    let c = w[0] * w[0] + w[1] * w[1] - leg_m * leg_m;
+    if c >= 0.0 {
+        return first;
+    }
+    let s = -b + (b * b - c).sqrt();
+    [first[0] + s * back[0], first[1] + s * back[1]]
 }
 
 /// The circuit round the prior farm at `margin_m`, starting at the corner before line 0's start.

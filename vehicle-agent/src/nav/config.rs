@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::hardware::GnssReceiver;
+
 /// Chi-square 99.9 % quantile, 1 degree of freedom (innovation gate for compass, depth).
 pub const CHI2_999_1DOF: f64 = 10.828;
 /// Chi-square 99.9 % quantile, 2 degrees of freedom (GPS gate).
@@ -13,6 +15,8 @@ pub const CHI2_999_3DOF: f64 = 16.266;
 /// Residual compass deviation after a swing, about 1.5 deg (a small AUV's magnetometer near its
 /// motors and battery; assumed, the order of what calibration leaves).
 pub const TYPICAL_COMPASS_DEVIATION_RAD: f64 = 0.026;
+/// Smallest sigma believed of an RTK fix, m (a fixed solution is good to a centimetre or two).
+pub const RTK_MIN_STD_M: f64 = 0.01;
 /// Slow error of a single-frequency GPS receiver, about 1.5 m per axis (assumed typical).
 pub const TYPICAL_GPS_WANDER_M: f64 = 1.5;
 /// Its correlation time, about a minute (assumed typical).
@@ -128,6 +132,23 @@ impl Default for NavConfig {
             init_gyro_bias_std_radps: 0.01,
             max_predict_step_s: 0.05,
             max_reading_lag_s: 1.0,
+        }
+    }
+}
+
+impl NavConfig {
+    /// This configuration for fixes from `receiver`: its wander becomes the wander state's, and
+    /// an RTK receiver's centimetre sigma is believed.
+    pub fn for_gnss(self, receiver: GnssReceiver) -> Self {
+        let min_std_m = match receiver {
+            GnssReceiver::Standalone => self.gps_min_std_m,
+            GnssReceiver::Rtk => RTK_MIN_STD_M,
+        };
+        NavConfig {
+            gps_min_std_m: min_std_m,
+            gps_wander_std_m: receiver.wander_m(),
+            gps_wander_time_s: receiver.wander_time_s(),
+            ..self
         }
     }
 }

@@ -17,6 +17,8 @@ use crate::pose::{wrap_angle, PoseEstimate};
 const MIN_PREDICT_STEP_S: f64 = 1e-3;
 /// Sigma assumed for a GPS fix that reports a non-finite accuracy, m (an unaided fix).
 const GPS_UNKNOWN_STD_M: f64 = 10.0;
+/// The surface's fast velocity walk needs a GPS fix within this, s (fixes come at 1 Hz).
+const GPS_FRESH_S: f64 = 3.0;
 
 /// Why a reading could not be used at all (as opposed to being gated as an outlier).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -77,6 +79,10 @@ pub struct Ekf {
     p: StateMatrix,
     inputs: MotionInputs,
     last_imu_t_s: Option<f64>,
+    /// When a GPS fix last arrived at the surface, s.
+    last_gps_t_s: Option<f64>,
+    /// Whether the propellers drive the vehicle (see [`Ekf::set_propelled`]).
+    propelled: bool,
     altitude_m: Option<f64>,
     rejected: RejectCounts,
     /// Gated readings in a row per sensor: compass, DVL, depth, GPS.
@@ -149,6 +155,8 @@ impl Ekf {
             p,
             inputs,
             last_imu_t_s: None,
+            last_gps_t_s: None,
+            propelled: false,
             altitude_m,
             rejected: RejectCounts::default(),
             in_row: [0; 4],
@@ -235,7 +243,14 @@ impl Ekf {
         } else {
             c.heading_walk_without_gyro_density.powi(2) * dt_s
         };
-        let hv_density = if self.x[D] < c.gps_max_depth_m {
+        // At the surface the velocity wanders with waves and drift, and GPS follows it. A
+        // vehicle surfacing under way, awash with neither DVL nor GPS yet, keeps its velocity:
+        // walking it would spend the first fix on a position that wandered off instead of on
+        // what the dive says of the compass's bias.
+        let gps_fresh = self
+            .last_gps_t_s
+            .is_some_and(|t| self.t_s - t <= GPS_FRESH_S);
+        let hv_density = if self.x[D] < c.gps_max_depth_m && (gps_fresh || !self.propelled) {
             c.horizontal_velocity_walk_at_surface_density
         } else {
             c.horizontal_velocity_walk_density
@@ -252,6 +267,12 @@ impl Ekf {
         q[(GPS_N, GPS_N)] = wander;
         q[(GPS_E, GPS_E)] = wander;
         q
+    }
+
+    /// Say whether the propellers drive the vehicle: at the surface, before GPS is back, a
+    /// driven vehicle keeps the velocity the DVL last gave, a stopped one drifts unknown.
+    pub fn set_propelled(&mut self, propelled: bool) {
+        self.propelled = propelled;
     }
 
     /// Take one reading: predict to its time, then fuse it (or say why not).
@@ -344,6 +365,7 @@ impl Ekf {
                 if self.x[D] > self.config.gps_max_depth_m {
                     return Ok(Applied::Ignored);
                 }
+                self.last_gps_t_s = Some(stamped.t_s);
                 let std_m = if fix.std_m.is_finite() {
                     fix.std_m
                 } else {

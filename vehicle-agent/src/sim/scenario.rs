@@ -6,6 +6,8 @@
 use std::fmt;
 use std::path::Path;
 
+use crate::hardware::GnssReceiver;
+
 use serde::{Deserialize, Serialize};
 
 use crate::hardware::SensorKind;
@@ -153,6 +155,8 @@ pub struct VehicleStart {
     pub start_heading_deg: f64,
     /// Battery charge at the start, 0-1.
     pub battery_fraction: f64,
+    /// The GNSS receiver it carries (`standalone` or `rtk`).
+    pub gnss: GnssReceiver,
 }
 
 /// Sidescan settings (both sides alike).
@@ -362,6 +366,7 @@ impl Default for VehicleStart {
             start_depth_m: 0.0,
             start_heading_deg: 0.0,
             battery_fraction: 1.0,
+            gnss: GnssReceiver::Standalone,
         }
     }
 }

@@ -12,8 +12,8 @@ use rand_distr::StandardNormal;
 use super::dynamics::VehicleState;
 use super::faults::{sensor_index, FaultState, SENSOR_COUNT};
 use crate::hardware::{
-    AltimeterReading, BatteryReading, CompassReading, DepthReading, DvlReading, GpsFix, ImuReading,
-    LeakReading, SensorKind, SensorReading, Stamped,
+    AltimeterReading, BatteryReading, CompassReading, DepthReading, DvlReading, GnssReceiver,
+    GpsFix, ImuReading, LeakReading, SensorKind, SensorReading, Stamped,
 };
 use crate::pose::wrap_angle;
 use protocol::geo::LocalFrame;
@@ -105,14 +105,26 @@ impl Default for SensorParams {
             altimeter_min_m: 0.3,
             altimeter_max_m: 50.0,
             gps_rate_hz: 1.0,
-            gps_noise_m: 1.5,
-            gps_wander_m: 1.5,
-            gps_wander_time_s: 60.0,
+            gps_noise_m: GnssReceiver::Standalone.white_noise_m(),
+            gps_wander_m: GnssReceiver::Standalone.wander_m(),
+            gps_wander_time_s: GnssReceiver::Standalone.wander_time_s(),
             gps_antenna_height_m: 0.15,
             gps_reacquire_s: 2.0,
             leak_rate_hz: 1.0,
             battery_rate_hz: 1.0,
             battery_voltage_noise_v: 0.02,
+        }
+    }
+}
+
+impl SensorParams {
+    /// These parameters with the GPS of `receiver`.
+    pub fn with_gnss(self, receiver: GnssReceiver) -> Self {
+        SensorParams {
+            gps_noise_m: receiver.white_noise_m(),
+            gps_wander_m: receiver.wander_m(),
+            gps_wander_time_s: receiver.wander_time_s(),
+            ..self
         }
     }
 }

@@ -65,7 +65,7 @@ impl SimWorld {
             scenario,
             seed,
             VehicleParams::default(),
-            SensorParams::default(),
+            SensorParams::default().with_gnss(scenario.vehicle.gnss),
             SonarParams::default(),
         )
     }
