@@ -727,3 +727,34 @@ fn gps_fixes_a_second_apart_are_not_averaged_below_the_receivers_wander() {
     let std_m = ekf.estimate().position_std_m();
     assert!(std_m > 1.2 && std_m < 2.2, "position sigma {std_m:.2} m");
 }
+
+/// Awash with neither DVL nor GPS: a vehicle under way keeps the velocity it had (its position
+/// sigma grows slowly), one that stopped its propellers drifts unknown (the surface's fast walk).
+#[test]
+fn awash_under_way_the_velocity_is_held_and_stopped_it_walks() {
+    let awash = PoseEstimate {
+        depth_m: 0.15,
+        u_mps: 1.0,
+        cov_ne_m2: [[0.01, 0.0], [0.0, 0.01]],
+        heading_var_rad2: 1e-4,
+        ..PoseEstimate::default()
+    };
+    let sigma_after_8_s = |propelled: bool| {
+        // The velocity as well known as a DVL leaves it.
+        let config = NavConfig {
+            init_velocity_std_mps: 0.02,
+            ..NavConfig::default()
+        };
+        let mut ekf = Ekf::new(config, ORIGIN, Some(awash.clone()));
+        ekf.set_propelled(propelled);
+        ekf.predict_to(8.0);
+        ekf.estimate().position_std_m()
+    };
+    let (held, walked) = (sigma_after_8_s(true), sigma_after_8_s(false));
+    eprintln!("position sigma after 8 s awash: under way {held:.2} m, stopped {walked:.2} m");
+    assert!(held < 1.0, "under way: {held} m");
+    assert!(
+        walked > 2.0 * held,
+        "stopped {walked} m vs under way {held} m"
+    );
+}

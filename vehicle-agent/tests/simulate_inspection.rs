@@ -3,6 +3,7 @@
 //! the middle of a line, and a replacement plan with a NaN depth that must be rejected.
 
 use protocol::PlanBody;
+use vehicle_agent::hardware::GnssReceiver;
 use vehicle_agent::harness::{
     inspection_plan, run_mission, Outcome, PauseOnLine, Report, RunOptions, ScriptAction,
     ScriptItem,
@@ -76,7 +77,7 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
         // Every line, on both of its sides, at least 90 % within the standoff band.
         assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
         assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
-        // The map's shape: every buoy found, and within 0.6 m (0.1-0.55 m measured) once the
+        // The map's shape: every buoy found, and within 0.6 m (0.06-0.37 m measured) once the
         // offset the whole map shares (the navigation error) is removed.
         assert_eq!(r.buoys_mapped_aligned, r.buoys_total, "{}", summary(r));
         assert!(
@@ -87,10 +88,34 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
     }
 }
 
+/// The same with an RTK receiver on the vehicle (corrections from a base on shore).
+fn kristineberg_wrong_prior_rtk() -> Scenario {
+    let mut s = kristineberg_wrong_prior();
+    s.vehicle.gnss = GnssReceiver::Rtk;
+    s
+}
+
 #[test]
-#[ignore = "fails today: the map's shape is within 0.10-0.53 m but the whole map is off by 0.5-3.6 m, the navigation error at the time (GPS wander at the dive plus drift); see the issue note"]
+fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_0_6_m_of_the_true_buoys_on_every_seed() {
+    // The farm fix after a 40 m leg teaches the filter the compass's bias, so the map is
+    // where the buoys are, not only their shape (0.13-0.54 m measured over seeds 1-10).
+    let s = kristineberg_wrong_prior_rtk();
+    let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
+    for r in &reports {
+        eprintln!("{}", summary(r));
+    }
+    for r in &reports {
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+        assert_eq!(r.buoys_mapped, r.buoys_total, "{}", summary(r));
+        assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.6), "{}", summary(r));
+    }
+}
+
+#[test]
+#[ignore = "fails today on one seed of ten: with RTK the map is 0.13-0.54 m off the true buoys (seed 6: 0.54 m, its DVL's scale error, which the filter does not estimate); with the standalone receiver 0.55-2.7 m, the GPS error at the fixes (shape 0.06-0.37 m); see the issue note"]
 fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
-    let s = kristineberg_wrong_prior();
+    let s = kristineberg_wrong_prior_rtk();
     let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
     for r in &reports {
         eprintln!("{}", summary(r));

@@ -984,3 +984,37 @@ fn survey_corners(plan: &LocalInspection, margin_m: f64) -> Vec<[f64; 2]> {
         margin_m,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CORNERS: [[f64; 2]; 5] = [
+        [0.0, 0.0],
+        [50.0, 0.0],
+        [50.0, 20.0],
+        [0.0, 20.0],
+        [0.0, 0.0],
+    ];
+
+    #[test]
+    fn the_farm_fix_is_the_first_corner_when_home_is_far_enough() {
+        assert_eq!(farm_fix_point([-60.0, -10.0], &CORNERS, 40.0), [0.0, 0.0]);
+    }
+
+    #[test]
+    fn a_near_home_puts_the_farm_fix_back_along_the_first_leg_at_the_leg_length() {
+        let home = [5.0, -5.0];
+        let fix = farm_fix_point(home, &CORNERS, 40.0);
+        // Behind the first corner on the first leg's line (north of it runs the leg).
+        assert!(fix[0] < 0.0 && fix[1].abs() < 1e-9, "{fix:?}");
+        let d = (fix[0] - home[0]).hypot(fix[1] - home[1]);
+        assert!((d - 40.0).abs() < 1e-9, "{d}");
+    }
+
+    #[test]
+    fn no_circuit_means_the_fix_is_at_home() {
+        assert_eq!(farm_fix_point([3.0, 4.0], &[], 40.0), [3.0, 4.0]);
+        assert_eq!(farm_fix_point([3.0, 4.0], &CORNERS[..1], 40.0), [0.0, 0.0]);
+    }
+}

@@ -781,6 +781,20 @@ some_future_key = "ignored"
     }
 
     #[test]
+    fn the_vehicle_may_carry_an_rtk_receiver_and_a_wrong_class_names_the_key() {
+        let s = Scenario::from_toml_str("[vehicle]\ngnss = \"rtk\"\n").unwrap();
+        assert_eq!(s.vehicle.gnss, GnssReceiver::Rtk);
+        assert_eq!(
+            Scenario::default().vehicle.gnss,
+            GnssReceiver::Standalone,
+            "standalone unless told"
+        );
+        let err = Scenario::from_toml_str("[vehicle]\ngnss = \"dgps\"\n").unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("gnss") && text.contains("dgps"), "{text}");
+    }
+
+    #[test]
     fn syntax_error_gives_the_line() {
         let err = Scenario::from_toml_str("name = \"x\"\n[farm\n").unwrap_err();
         assert!(
