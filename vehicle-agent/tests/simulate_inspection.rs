@@ -96,9 +96,11 @@ fn kristineberg_wrong_prior_rtk() -> Scenario {
 }
 
 #[test]
-fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_0_6_m_of_the_true_buoys_on_every_seed() {
-    // The farm fix after a 40 m leg teaches the filter the compass's bias, so the map is
-    // where the buoys are, not only their shape (0.13-0.54 m measured over seeds 1-10).
+fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
+    // The fix after a 40 m leg teaches the filter the compass's bias and the DVL's scale, so
+    // the map is where the buoys are, not only their shape: 0.10-0.46 m measured on seeds 1-10
+    // (0.20-0.54 m on seeds 11-20). With the standalone receiver the map sits 0.5-4 m off,
+    // the GPS error at the fixes, though its shape is right (the test above).
     let s = kristineberg_wrong_prior_rtk();
     let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
     for r in &reports {
@@ -107,20 +109,7 @@ fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_0_6_m_of_the_true_buoys_on_
     for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
         assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
-        assert_eq!(r.buoys_mapped, r.buoys_total, "{}", summary(r));
-        assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.6), "{}", summary(r));
-    }
-}
-
-#[test]
-#[ignore = "fails today on one seed of ten: with RTK the map is 0.13-0.54 m off the true buoys (seed 6: 0.54 m, its DVL's scale error, which the filter does not estimate); with the standalone receiver 0.55-2.7 m, the GPS error at the fixes (shape 0.06-0.37 m); see the issue note"]
-fn kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
-    let s = kristineberg_wrong_prior_rtk();
-    let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
-    for r in &reports {
-        eprintln!("{}", summary(r));
-    }
-    for r in &reports {
+        assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
         assert_eq!(r.buoys_mapped, r.buoys_total, "{}", summary(r));
         assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
     }

@@ -33,6 +33,8 @@ const BOW_MAX_M: f64 = 3.0;
 const PASS_FIT_MIN_SPAN: f64 = 0.3;
 /// Depth below which the vehicle counts as surfaced, m.
 pub const SURFACED_DEPTH_M: f64 = 0.3;
+/// Progress once the vehicle leaves home, until the circuit starts.
+const PROGRESS_TRANSIT: f64 = 0.02;
 /// Share of the plan's progress given to each phase before and after the lines.
 const PROGRESS_BEFORE_LINES: f64 = 0.2;
 const PROGRESS_AFTER_LINES: f64 = 0.05;
@@ -313,7 +315,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
-                    return self.out(steer, phase_point("transit"), 0.02, false);
+                    return self.out(steer, phase_point("transit"), PROGRESS_TRANSIT, false);
                 }
                 Phase::FarmFix {
                     since_s,
@@ -345,7 +347,7 @@ impl Inspection {
                         sonar_on: false,
                         turn_rate_radps: 0.0,
                     };
-                    return self.out(steer, phase_point("gps_fix"), 0.02, false);
+                    return self.out(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false);
                 }
                 Phase::ToCircuit => {
                     let target = self.corners[0];
@@ -356,7 +358,7 @@ impl Inspection {
                         continue;
                     }
                     let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
-                    return self.out(steer, phase_point("transit"), 0.02, false);
+                    return self.out(steer, phase_point("transit"), PROGRESS_TRANSIT, false);
                 }
                 Phase::Survey { corner } => {
                     let k = self.corners.len().saturating_sub(1).max(1);
@@ -388,9 +390,10 @@ impl Inspection {
                         sonar_on: true,
                         turn_rate_radps: 0.0,
                     };
-                    let p = PROGRESS_BEFORE_LINES
-                        * (corner as f64 + (los.along_m / len).clamp(0.0, 1.0))
-                        / k as f64;
+                    let p = PROGRESS_TRANSIT
+                        + (PROGRESS_BEFORE_LINES - PROGRESS_TRANSIT)
+                            * (corner as f64 + (los.along_m / len).clamp(0.0, 1.0))
+                            / k as f64;
                     return self.out(steer, phase_point("survey"), p, true);
                 }
                 Phase::Approach { pass } => {

@@ -393,7 +393,7 @@ impl Quadratic {
             .iter()
             .map(|(s, _)| (s - mean).abs())
             .fold(0.0, f64::max);
-        if !(scale > 1e-6) {
+        if scale.is_nan() || scale <= 1e-6 {
             return None;
         }
         let mut ata = nalgebra::Matrix3::<f64>::zeros();

@@ -15,6 +15,8 @@ pub const CHI2_999_3DOF: f64 = 16.266;
 /// Residual compass deviation after a swing, about 1.5 deg (a small AUV's magnetometer near its
 /// motors and battery; assumed, the order of what calibration leaves).
 pub const TYPICAL_COMPASS_DEVIATION_RAD: f64 = 0.026;
+/// Scale error a DVL's calibration leaves, a few tenths of a percent (assumed typical).
+pub const TYPICAL_DVL_SCALE_STD: f64 = 0.003;
 /// Smallest sigma believed of an RTK fix, m (a fixed solution is good to a centimetre or two).
 pub const RTK_MIN_STD_M: f64 = 0.01;
 /// Slow error of a single-frequency GPS receiver, about 1.5 m per axis (assumed typical).
@@ -61,6 +63,11 @@ pub struct NavConfig {
     pub compass_bias_rad: f64,
     /// Random walk of the compass bias, rad/sqrt(s) (keeps the filter willing to re-learn it).
     pub compass_bias_walk_density: f64,
+    /// Prior sigma of the DVL's scale error (what its calibration leaves). A state like the
+    /// compass bias: fixes around a leg show it as along-track drift.
+    pub init_dvl_scale_std: f64,
+    /// Random walk of that scale error, 1/sqrt(s) (the speed of sound changes with the water).
+    pub dvl_scale_walk_density: f64,
     /// DVL noise per axis, m/s.
     pub dvl_std_mps: f64,
     /// Pressure-depth noise, m.
@@ -113,6 +120,8 @@ impl Default for NavConfig {
             init_compass_bias_std_rad: TYPICAL_COMPASS_DEVIATION_RAD,
             compass_bias_rad: 0.0,
             compass_bias_walk_density: 2.0e-5,
+            init_dvl_scale_std: TYPICAL_DVL_SCALE_STD,
+            dvl_scale_walk_density: 1.0e-6,
             dvl_std_mps: 0.01,
             depth_std_m: 0.02,
             gps_min_std_m: 0.5,

@@ -7,8 +7,8 @@ use protocol::geo::LocalFrame;
 
 use super::config::NavConfig;
 use super::model::{
-    self, MotionInputs, StateMatrix, StateVector, BIAS_C, BIAS_R, D, E, GPS_E, GPS_N, N, PSI,
-    STATE_DIM, U, V, W,
+    self, MotionInputs, StateMatrix, StateVector, BIAS_C, BIAS_R, D, DVL_SCALE, E, GPS_E, GPS_N, N,
+    PSI, STATE_DIM, U, V, W,
 };
 use crate::hardware::{SensorKind, SensorReading, Stamped};
 use crate::pose::{wrap_angle, PoseEstimate};
@@ -121,6 +121,7 @@ impl Ekf {
         let wander_var = config.gps_wander_std_m.powi(2);
         p[(GPS_N, GPS_N)] = wander_var;
         p[(GPS_E, GPS_E)] = wander_var;
+        p[(DVL_SCALE, DVL_SCALE)] = config.init_dvl_scale_std.powi(2);
         let mut t_s = 0.0;
         let mut inputs = MotionInputs::default();
         let mut altitude_m = None;
@@ -192,6 +193,14 @@ impl Ekf {
         self.p[(BIAS_C, BIAS_C)].max(0.0).sqrt()
     }
 
+    /// The DVL's estimated scale error k (it reads (1 + k) times the velocity) and its sigma.
+    pub fn dvl_scale_error(&self) -> (f64, f64) {
+        (
+            self.x[DVL_SCALE],
+            self.p[(DVL_SCALE, DVL_SCALE)].max(0.0).sqrt(),
+        )
+    }
+
     /// Readings rejected by the gates so far.
     pub fn rejected(&self) -> RejectCounts {
         self.rejected
@@ -261,6 +270,7 @@ impl Ekf {
         q[(W, W)] = c.vertical_velocity_walk_density.powi(2) * dt_s;
         q[(BIAS_R, BIAS_R)] = c.gyro_bias_walk_density.powi(2) * dt_s;
         q[(BIAS_C, BIAS_C)] = c.compass_bias_walk_density.powi(2) * dt_s;
+        q[(DVL_SCALE, DVL_SCALE)] = c.dvl_scale_walk_density.powi(2) * dt_s;
         // Gauss-Markov: variance tends to the wander's own, whatever the step.
         let decay = model::gps_wander_decay(dt_s, c.gps_wander_time_s);
         let wander = c.gps_wander_std_m.powi(2) * (1.0 - decay * decay);

@@ -6,8 +6,8 @@ use nalgebra::{SMatrix, SVector};
 use crate::pose::wrap_angle;
 
 /// Number of states: north, east, depth, heading, u, v, w, yaw-gyro bias, compass bias, GPS
-/// error north and east.
-pub const STATE_DIM: usize = 11;
+/// error north and east, DVL scale error.
+pub const STATE_DIM: usize = 12;
 /// Index of north position, m.
 pub const N: usize = 0;
 /// Index of east position, m.
@@ -16,7 +16,7 @@ pub const E: usize = 1;
 pub const D: usize = 2;
 /// Index of heading, rad.
 pub const PSI: usize = 3;
-/// Index of body forward velocity over ground, m/s.
+/// Index of body forward velocity over ground as the DVL measures it, m/s.
 pub const U: usize = 4;
 /// Index of body starboard velocity over ground, m/s.
 pub const V: usize = 5;
@@ -30,12 +30,19 @@ pub const BIAS_C: usize = 8;
 pub const GPS_N: usize = 9;
 /// Index of the GPS receiver's slowly wandering error, east, m.
 pub const GPS_E: usize = 10;
+/// Index of the DVL's scale error k: it reads (1 + k) times the velocity over ground, m/m.
+pub const DVL_SCALE: usize = 11;
 
-/// The state vector `[n, e, d, psi, u, v, w, b_r, b_c, g_n, g_e]`.
+/// The state vector `[n, e, d, psi, u, v, w, b_r, b_c, g_n, g_e, k]`. The velocities are what
+/// the DVL measures; the position moves by them divided by (1 + k). (Putting k in the DVL's
+/// measurement instead makes it look observable from the DVL alone, which it is not: only
+/// position fixes around a leg show it, as along-track drift.)
 pub type StateVector = SVector<f64, STATE_DIM>;
 /// A state covariance or Jacobian.
 pub type StateMatrix = SMatrix<f64, STATE_DIM, STATE_DIM>;
 
+/// Smallest 1 + k the motion model divides by (keeps a wild scale estimate finite).
+const MIN_DVL_GAIN: f64 = 0.5;
 /// Smallest |cos(pitch)| used in the Euler-rate equation (keeps it finite near +-90 deg pitch).
 pub(crate) const MIN_COS_PITCH: f64 = 0.1;
 
@@ -87,9 +94,11 @@ pub fn propagate(
     let lvl = |row: usize| r[row][0] * body[0] + r[row][1] * body[1] + r[row][2] * body[2];
     let (b1, b2, b3) = (lvl(0), lvl(1), lvl(2));
     let (s, c) = x[PSI].sin_cos();
-    let n_dot = c * b1 - s * b2;
-    let e_dot = s * b1 + c * b2;
-    let d_dot = b3;
+    // The DVL's velocities turned into velocity over ground.
+    let g = 1.0 / (1.0 + x[DVL_SCALE]).max(MIN_DVL_GAIN);
+    let n_dot = g * (c * b1 - s * b2);
+    let e_dot = g * (s * b1 + c * b2);
+    let d_dot = g * b3;
     let psi_dot = heading_rate_radps(inputs, x[BIAS_R]);
 
     let mut next = *x;
@@ -108,10 +117,14 @@ pub fn propagate(
     f[(E, PSI)] = n_dot * dt_s;
     for (k, idx) in [U, V, W].into_iter().enumerate() {
         // d(level velocity)/d(body velocity) is the level rotation; then rotate by heading.
-        f[(N, idx)] = (c * r[0][k] - s * r[1][k]) * dt_s;
-        f[(E, idx)] = (s * r[0][k] + c * r[1][k]) * dt_s;
-        f[(D, idx)] = r[2][k] * dt_s;
+        f[(N, idx)] = g * (c * r[0][k] - s * r[1][k]) * dt_s;
+        f[(E, idx)] = g * (s * r[0][k] + c * r[1][k]) * dt_s;
+        f[(D, idx)] = g * r[2][k] * dt_s;
     }
+    // d(g v)/dk = -g^2 v = -g (g v).
+    f[(N, DVL_SCALE)] = -g * n_dot * dt_s;
+    f[(E, DVL_SCALE)] = -g * e_dot * dt_s;
+    f[(D, DVL_SCALE)] = -g * d_dot * dt_s;
     if inputs.gyro_valid {
         let cp = inputs.roll_rad.cos();
         let ct = inputs.pitch_rad.cos().max(MIN_COS_PITCH);
