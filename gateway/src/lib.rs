@@ -18,6 +18,12 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
 use tokio::sync::watch;
+use vehicle_agent::link::{TimeScale, TimeScaleError};
+
+/// clap value parser for `--sim-time-scale`.
+fn parse_sim_time_scale(text: &str) -> Result<TimeScale, TimeScaleError> {
+    TimeScale::parse(text, "--sim-time-scale")
+}
 
 /// Command-line arguments of `gateway`.
 #[derive(Debug, Clone, clap::Parser)]
@@ -39,9 +45,16 @@ pub struct Args {
     /// generated once and kept in the data directory).
     #[arg(long, env = "KELPIE_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
-    /// Start this many simulated vehicles, each with its own Zenoh session to this router.
+    /// Start this many simulated vehicles (`sim-1` ..., the full stack, waiting at the surface
+    /// for a plan), each with its own Zenoh session to this router.
     #[arg(long, default_value_t = 0)]
     pub sim: usize,
+    /// Scenario of the simulated vehicles (built-in name or scenario TOML file).
+    #[arg(long, default_value = "kristineberg")]
+    pub sim_scenario: String,
+    /// Run the simulated vehicles' clocks this many times faster than the wall clock, 0.1-100.
+    #[arg(long, default_value = "1", value_parser = parse_sim_time_scale)]
+    pub sim_time_scale: TimeScale,
     /// Directory of the browser map (`web/` of the repository).
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../web"))]
     pub web_dir: PathBuf,
@@ -72,7 +85,12 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     let watcher = fleet::watch(session.clone(), fleet.clone(), Some(store.clone())).await?;
 
     let (stop_tx, stop_rx) = watch::channel(false);
-    let vehicles = simulated::start(args.sim, &args.zenoh_listen, stop_rx.clone()).await?;
+    let sim_options = simulated::SimOptions {
+        scenario: args.sim_scenario.clone(),
+        time_scale: args.sim_time_scale,
+    };
+    let vehicles =
+        simulated::start(args.sim, &args.zenoh_listen, &sim_options, stop_rx.clone()).await?;
     let neptus = if args.neptus.no_neptus {
         None
     } else {
@@ -128,4 +146,29 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     watcher.abort();
     let _ = session.close().await;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[test]
+    fn sim_flags_default_to_kristineberg_in_real_time() {
+        let args = Args::try_parse_from(["gateway", "--sim", "2"]).expect("parse");
+        assert_eq!(args.sim, 2);
+        assert_eq!(args.sim_scenario, "kristineberg");
+        assert_eq!(args.sim_time_scale, TimeScale::REAL_TIME);
+        let args = Args::try_parse_from(["gateway", "--sim-time-scale", "20"]).expect("parse");
+        assert_eq!(args.sim_time_scale.factor(), 20.0);
+    }
+
+    #[test]
+    fn a_sim_time_scale_outside_its_range_is_refused_naming_the_flag() {
+        for bad in ["0.01", "101", "NaN", "-inf", "x"] {
+            let err = Args::try_parse_from(["gateway", "--sim-time-scale", bad]).expect_err(bad);
+            assert!(err.to_string().contains("--sim-time-scale"), "{bad}: {err}");
+            assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");
+        }
+    }
 }

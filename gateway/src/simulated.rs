@@ -1,32 +1,131 @@
 //! `--sim N`: simulated vehicles started beside the gateway, each with its own Zenoh session to
-//! the router, exactly as separate `vehicle-agent run` processes would connect.
+//! the router, exactly as separate `vehicle-agent run` processes would connect. Each is the full
+//! stack (`SimulatedVehicle`) of the chosen scenario, started 10 m east of the one before.
 
-use anyhow::Context;
+use anyhow::{anyhow, Context};
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
-use vehicle_agent::kinematic::KinematicVehicle;
+use vehicle_agent::link::TimeScale;
+use vehicle_agent::sim::Scenario;
 
-/// Start `count` simulated vehicles named `sim-1` .. `sim-N` connected to `endpoint`.
+/// Distance between the start points of consecutive simulated vehicles, m (east), so that they
+/// neither start on one spot nor collide while they wait at the surface.
+pub const START_SPACING_E_M: f64 = 10.0;
+
+/// What the `--sim` vehicles fly.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// Built-in scenario name or scenario TOML file (`--sim-scenario`).
+    pub scenario: String,
+    /// How much faster than the wall clock their clocks run (`--sim-time-scale`).
+    pub time_scale: TimeScale,
+}
+
+/// Id of the `index`-th simulated vehicle (1-based).
+pub fn vehicle_id(index: usize) -> String {
+    format!("sim-{index}")
+}
+
+/// The scenario of the `index`-th vehicle (1-based): `base` with the start moved
+/// `(index - 1) * START_SPACING_E_M` east.
+pub fn scenario_for(base: &Scenario, index: usize) -> Scenario {
+    let mut scenario = base.clone();
+    scenario.vehicle.start_e_m += index.saturating_sub(1) as f64 * START_SPACING_E_M;
+    scenario
+}
+
+/// Start `count` simulated vehicles named `sim-1` .. `sim-N` connected to `endpoint`, vehicle
+/// `k` with hardware seed `k`. Fails before connecting anything when the scenario is unknown.
 pub async fn start(
     count: usize,
     endpoint: &str,
+    options: &SimOptions,
     stop: watch::Receiver<bool>,
 ) -> anyhow::Result<Vec<JoinHandle<()>>> {
-    let frame = vehicle_agent::origin_for_scenario("kristineberg")?;
+    let base = Scenario::load(&options.scenario)
+        .map_err(|e| anyhow!("--sim-scenario {}: {e}", options.scenario))?;
     let mut handles = Vec::with_capacity(count);
     for index in 1..=count {
-        let id = format!("sim-{index}");
+        let id = vehicle_id(index);
         let session = vehicle_agent::link::open_client(endpoint)
             .await
             .with_context(|| format!("vehicle {id}"))?;
-        let onboard = Box::new(KinematicVehicle::new(&id, frame, index as u64));
+        let scenario = scenario_for(&base, index);
+        let onboard = Box::new(vehicle_agent::link::simulated_vehicle(
+            &id,
+            &scenario,
+            index as u64,
+        ));
         let stop = stop.clone();
+        let time_scale = options.time_scale;
         handles.push(tokio::spawn(async move {
-            if let Err(e) = vehicle_agent::link::serve(&session, &id, onboard, stop).await {
+            if let Err(e) =
+                vehicle_agent::link::serve(&session, &id, onboard, time_scale, stop).await
+            {
                 tracing::error!(vehicle = %id, "simulated vehicle stopped: {e:#}");
             }
             let _ = session.close().await;
         }));
     }
     Ok(handles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vehicle_agent::onboard::Onboard;
+
+    #[test]
+    fn simulated_vehicles_start_ten_metres_apart_along_east() {
+        let base = Scenario::builtin("kristineberg").expect("built-in");
+        let starts: Vec<(f64, f64)> = (1..=3)
+            .map(|k| {
+                let s = scenario_for(&base, k);
+                (s.vehicle.start_n_m, s.vehicle.start_e_m)
+            })
+            .collect();
+        assert_eq!(starts[0], (base.vehicle.start_n_m, base.vehicle.start_e_m));
+        for pair in starts.windows(2) {
+            assert_eq!(pair[1].0, pair[0].0);
+            assert!((pair[1].1 - pair[0].1 - START_SPACING_E_M).abs() < 1e-9);
+        }
+        // The farm, prior and origin are the scenario's, untouched.
+        let third = scenario_for(&base, 3);
+        assert_eq!(third.farm, base.farm);
+        assert_eq!(third.origin, base.origin);
+    }
+
+    #[test]
+    fn simulated_vehicles_report_apart_once_their_navigation_has_a_fix() {
+        let base = Scenario::builtin("kristineberg").expect("built-in");
+        let east: Vec<f64> = (1..=2)
+            .map(|k| {
+                let mut v = vehicle_agent::link::simulated_vehicle(
+                    &vehicle_id(k),
+                    &scenario_for(&base, k),
+                    k as u64,
+                );
+                v.advance_to(30.0);
+                v.telemetry().east_m
+            })
+            .collect();
+        let apart = east[1] - east[0];
+        assert!(
+            (apart - START_SPACING_E_M).abs() < 5.0,
+            "believed {apart:.1} m apart"
+        );
+    }
+
+    #[tokio::test]
+    async fn an_unknown_sim_scenario_is_refused_naming_the_flag() {
+        let (_tx, rx) = watch::channel(false);
+        let options = SimOptions {
+            scenario: "atlantis".into(),
+            time_scale: TimeScale::REAL_TIME,
+        };
+        let err = start(1, "tcp/127.0.0.1:9", &options, rx)
+            .await
+            .expect_err("unknown scenario");
+        assert!(err.to_string().contains("--sim-scenario atlantis"), "{err}");
+    }
 }

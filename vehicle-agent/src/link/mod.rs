@@ -1,10 +1,14 @@
 //! Zenoh publishing and command handling: the only async code on the vehicle.
 //!
-//! [`serve`] drives an [`Onboard`] in real time: it advances it on a fixed interval, publishes
-//! telemetry (10 Hz, droppable), mission status and map (on change and 1 Hz, reliable) and events
-//! (reliable, high priority), holds the liveliness token and answers the `cmd` and `mission`
-//! queryables through the same loop, so the core is never touched from two places at once.
+//! [`serve`] drives an [`Onboard`] in real time (or X times faster, `--time-scale`): it advances
+//! it on a fixed interval, publishes telemetry (10 Hz wall time, droppable), mission status and
+//! map (on change and 1 Hz, reliable; see `schedule`) and events (reliable, high priority), holds
+//! the liveliness token and answers the `cmd` and `mission` queryables through the same loop, so
+//! the core is never touched from two places at once.
 
+mod clock;
+mod schedule;
+mod vehicle;
 mod zenoh_config;
 
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -18,10 +22,15 @@ use tokio::sync::{mpsc, oneshot, watch};
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::Session;
 
+pub use clock::{
+    parse_run_time_scale, TimeScale, TimeScaleError, VehicleClock, MAX_TIME_SCALE, MIN_TIME_SCALE,
+};
+pub use schedule::{Schedule, PROGRESS_PERIOD_S, STATUS_PERIOD_S, TELEMETRY_PERIOD_S};
+pub use vehicle::{onboard, simulated_vehicle, VehicleKind};
 pub use zenoh_config::client_config;
 
-use crate::kinematic::KinematicVehicle;
 use crate::onboard::Onboard;
+use crate::sim::Scenario;
 
 /// Arguments of `vehicle-agent run`.
 #[derive(Debug, clap::Args)]
@@ -32,25 +41,42 @@ pub struct RunArgs {
     /// Zenoh endpoint of the shore router.
     #[arg(long, default_value = "tcp/127.0.0.1:7447")]
     pub connect: String,
-    /// Scenario (built-in name or TOML file) giving the farm origin.
+    /// Scenario (built-in name or TOML file): the simulated world and farm, and the local frame.
     #[arg(long, default_value = "kristineberg")]
     pub scenario: String,
     /// Seed of the simulated hardware.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Run the vehicle clock this many times faster than the wall clock, 0.1-100 (20 flies a
+    /// 12-minute inspection in well under a minute). Telemetry stays at 10 Hz of wall time.
+    #[arg(long, default_value = "1", value_parser = parse_run_time_scale)]
+    pub time_scale: TimeScale,
+    /// Fly the kinematic point vehicle instead of the full stack: no sensors, no GPS wait, it
+    /// starts at once on a demonstration square and flies waypoint plans only (for rehearsing
+    /// the shore side, or when the machine is too slow for the simulator).
+    #[arg(long)]
+    pub kinematic: bool,
 }
 
-/// Control-loop period of the real-time driver.
+impl RunArgs {
+    /// Which vehicle these arguments ask for.
+    pub fn kind(&self) -> VehicleKind {
+        if self.kinematic {
+            VehicleKind::Kinematic
+        } else {
+            VehicleKind::Simulated
+        }
+    }
+}
+
+/// Control-loop period of the real-time driver (wall time).
 const STEP_PERIOD: Duration = Duration::from_millis(10);
-/// Telemetry period (10 Hz).
-const TELEMETRY_PERIOD: Duration = Duration::from_millis(100);
-/// Period of mission status and map when nothing changes (1 Hz).
-const STATUS_PERIOD: Duration = Duration::from_secs(1);
 
 /// Run one vehicle in real time until Ctrl-C.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     protocol::keys::validate_vehicle_id(&args.id).map_err(|e| anyhow!("--id: {e}"))?;
-    let frame = crate::origin_for_scenario(&args.scenario)?;
+    let scenario = Scenario::load(&args.scenario)
+        .map_err(|e| anyhow!("--scenario {}: {e}", args.scenario))?;
     tracing_subscriber::fmt()
         .with_env_filter(env_filter())
         .init();
@@ -62,14 +88,21 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let session = zenoh::open(client_config(&args.connect)?)
             .await
             .map_err(|e| anyhow!("opening Zenoh: {e}"))?;
-        let onboard = Box::new(KinematicVehicle::new(&args.id, frame, args.seed));
+        let onboard = onboard(args.kind(), &args.id, &scenario, args.seed);
         let (stop_tx, stop_rx) = watch::channel(false);
         tokio::spawn(async move {
             let _ = tokio::signal::ctrl_c().await;
             let _ = stop_tx.send(true);
         });
-        tracing::info!(id = %args.id, connect = %args.connect, "vehicle running");
-        let result = serve(&session, &args.id, onboard, stop_rx).await;
+        tracing::info!(
+            id = %args.id,
+            connect = %args.connect,
+            scenario = %scenario.name,
+            kind = ?args.kind(),
+            time_scale = args.time_scale.factor(),
+            "vehicle running"
+        );
+        let result = serve(&session, &args.id, onboard, args.time_scale, stop_rx).await;
         let _ = session.close().await;
         result
     })
@@ -85,11 +118,13 @@ enum Request {
     Plan(MissionPut, oneshot::Sender<MissionReply>),
 }
 
-/// Drive `onboard` in real time on `session` as vehicle `id` until `stop` turns true.
+/// Drive `onboard` on `session` as vehicle `id` until `stop` turns true, its clock running
+/// `time_scale` times faster than the wall clock; stamps are wall-clock times ([`VehicleClock`]).
 pub async fn serve(
     session: &Session,
     id: &str,
     mut onboard: Box<dyn Onboard>,
+    time_scale: TimeScale,
     mut stop: watch::Receiver<bool>,
 ) -> anyhow::Result<()> {
     let key = |topic| vehicle_key(id, topic).map_err(|e| anyhow!("vehicle id: {e}"));
@@ -209,12 +244,10 @@ pub async fn serve(
     });
 
     let started = tokio::time::Instant::now();
-    let unix_at_start = unix_now_s();
+    let clock = VehicleClock::new(unix_now_s(), time_scale);
     let mut step = tokio::time::interval(STEP_PERIOD);
     step.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let mut next_telemetry = started;
-    let mut next_status = started;
-    let mut last_status = None;
+    let mut schedule = Schedule::new();
     loop {
         tokio::select! {
             _ = step.tick() => {}
@@ -231,37 +264,35 @@ pub async fn serve(
                 }
             }
         }
-        let now = tokio::time::Instant::now();
-        let t_s = (now - started).as_secs_f64();
+        let wall_s = started.elapsed().as_secs_f64();
+        let t_s = clock.vehicle_t_s(wall_s);
         onboard.advance_to(t_s);
+        let stamp = clock.unix_s(t_s);
         for mut event in onboard.drain_events() {
-            event.time_unix_s += unix_at_start;
+            event.time_unix_s = clock.unix_s(event.time_unix_s);
             events_pub
                 .put(encode(&event))
                 .await
                 .map_err(zerr("publishing an event"))?;
         }
-        if now >= next_telemetry {
-            next_telemetry += TELEMETRY_PERIOD;
+        if schedule.telemetry_due(wall_s) {
             let mut telemetry = onboard.telemetry();
-            telemetry.time_unix_s = unix_at_start + t_s;
+            telemetry.time_unix_s = stamp;
             if let Err(e) = telemetry_pub.put(encode(&telemetry)).await {
                 tracing::debug!("telemetry dropped: {e}");
             }
         }
         let mut status = onboard.mission_status();
-        status.time_unix_s = 0.0;
-        let changed = last_status.as_ref() != Some(&status);
-        if changed || now >= next_status {
-            next_status = now + STATUS_PERIOD;
-            last_status = Some(status.clone());
-            status.time_unix_s = unix_at_start + t_s;
+        if schedule.status_due(wall_s, &status) {
+            status.time_unix_s = stamp;
             status_pub
                 .put(encode(&status))
                 .await
                 .map_err(zerr("publishing mission status"))?;
-            if let Some(mut map) = onboard.farm_map() {
-                map.time_unix_s = unix_at_start + t_s;
+        }
+        if let Some(mut map) = onboard.farm_map() {
+            if schedule.map_due(wall_s, &map) {
+                map.time_unix_s = stamp;
                 if let Err(e) = map_pub.put(encode(&map)).await {
                     tracing::debug!("map dropped: {e}");
                 }
@@ -286,4 +317,41 @@ pub async fn open_client(endpoint: &str) -> anyhow::Result<Session> {
         .await
         .map_err(|e| anyhow!("opening Zenoh session to {endpoint}: {e}"))
         .context("zenoh")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    fn parse(args: &[&str]) -> Result<RunArgs, clap::Error> {
+        Cli::try_parse_from(std::iter::once("run").chain(args.iter().copied())).map(|c| c.run)
+    }
+
+    #[test]
+    fn run_flies_the_full_stack_in_real_time_unless_told_otherwise() {
+        let args = parse(&["--id", "sam-1"]).expect("defaults");
+        assert_eq!(args.kind(), VehicleKind::Simulated);
+        assert_eq!(args.time_scale, TimeScale::REAL_TIME);
+        assert_eq!(args.scenario, "kristineberg");
+        let args = parse(&["--id", "sam-1", "--kinematic", "--time-scale", "20"]).expect("flags");
+        assert_eq!(args.kind(), VehicleKind::Kinematic);
+        assert_eq!(args.time_scale.factor(), 20.0);
+    }
+
+    #[test]
+    fn run_refuses_a_time_scale_outside_its_range_naming_the_flag() {
+        for bad in ["0", "1000", "NaN", "inf", "quick"] {
+            let err = parse(&["--id", "sam-1", "--time-scale", bad]).expect_err(bad);
+            let text = err.to_string();
+            assert!(text.contains("--time-scale"), "{bad}: {text}");
+            assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");
+        }
+    }
 }
