@@ -114,7 +114,10 @@ mod tests {
                 Ok(factor)
             );
         }
-        assert_eq!(parse_run_time_scale(" 20 ").map(TimeScale::factor), Ok(20.0));
+        assert_eq!(
+            parse_run_time_scale(" 20 ").map(TimeScale::factor),
+            Ok(20.0)
+        );
     }
 
     #[test]
@@ -122,7 +125,13 @@ mod tests {
         for text in ["0", "0.09", "100.5", "-1", "NaN", "inf", "-inf", "1e9"] {
             let err = parse_run_time_scale(text).expect_err(text);
             assert!(
-                matches!(err, TimeScaleError::OutOfRange { flag: "--time-scale", .. }),
+                matches!(
+                    err,
+                    TimeScaleError::OutOfRange {
+                        flag: "--time-scale",
+                        ..
+                    }
+                ),
                 "{text}: {err:?}"
             );
             assert!(err.to_string().starts_with("--time-scale: "), "{err}");

@@ -75,8 +75,8 @@ const STEP_PERIOD: Duration = Duration::from_millis(10);
 /// Run one vehicle in real time until Ctrl-C.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     protocol::keys::validate_vehicle_id(&args.id).map_err(|e| anyhow!("--id: {e}"))?;
-    let scenario = Scenario::load(&args.scenario)
-        .map_err(|e| anyhow!("--scenario {}: {e}", args.scenario))?;
+    let scenario =
+        Scenario::load(&args.scenario).map_err(|e| anyhow!("--scenario {}: {e}", args.scenario))?;
     tracing_subscriber::fmt()
         .with_env_filter(env_filter())
         .init();

@@ -156,8 +156,7 @@ mod tests {
     }
 
     #[test]
-    fn a_state_change_is_published_at_once_progress_at_ten_hertz_and_a_still_status_at_one_hertz()
-    {
+    fn a_state_change_is_published_at_once_progress_at_ten_hertz_and_a_still_status_at_one_hertz() {
         let mut s = Schedule::new();
         assert!(s.status_due(0.0, &status(MissionState::Running, 0, 0.0, 0.0)));
         // Progress alone: not again within 0.1 s.
