@@ -251,16 +251,16 @@ impl GatewayPorts {
 
     /// Start `vehicle-agent run --id id` connected to this gateway.
     pub fn start_vehicle(&self, id: &str, seed: u64) -> ChildGuard {
-        let args = [
-            "run".to_string(),
-            "--id".into(),
-            id.into(),
-            "--connect".into(),
-            self.zenoh_endpoint.clone(),
-            "--seed".into(),
-            seed.to_string(),
-        ];
-        ChildGuard::spawn(id, binary("vehicle-agent"), &args)
+        self.start_vehicle_with(id, seed, &[])
+    }
+
+    /// Start `vehicle-agent run --id id` with `extra` arguments (e.g. `--time-scale 10`).
+    pub fn start_vehicle_with(&self, id: &str, seed: u64, extra: &[&str]) -> ChildGuard {
+        ChildGuard::spawn(
+            id,
+            binary("vehicle-agent"),
+            &run_args(id, &self.zenoh_endpoint, seed, extra),
+        )
     }
 
     /// `GET /api/vehicles/{id}` as JSON, if it answers 200.
@@ -298,4 +298,57 @@ impl GatewayPorts {
             .cloned()
             .unwrap_or_default()
     }
+}
+
+/// Arguments of `vehicle-agent run` for vehicle `id` connecting to `endpoint`.
+pub fn run_args(id: &str, endpoint: &str, seed: u64, extra: &[&str]) -> Vec<String> {
+    let mut args = vec![
+        "run".to_string(),
+        "--id".into(),
+        id.into(),
+        "--connect".into(),
+        endpoint.into(),
+        "--seed".into(),
+        seed.to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+/// Kristineberg's farm origin (vehicle-agent's built-in scenario), degrees.
+pub const KRISTINEBERG_ORIGIN: (f64, f64) = (58.249721, 11.44624);
+
+/// A waypoint plan as the HTTP API takes it: points `offsets_m` (north, east) from the
+/// Kristineberg origin at `depth_m`, 1 m/s, sidescan on.
+pub fn waypoint_plan(plan_id: &str, depth_m: f64, offsets_m: &[(f64, f64)]) -> String {
+    let origin = KRISTINEBERG_ORIGIN;
+    let waypoints: Vec<serde_json::Value> = offsets_m
+        .iter()
+        .map(|(n, e)| {
+            serde_json::json!({
+                "lat": origin.0 + n / 111_320.0,
+                "lon": origin.1 + e / (111_320.0 * origin.0.to_radians().cos()),
+                "depth_m": depth_m,
+                "speed_mps": 1.0,
+                "sensors": ["sidescan"],
+            })
+        })
+        .collect();
+    serde_json::json!({"plan_id": plan_id, "waypoints": waypoints}).to_string()
+}
+
+/// Horizontal distance between two vehicle views' `lat`/`lon`, m (flat earth; NaN when either
+/// has no position).
+pub fn distance_m(a: &serde_json::Value, b: &serde_json::Value) -> f64 {
+    let (Some(lat1), Some(lon1), Some(lat2), Some(lon2)) = (
+        a["lat"].as_f64(),
+        a["lon"].as_f64(),
+        b["lat"].as_f64(),
+        b["lon"].as_f64(),
+    ) else {
+        return f64::NAN;
+    };
+    let dn = (lat2 - lat1) * 111_320.0;
+    let de = (lon2 - lon1) * 111_320.0 * lat1.to_radians().cos();
+    dn.hypot(de)
 }

@@ -2,7 +2,9 @@
 
 use std::time::Duration;
 
-use kelpie_tests::{binary, free_port, http, wait_for, ChildGuard};
+use kelpie_tests::{
+    binary, distance_m, free_port, http, run_args, wait_for, waypoint_plan, ChildGuard,
+};
 use serde_json::Value;
 
 struct Fleet {
@@ -48,17 +50,42 @@ fn start_gateway() -> Fleet {
     }
 }
 
+/// The vehicles' clocks run this much faster than the wall clock (the full stack waits 20 s at
+/// the surface for a GPS fix before it dives).
+const TIME_SCALE: &str = "10";
+
 fn start_vehicle(fleet: &Fleet, id: &str, seed: u64) -> ChildGuard {
-    let args = [
-        "run".to_string(),
-        "--id".into(),
-        id.into(),
-        "--connect".into(),
-        fleet.zenoh_endpoint.clone(),
-        "--seed".into(),
-        seed.to_string(),
-    ];
+    let args = run_args(
+        id,
+        &fleet.zenoh_endpoint,
+        seed,
+        &["--time-scale", TIME_SCALE],
+    );
     ChildGuard::spawn(id, binary("vehicle-agent"), &args)
+}
+
+/// Upload a short waypoint plan to `id` and start it.
+fn fly(fleet: &Fleet, id: &str) {
+    let plan = waypoint_plan(&format!("leg-{id}"), 2.0, &[(60.0, 0.0), (60.0, 40.0)]);
+    for (method, path, body) in [
+        ("PUT", format!("/api/vehicles/{id}/mission"), plan),
+        (
+            "POST",
+            format!("/api/vehicles/{id}/commands"),
+            r#"{"command": "start"}"#.to_string(),
+        ),
+    ] {
+        let r = http(
+            fleet.http_port,
+            method,
+            &path,
+            Some("test-token"),
+            Some(&body),
+        )
+        .expect("http");
+        assert_eq!(r.status, 200, "{method} {path}: {}", r.body);
+        assert_eq!(r.json()["accepted"], true, "{method} {path}: {}", r.body);
+    }
 }
 
 fn vehicles(port: u16) -> Vec<Value> {
@@ -71,6 +98,12 @@ fn vehicles(port: u16) -> Vec<Value> {
 fn vehicle(port: u16, id: &str) -> Option<Value> {
     vehicles(port).into_iter().find(|v| v["id"] == id)
 }
+
+/// How far a vehicle must go to count as moving, m (well above the few metres the estimate
+/// wanders with GPS noise at the surface).
+const MOVED_M: f64 = 15.0;
+/// Position uncertainty of a GPS fix, m.
+const FIX_STD_M: f64 = 2.5;
 
 #[test]
 fn two_vehicles_appear_move_and_go_offline_when_killed() {
@@ -101,13 +134,26 @@ fn two_vehicles_appear_move_and_go_offline_when_killed() {
         }
     }
 
+    // A full-stack vehicle waits at the surface for a plan; given one, it goes.
     for id in ["alpha", "bravo"] {
-        let start = vehicle(fleet.http_port, id).expect("listed");
-        let moved = wait_for(Duration::from_secs(10), || {
+        assert_eq!(
+            vehicle(fleet.http_port, id).expect("listed")["mode"],
+            "idle"
+        );
+        fly(&fleet, id);
+    }
+    for id in ["alpha", "bravo"] {
+        // From where it is once it has a GPS fix (before that it believes itself at the origin).
+        let start = wait_for(Duration::from_secs(30), || {
+            let v = vehicle(fleet.http_port, id)?;
+            (v["position_std_m"].as_f64()? <= FIX_STD_M).then_some(v)
+        })
+        .unwrap_or_else(|| panic!("{id} got no GPS fix"));
+        let moved = wait_for(Duration::from_secs(60), || {
             let now = vehicle(fleet.http_port, id)?;
-            (now["lat"] != start["lat"] || now["lon"] != start["lon"]).then_some(())
+            (distance_m(&start, &now) >= MOVED_M).then_some(())
         });
-        assert!(moved.is_some(), "{id} did not move: {start}");
+        assert!(moved.is_some(), "{id} did not move {MOVED_M} m: {start}");
     }
 
     bravo.kill();
@@ -133,6 +179,7 @@ fn commands_need_the_token_and_are_acknowledged_by_the_vehicle() {
         (vehicle(fleet.http_port, "charlie")?["online"] == true).then_some(())
     });
     assert!(online.is_some(), "charlie online");
+    fly(&fleet, "charlie");
 
     let body = r#"{"command": "pause"}"#;
     let refused = http(

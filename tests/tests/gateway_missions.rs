@@ -3,27 +3,8 @@
 
 use std::time::Duration;
 
-use kelpie_tests::{wait_for, GatewayPorts, TempDir};
+use kelpie_tests::{wait_for, waypoint_plan as plan, GatewayPorts, TempDir};
 use serde_json::{json, Value};
-
-/// Kristineberg origin (vehicle-agent's built-in scenario).
-const ORIGIN: (f64, f64) = (58.249721, 11.44624);
-
-fn plan(plan_id: &str, depth_m: f64, offsets_m: &[(f64, f64)]) -> String {
-    let waypoints: Vec<Value> = offsets_m
-        .iter()
-        .map(|(n, e)| {
-            json!({
-                "lat": ORIGIN.0 + n / 111_320.0,
-                "lon": ORIGIN.1 + e / (111_320.0 * ORIGIN.0.to_radians().cos()),
-                "depth_m": depth_m,
-                "speed_mps": 1.0,
-                "sensors": ["sidescan"],
-            })
-        })
-        .collect();
-    json!({"plan_id": plan_id, "waypoints": waypoints}).to_string()
-}
 
 fn command(gw: &GatewayPorts, id: &str, name: &str) -> Value {
     let r = gw.send(
@@ -128,11 +109,11 @@ fn plan_commands_and_audit_trail_survive_a_gateway_kill() {
 
     command(&gw, "v1", "stop");
     assert!(mode_becomes(&gw, "v1", "idle", Duration::from_secs(2)));
-    // The other vehicle was never touched.
-    assert_eq!(
-        gw.vehicle("v2").expect("v2")["mission"]["plan_id"],
-        "demo-square"
-    );
+    // The other vehicle was never touched: still waiting at the surface with no plan.
+    let v2 = gw.vehicle("v2").expect("v2");
+    assert_eq!(v2["mission"]["plan_id"], Value::Null, "{v2}");
+    assert_eq!(v2["mission"]["state"], "none", "{v2}");
+    assert_eq!(v2["mode"], "idle", "{v2}");
 
     let trail = gw.events();
     let actions: Vec<(String, String)> = trail
@@ -212,6 +193,14 @@ fn a_second_gateway_sees_the_fleet_and_commands_it_under_its_own_name() {
         b.wait_online("v3", Duration::from_secs(10)),
         "v3 online at B, through A"
     );
+    // A starts a plan; B pauses it.
+    let put = a.send(
+        "PUT",
+        "/api/vehicles/v3/mission",
+        &plan("survey-3", 2.0, &[(60.0, 0.0)]),
+    );
+    assert_eq!(put.json()["accepted"], true, "{}", put.body);
+    command(&a, "v3", "start");
     let ack = command(&b, "v3", "pause");
     assert_eq!(ack["mode"], "paused");
     assert!(
