@@ -31,6 +31,9 @@ NOT_CONNECTING = {"Announce", "EntityList"}
 BIND_WAIT_S = 60.0
 # A vehicle this close to a station is on it: SAM's 1.5 m waypoint tolerance plus about a metre to stop.
 ON_STATION_M = 3.0
+# Longest wait for a started vehicle to make way toward its first Goto, s (a GPS fix at the
+# surface first, then the dive).
+MOVE_WAIT_S = 90.0
 
 
 class Failure(Exception):
@@ -332,14 +335,27 @@ def check_mission(console, v, spec, first_goto):
         raise Failure("%s: START failed: %s" % (v.name, r.info))
     executing = console.plan_state(
         v, since, lambda m: int(m.state) == 3 and m.plan_id == spec.plan_id, "PlanControlState EXECUTING")
-    # EstimatedState moves toward the first Goto.
+    # EstimatedState moves toward the first Goto (the full stack first waits at the surface
+    # for a GPS fix, at least 20 s, so allow it MOVE_WAIT_S).
     started = time.time()
-    console.pump(6.0)
+    console.pump(1.0)
     states = v.received("EstimatedState", since=started)
+    if not states:
+        raise Failure("%s: no EstimatedState after START" % v.name)
     d0 = distance_m(states[0].lat, states[0].lon, *first_goto)
-    d1 = distance_m(states[-1].lat, states[-1].lon, *first_goto)
-    if not d1 < d0 - 2.0:
-        raise Failure("%s: not moving toward the first Goto (%.1f m -> %.1f m)" % (v.name, d0, d1))
+
+    def closer():
+        for m in v.received("EstimatedState", since=started):
+            if distance_m(m.lat, m.lon, *first_goto) < d0 - 2.0:
+                return m
+        return None
+    try:
+        moved = console.wait_for("%s moving toward the first Goto" % v.name, MOVE_WAIT_S, closer)
+    except Failure:
+        last = v.received("EstimatedState", since=started)[-1]
+        raise Failure("%s: not moving toward the first Goto (%.1f m -> %.1f m)" % (
+            v.name, d0, distance_m(last.lat, last.lon, *first_goto)))
+    d1 = distance_m(moved.lat, moved.lon, *first_goto)
     since = text(console, v, "pause")
     paused = console.text_reply(v, "pause:", since)
     if not paused.startswith("pause: done"):
