@@ -53,7 +53,7 @@ pub struct Args {
     #[arg(long, default_value = "kristineberg")]
     pub sim_scenario: String,
     /// Run the simulated vehicles' clocks this many times faster than the wall clock, 0.1-100.
-    #[arg(long, default_value = "1", value_parser = parse_sim_time_scale)]
+    #[arg(long, default_value = "1", value_parser = parse_sim_time_scale, allow_negative_numbers = true)]
     pub sim_time_scale: TimeScale,
     /// Directory of the browser map (`web/` of the repository).
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../web"))]
@@ -165,8 +165,9 @@ mod tests {
 
     #[test]
     fn a_sim_time_scale_outside_its_range_is_refused_naming_the_flag() {
-        for bad in ["0.01", "101", "NaN", "-inf", "x"] {
-            let err = Args::try_parse_from(["gateway", "--sim-time-scale", bad]).expect_err(bad);
+        for bad in ["0.01", "101", "NaN", "-inf", "-1", "x"] {
+            let flag = format!("--sim-time-scale={bad}");
+            let err = Args::try_parse_from(["gateway", flag.as_str()]).expect_err(bad);
             assert!(err.to_string().contains("--sim-time-scale"), "{bad}: {err}");
             assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");
         }

@@ -49,7 +49,7 @@ pub struct RunArgs {
     pub seed: u64,
     /// Run the vehicle clock this many times faster than the wall clock, 0.1-100 (20 flies a
     /// 12-minute inspection in well under a minute). Telemetry stays at 10 Hz of wall time.
-    #[arg(long, default_value = "1", value_parser = parse_run_time_scale)]
+    #[arg(long, default_value = "1", value_parser = parse_run_time_scale, allow_negative_numbers = true)]
     pub time_scale: TimeScale,
     /// Fly the kinematic point vehicle instead of the full stack: no sensors, no GPS wait, it
     /// starts at once on a demonstration square and flies waypoint plans only (for rehearsing
@@ -347,7 +347,7 @@ mod tests {
 
     #[test]
     fn run_refuses_a_time_scale_outside_its_range_naming_the_flag() {
-        for bad in ["0", "1000", "NaN", "inf", "quick"] {
+        for bad in ["0", "1000", "NaN", "inf", "-1", "quick"] {
             let err = parse(&["--id", "sam-1", "--time-scale", bad]).expect_err(bad);
             let text = err.to_string();
             assert!(text.contains("--time-scale"), "{bad}: {text}");
