@@ -1,11 +1,11 @@
 //! The kinematic vehicle: a point that turns, dives and speeds up within SAM-like rate limits and
 //! flies waypoint plans through the real mission manager and waypoint executor.
 //!
-//! It stands behind `vehicle-agent run` and `gateway --sim` until the full stack (simulator,
-//! navigation, control, behaviour tree) replaces it; it has no sensors, so it knows its position
-//! exactly, and it refuses inspection plans, which need sidescan perception. At start it runs a
-//! demonstration plan, a 20 m square at 2 m depth near the farm origin, looping until the
-//! operator sends something else.
+//! `vehicle-agent run --kinematic` flies it instead of the full stack (simulator, navigation,
+//! control, behaviour tree), for rehearsing the shore side: it has no sensors, so it knows its
+//! position exactly and starts at once with no GPS wait, and it costs next to no CPU; it refuses
+//! inspection plans, which need sidescan perception. At start it runs a demonstration plan, a
+//! 20 m square at 2 m depth near the farm origin, looping until the operator sends something else.
 
 use protocol::geo::LocalFrame;
 use protocol::{
