@@ -259,7 +259,13 @@ def check_connected(console, v):
     s = states[-1]
     if (s.x, s.y, s.z) != (0.0, 0.0, 0.0):
         raise Failure("%s: EstimatedState offsets x,y,z = %r, expected zeros" % (v.name, (s.x, s.y, s.z)))
-    return {"messages_in_3s": len(counted), "kinds": kinds, "estimated_state_hz": rate}
+    # A full-stack vehicle waits at the surface for a plan: READY, not EXECUTING.
+    plan_states = v.received("PlanControlState", since=start)
+    if not plan_states or int(plan_states[-1].state) != 1:
+        raise Failure("%s: before any plan PlanControlState is %r, want READY" % (
+            v.name, [int(m.state) for m in plan_states[-1:]]))
+    return {"messages_in_3s": len(counted), "kinds": kinds, "estimated_state_hz": rate,
+            "plan_state": "READY"}
 
 
 def check_plan_db(console, v, spec):

@@ -259,3 +259,41 @@ fn commands_need_the_token_and_are_acknowledged_by_the_vehicle() {
         404
     );
 }
+
+#[test]
+fn run_refuses_a_bad_time_scale_naming_the_flag_before_connecting() {
+    for bad in ["0", "500", "NaN"] {
+        let out = std::process::Command::new(binary("vehicle-agent"))
+            .args(run_args(
+                "delta",
+                "tcp/127.0.0.1:9",
+                1,
+                &["--time-scale", bad],
+            ))
+            .output()
+            .expect("running vehicle-agent");
+        assert!(!out.status.success(), "--time-scale {bad} was accepted");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("--time-scale"), "{bad}: {stderr}");
+    }
+}
+
+#[test]
+fn a_kinematic_vehicle_starts_at_once_on_its_demonstration_square() {
+    let fleet = start_gateway();
+    let args = run_args("echo", &fleet.zenoh_endpoint, 4, &["--kinematic"]);
+    let _vehicle = ChildGuard::spawn("echo", binary("vehicle-agent"), &args);
+    let running = wait_for(Duration::from_secs(10), || {
+        let v = vehicle(fleet.http_port, "echo")?;
+        (v["mode"] == "executing" && v["mission"]["plan_id"] == "demo-square").then_some(v)
+    });
+    let start = running.expect("the kinematic vehicle runs its square within 10 s");
+    let moved = wait_for(Duration::from_secs(10), || {
+        let now = vehicle(fleet.http_port, "echo")?;
+        (distance_m(&start, &now) >= 3.0).then_some(())
+    });
+    assert!(
+        moved.is_some(),
+        "the kinematic vehicle did not move 3 m: {start}"
+    );
+}

@@ -24,6 +24,10 @@ const MISSION_LIMIT: Duration = Duration::from_secs(600);
 /// `vehicle-agent simulate` maps all 6).
 const MIN_BUOYS_MATCHED: usize = 4;
 
+/// How far a stamp may be from the wall clock when read, s (loaded machine; a vehicle clock
+/// stamped 20x would be hundreds of seconds ahead by the end).
+const STAMP_SLACK_S: f64 = 30.0;
+
 /// One poll of a vehicle's mission: where in the plan it is, its state, its progress.
 #[derive(Debug, Clone, PartialEq)]
 struct Seen {
@@ -92,6 +96,7 @@ fn an_inspection_sent_through_the_gateway_runs_every_phase_and_maps_the_farm() {
     }
 
     // Follow both missions over HTTP until they end.
+    let started = std::time::Instant::now();
     let mut seen: Vec<Vec<Seen>> = vec![Vec::new(); ids.len()];
     let ended = wait_for(MISSION_LIMIT, || {
         for (k, id) in ids.iter().enumerate() {
@@ -116,6 +121,10 @@ fn an_inspection_sent_through_the_gateway_runs_every_phase_and_maps_the_farm() {
     assert!(
         ended.is_some(),
         "the missions did not end within {MISSION_LIMIT:?}: {seen:#?}"
+    );
+    eprintln!(
+        "both inspections ended {:.1} s (wall) after the start",
+        started.elapsed().as_secs_f64()
     );
 
     for (k, id) in ids.iter().enumerate() {
@@ -166,6 +175,25 @@ fn an_inspection_sent_through_the_gateway_runs_every_phase_and_maps_the_farm() {
             "{id}: progress went back: {trail:#?}"
         );
         assert_eq!(trail.last().map(|s| s.progress), Some(1.0), "{id}");
+
+        // Stamps stay on the wall clock under the time scale (not 20x ahead of it).
+        let now_unix_s = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .expect("clock")
+            .as_secs_f64();
+        let view = gw.vehicle(id).expect("vehicle");
+        let fix_s = view["fix_time_unix_s"].as_f64().expect("fix time");
+        assert!(
+            (now_unix_s - fix_s).abs() < STAMP_SLACK_S,
+            "{id}: telemetry stamped {fix_s}, now {now_unix_s}"
+        );
+        let mission_s = view["mission"]["time_unix_s"]
+            .as_f64()
+            .expect("status time");
+        assert!(
+            (now_unix_s - mission_s).abs() < STAMP_SLACK_S,
+            "{id}: status stamped {mission_s}, now {now_unix_s}"
+        );
 
         // The map the shore holds: both lines, the buoys where the simulator put them.
         let farm = kelpie_tests::http(
