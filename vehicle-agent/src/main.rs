@@ -16,7 +16,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Run one vehicle in real time on simulated hardware, talking Zenoh to the shore.
+    /// Run one vehicle live (the full stack on the simulated world; real time or --time-scale X),
+    /// talking Zenoh to the shore.
     Run(vehicle_agent::link::RunArgs),
     /// Simulator tools.
     #[command(subcommand)]
