@@ -31,6 +31,9 @@ NOT_CONNECTING = {"Announce", "EntityList"}
 BIND_WAIT_S = 60.0
 # A vehicle this close to a station is on it: SAM's 1.5 m waypoint tolerance plus about a metre to stop.
 ON_STATION_M = 3.0
+# The hold's clock starts when the vehicle is this close: its arrival tolerance (SAM's default
+# waypoint tolerance; the full-stack vehicle's, whose turning circle makes 1.5 m orbit).
+HOLD_STARTS_M = 5.0
 # Longest wait for a started vehicle to make way toward its first Goto, s (a GPS fix at the
 # surface first, then the dive).
 MOVE_WAIT_S = 90.0
@@ -381,7 +384,7 @@ def check_mission(console, v, spec, first_goto):
 def check_station(console, v, hold_s):
     """Goto -> StationKeeping(radius 10 m, hold_s): the vehicle reaches the station, stays within
     the radius while PlanControlState stays EXECUTING on the StationKeeping, and the plan ends
-    (READY, SUCCESS) hold_s after the vehicle got onto the station: not sooner, and not much later
+    (READY, SUCCESS) hold_s after the vehicle reached the station: not sooner, and not much later
     (15 s of slack for a loaded machine)."""
     radius = 10.0
     state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
@@ -410,6 +413,7 @@ def check_station(console, v, hold_s):
         return probe
     arrived = console.wait_for("%s within %.0f m of the station" % (v.name, radius), 120.0, within(radius))
     # On station: inside SAM's 1.5 m waypoint tolerance plus the metre it takes to stop.
+    hold_started = console.wait_for("%s at the station" % v.name, 30.0, within(HOLD_STARTS_M))
     on_station = console.wait_for("%s on the station" % v.name, 30.0, within(ON_STATION_M))
     done = console.plan_state(v, arrived, lambda m: int(m.state) != 3, "the end of the hold",
                               timeout=hold_s + 90.0)
@@ -417,9 +421,9 @@ def check_station(console, v, hold_s):
     if int(done.state) != 1 or int(done.last_outcome) != 1:
         raise Failure("%s: after the hold PlanControlState is %d, outcome %d (want READY, SUCCESS)"
                       % (v.name, int(done.state), int(done.last_outcome)))
-    held = done_t - on_station
+    held = done_t - hold_started
     if not hold_s - 1.0 <= held <= hold_s + 15.0:
-        raise Failure("%s: the plan ended %.1f s after the vehicle got onto the station, not after the %d s hold"
+        raise Failure("%s: the plan ended %.1f s after the vehicle reached the station, not after the %d s hold"
                       % (v.name, held, hold_s))
     during = [m for (t, m) in v.inbox if arrived <= t < done_t]
     states = [m for m in during if type(m).__name__ == "PlanControlState"]

@@ -165,11 +165,9 @@ fn an_inspection_sent_through_the_gateway_runs_every_phase_and_maps_the_farm() {
         .into_iter()
         .collect();
         assert_eq!(lines, expected, "{id}: {stages:?}");
-        // Progress only grows once the circuit starts. (Transit reports a flat 0.02 and the
-        // circuit then counts up from 0, so the one step transit -> survey may dip: the
-        // inspection's progress, reported to the lead.)
+        // Progress only grows, from the first fix to the end.
         assert!(
-            trail[survey..]
+            trail
                 .windows(2)
                 .all(|w| w[1].progress >= w[0].progress - 1e-9),
             "{id}: progress went back: {trail:#?}"
