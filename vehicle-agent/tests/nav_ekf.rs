@@ -745,7 +745,7 @@ fn awash_under_way_the_velocity_is_held_and_stopped_it_walks() {
             init_velocity_std_mps: 0.02,
             ..NavConfig::default()
         };
-        let mut ekf = Ekf::new(config, ORIGIN, Some(awash.clone()));
+        let mut ekf = Ekf::new(config, ORIGIN, Some(awash));
         ekf.set_propelled(propelled);
         ekf.predict_to(8.0);
         ekf.estimate().position_std_m()
