@@ -14,6 +14,8 @@ if (params.get('tiles')) {
 }
 
 const vehicles = new Map(); // id -> { marker, track, data }
+// Positions less certain than this are not drawn as track, m (the gateway's TRACK_MAX_STD_M).
+const TRACK_MAX_STD_M = 20;
 let fitted = false;
 
 const ARROW_SVG =
@@ -50,7 +52,9 @@ function upsertVehicle(v) {
   }
   const points = entry.track.getLatLngs();
   const last = points[points.length - 1];
-  if (!last || map.distance(last, [v.lat, v.lon]) > 0.5) {
+  // Before its first fix a vehicle's estimate is a guess (sigma about 100 m): not track.
+  const known = Number.isFinite(v.position_std_m) && v.position_std_m <= TRACK_MAX_STD_M;
+  if (known && (!last || map.distance(last, [v.lat, v.lon]) > 0.5)) {
     entry.track.addLatLng([v.lat, v.lon]);
     if (points.length > 2000) entry.track.setLatLngs(points.slice(-1500));
   }

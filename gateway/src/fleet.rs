@@ -22,6 +22,9 @@ use crate::store::Store;
 const TRACK_POINTS: usize = 600;
 /// Minimum distance between kept track points, m.
 const TRACK_SPACING_M: f64 = 1.0;
+/// A position less certain than this is not drawn or stored as track, m (before its first fix a
+/// vehicle's estimate sits at the farm origin with a sigma of about 100 m).
+pub const TRACK_MAX_STD_M: f64 = 20.0;
 /// Period of the durable (SQLite) track, s of vehicle time.
 pub const STORED_TRACK_PERIOD_S: f64 = 5.0;
 /// Messages buffered for each WebSocket client before it is made to skip.
@@ -169,7 +172,7 @@ impl Fleet {
                 .track
                 .back()
                 .is_none_or(|last| approx_distance_m(*last, point) >= TRACK_SPACING_M);
-            if far_enough {
+            if far_enough && position_known(&telemetry) {
                 record.track.push_back(point);
                 if record.track.len() > TRACK_POINTS {
                     record.track.pop_front();
@@ -333,6 +336,11 @@ fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), prot
     Ok(())
 }
 
+/// Whether a telemetry sample's position is known well enough to be part of the track.
+fn position_known(t: &Telemetry) -> bool {
+    t.position_std_m.is_finite() && t.position_std_m <= TRACK_MAX_STD_M
+}
+
 /// Write what must survive a restart: downsampled tracks and the farm map of each visit.
 fn record(
     fleet: &Fleet,
@@ -344,7 +352,7 @@ fn record(
     match topic {
         Topic::Telemetry => {
             let t: Telemetry = decode(bytes)?;
-            if fleet.take_track_sample(id, t.time_unix_s) {
+            if position_known(&t) && fleet.take_track_sample(id, t.time_unix_s) {
                 store.record_track_point(id, t.time_unix_s, t.lat, t.lon, t.depth_m)?;
             }
         }
@@ -411,6 +419,20 @@ mod tests {
             fleet.apply_telemetry("a", telemetry("a", 58.0 + i as f64 * 1e-4));
         }
         assert_eq!(fleet.tracks()["a"].len(), TRACK_POINTS);
+    }
+
+    #[test]
+    fn a_position_before_the_first_fix_is_shown_but_not_track() {
+        let fleet = Fleet::new();
+        let guess = Telemetry {
+            position_std_m: 100.0,
+            ..telemetry("a", 58.0)
+        };
+        fleet.apply_telemetry("a", guess);
+        assert_eq!(fleet.view("a").and_then(|v| v.lat), Some(58.0));
+        assert!(fleet.tracks()["a"].is_empty());
+        fleet.apply_telemetry("a", telemetry("a", 58.001));
+        assert_eq!(fleet.tracks()["a"], vec![[58.001, 11.0]]);
     }
 
     #[test]
