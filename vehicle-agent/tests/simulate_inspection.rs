@@ -98,9 +98,9 @@ fn kristineberg_wrong_prior_rtk() -> Scenario {
 #[test]
 fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
     // The fix after a 40 m leg teaches the filter the compass's bias and the DVL's scale, so
-    // the map is where the buoys are, not only their shape: 0.10-0.46 m measured on seeds 1-10
-    // (0.20-0.54 m on seeds 11-20). With the standalone receiver the map sits 0.5-4 m off,
-    // the GPS error at the fixes, though its shape is right (the test above).
+    // the map is where the buoys are, not only their shape: 0.08-0.36 m measured on seeds 1-20.
+    // With the standalone receiver the map sits metres off, the GPS error at the fixes, though
+    // its shape is right (the test above).
     let s = kristineberg_wrong_prior_rtk();
     let reports = sweep(&SEEDS, |seed| run_mission(&s, seed, RunOptions::default()));
     for r in &reports {

@@ -68,6 +68,10 @@ pub struct InspectionTuning {
     /// shows as the dead reckoning's error across that distance (RTK fixes resolve about
     /// 0.1 deg over 40 m).
     pub calibration_leg_m: f64,
+    /// The fix before the circuit is this far before its first corner, on its first leg's
+    /// line, m: the vehicle fixes while it runs along the leg at the surface (20 s at 1 m/s
+    /// and the surfacing), outside the farm by the circuit's margin, and dives by the corner.
+    pub farm_fix_run_m: f64,
     /// Tightest turn planned, m (the simulated SAM turns 5.4 m at full thrust vector at 1 m/s;
     /// a planned turn it cannot fly overshoots into a loop).
     pub min_turn_radius_m: f64,
@@ -98,6 +102,7 @@ impl Default for InspectionTuning {
             lead_in_m: 25.0,
             overrun_m: 25.0,
             calibration_leg_m: 40.0,
+            farm_fix_run_m: 30.0,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),

@@ -132,8 +132,6 @@ enum Phase {
         since_s: f64,
         surfaced_s: Option<f64>,
     },
-    /// From the farm fix to the circuit's first corner, lined up with its first leg.
-    ToCircuit,
     Survey {
         corner: usize,
     },
@@ -299,7 +297,12 @@ impl Inspection {
                         let home = [pose.north_m, pose.east_m];
                         self.home = Some(home);
                         self.phase = Phase::Transit {
-                            fix_at: farm_fix_point(home, &self.corners, tu.calibration_leg_m),
+                            fix_at: farm_fix_point(
+                                home,
+                                &self.corners,
+                                tu.calibration_leg_m,
+                                tu.farm_fix_run_m,
+                            ),
                         };
                         continue;
                     }
@@ -327,38 +330,35 @@ impl Inspection {
                         t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
                     });
                     if fixed || t_s - since_s >= tu.gps_wait_s {
-                        self.phase = Phase::ToCircuit;
+                        // Diving on the first leg's line, by its first corner.
+                        self.phase = Phase::Survey { corner: 0 };
+                        sss.collect_buoys = true;
+                        sss.survey_rope_depth_m = Some(self.plan.rope_depth_m);
                         continue;
                     }
                     self.phase = Phase::FarmFix {
                         since_s,
                         surfaced_s,
                     };
-                    // Surfaced under way on the leg's heading: the velocity the filter carries
-                    // from the DVL holds until GPS takes over (a vehicle that stops drifts off
-                    // what the filter knows in the seconds between them).
-                    let heading = self.home.map_or(pose.heading_rad, |h| {
-                        (pose.east_m - h[1]).atan2(pose.north_m - h[0])
-                    });
+                    // Surfaced under way along the first leg's line, outside the farm by the
+                    // circuit's margin: the velocity the filter carries from the DVL holds until
+                    // GPS takes over (a vehicle that stops drifts off what the filter knows in
+                    // the seconds between them).
+                    let (a, b) = (
+                        self.corners[0],
+                        self.corners.get(1).copied().unwrap_or(self.corners[0]),
+                    );
+                    let los =
+                        self.los
+                            .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m);
                     let steer = Steer::Go {
-                        heading_rad: heading,
+                        heading_rad: los.heading_setpoint_rad,
                         depth_m: 0.0,
                         speed_mps: speed,
                         sonar_on: false,
                         turn_rate_radps: 0.0,
                     };
                     return self.out(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false);
-                }
-                Phase::ToCircuit => {
-                    let target = self.corners[0];
-                    if dist(pose, target) <= tu.arrival_m {
-                        self.phase = Phase::Survey { corner: 0 };
-                        sss.collect_buoys = true;
-                        sss.survey_rope_depth_m = Some(self.plan.rope_depth_m);
-                        continue;
-                    }
-                    let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
-                    return self.out(steer, phase_point("transit"), PROGRESS_TRANSIT, false);
                 }
                 Phase::Survey { corner } => {
                     let k = self.corners.len().saturating_sub(1).max(1);
@@ -954,10 +954,11 @@ fn unit(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [dn / l, de / l]
 }
 
-/// Where to surface for the fix before the circuit: the circuit's first corner, or, when that
-/// is nearer home than `leg_m`, the nearest point that far from home on its first leg's
-/// extension back from the corner, so the vehicle then runs into the circuit lined up.
-fn farm_fix_point(home: [f64; 2], corners: &[[f64; 2]], leg_m: f64) -> [f64; 2] {
+/// Where to surface for the fix before the circuit: on the line of the circuit's first leg, at
+/// least `run_m` before its first corner (the vehicle runs along the leg at the surface while it
+/// fixes, and dives by the corner), and at least `leg_m` from home, so the fix shows how far the
+/// dead reckoning drifted on the way.
+fn farm_fix_point(home: [f64; 2], corners: &[[f64; 2]], leg_m: f64, run_m: f64) -> [f64; 2] {
     let Some(&first) = corners.first() else {
         return home;
     };
@@ -969,10 +970,12 @@ fn farm_fix_point(home: [f64; 2], corners: &[[f64; 2]], leg_m: f64) -> [f64; 2] 
     let w = [first[0] - home[0], first[1] - home[1]];
     let b = w[0] * back[0] + w[1] * back[1];
     let c = w[0] * w[0] + w[1] * w[1] - leg_m * leg_m;
-    if c >= 0.0 {
-        return first;
-    }
-    let s = -b + (b * b - c).sqrt();
+    let far_enough = if c >= 0.0 {
+        0.0
+    } else {
+        -b + (b * b - c).sqrt()
+    };
+    let s = far_enough.max(run_m.max(0.0));
     [first[0] + s * back[0], first[1] + s * back[1]]
 }
 
@@ -1001,23 +1004,29 @@ mod tests {
     ];
 
     #[test]
-    fn the_farm_fix_is_the_first_corner_when_home_is_far_enough() {
-        assert_eq!(farm_fix_point([-60.0, -10.0], &CORNERS, 40.0), [0.0, 0.0]);
+    fn a_far_home_puts_the_farm_fix_the_surface_run_before_the_first_corner() {
+        assert_eq!(
+            farm_fix_point([-200.0, -10.0], &CORNERS, 40.0, 30.0),
+            [-30.0, 0.0]
+        );
     }
 
     #[test]
     fn a_near_home_puts_the_farm_fix_back_along_the_first_leg_at_the_leg_length() {
         let home = [5.0, -5.0];
-        let fix = farm_fix_point(home, &CORNERS, 40.0);
+        let fix = farm_fix_point(home, &CORNERS, 40.0, 10.0);
         // Behind the first corner on the first leg's line (north of it runs the leg).
-        assert!(fix[0] < 0.0 && fix[1].abs() < 1e-9, "{fix:?}");
+        assert!(fix[0] < -10.0 && fix[1].abs() < 1e-9, "{fix:?}");
         let d = (fix[0] - home[0]).hypot(fix[1] - home[1]);
         assert!((d - 40.0).abs() < 1e-9, "{d}");
     }
 
     #[test]
     fn no_circuit_means_the_fix_is_at_home() {
-        assert_eq!(farm_fix_point([3.0, 4.0], &[], 40.0), [3.0, 4.0]);
-        assert_eq!(farm_fix_point([3.0, 4.0], &CORNERS[..1], 40.0), [0.0, 0.0]);
+        assert_eq!(farm_fix_point([3.0, 4.0], &[], 40.0, 30.0), [3.0, 4.0]);
+        assert_eq!(
+            farm_fix_point([3.0, 4.0], &CORNERS[..1], 40.0, 30.0),
+            [0.0, 0.0]
+        );
     }
 }
