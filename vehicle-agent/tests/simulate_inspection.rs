@@ -88,6 +88,27 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
     }
 }
 
+#[test]
+fn kristineberg_is_inspected_whichever_way_the_prior_is_off() {
+    // 10 m off in each quadrant and turned either way: the circuit ends in a different place
+    // relative to line 0 each time, and the run-in must still line up before the rope begins.
+    for (n, e, turn) in [(-6.0, -8.0, -10.0), (8.0, -6.0, -10.0), (-8.0, 6.0, 10.0)] {
+        let mut s = Scenario::builtin("kristineberg").expect("built-in");
+        s.prior.offset_n_m = n;
+        s.prior.offset_e_m = e;
+        s.prior.heading_error_deg = turn;
+        let reports = sweep(&SEEDS[..5], |seed| {
+            run_mission(&s, seed, RunOptions::default())
+        });
+        for r in &reports {
+            eprintln!("prior ({n}, {e}) m {turn} deg: {}", summary(r));
+            assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+            assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+            assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
+        }
+    }
+}
+
 /// The same with an RTK receiver on the vehicle (corrections from a base on shore).
 fn kristineberg_wrong_prior_rtk() -> Scenario {
     let mut s = kristineberg_wrong_prior();

@@ -60,7 +60,9 @@ pub struct InspectionTuning {
     /// Depth while transiting and circling, m (above the ropes).
     pub survey_depth_m: f64,
     /// Straight run before the first line's start, m (room to settle on the track before the
-    /// rope begins; later lines get theirs from the overrun and the turn).
+    /// rope begins; later lines get theirs from the overrun and the turn). The run-in ends a
+    /// turning circle from its start, possibly crossing the track: 25 m left the first 7 m of
+    /// line 0 uncovered when the circuit ended across it.
     pub lead_in_m: f64,
     /// Run past each line's end before turning, m.
     pub overrun_m: f64,
@@ -99,7 +101,7 @@ impl Default for InspectionTuning {
         Self {
             survey_margin_m: 12.0,
             survey_depth_m: 1.0,
-            lead_in_m: 25.0,
+            lead_in_m: 40.0,
             overrun_m: 25.0,
             calibration_leg_m: 40.0,
             farm_fix_run_m: 30.0,
