@@ -77,7 +77,7 @@ fn kristineberg_with_a_wrong_prior_is_inspected_on_both_sides_on_every_seed() {
         // Every line, on both of its sides, at least 90 % within the standoff band.
         assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
         assert!(r.xtrack_rms_m.is_some_and(|x| x <= 0.5), "{}", summary(r));
-        // The map's shape: every buoy found, and within 0.6 m (0.06-0.37 m measured) once the
+        // The map's shape: every buoy found, and within 0.6 m (0.05-0.37 m measured) once the
         // offset the whole map shares (the navigation error) is removed.
         assert_eq!(r.buoys_mapped_aligned, r.buoys_total, "{}", summary(r));
         assert!(
@@ -119,7 +119,7 @@ fn kristineberg_wrong_prior_rtk() -> Scenario {
 #[test]
 fn with_rtk_gnss_the_kristineberg_buoy_map_is_within_half_a_metre_of_the_true_buoys() {
     // The fix after a 40 m leg teaches the filter the compass's bias and the DVL's scale, so
-    // the map is where the buoys are, not only their shape: 0.08-0.36 m measured on seeds 1-20.
+    // the map is where the buoys are, not only their shape: 0.11-0.39 m measured on seeds 1-20.
     // With the standalone receiver the map sits metres off, the GPS error at the fixes, though
     // its shape is right (the test above).
     let s = kristineberg_wrong_prior_rtk();
