@@ -154,6 +154,32 @@ fn commercial_farm_is_inspected_on_both_sides_on_every_seed() {
 }
 
 #[test]
+fn with_rtk_gnss_the_commercial_buoy_map_stays_on_its_buoys() {
+    // An RTK vehicle fixes beyond a line's end every ten minutes, so the 1.5-hour mission's
+    // dead reckoning never drifts far: 84-86 of 87 buoys mapped, 0.13-0.66 m off, shape
+    // 0.11-0.29 m over seeds 1-10 (without the fixes the shape was 0.3-1.7 m).
+    let mut s = Scenario::builtin("commercial").expect("built-in");
+    s.vehicle.gnss = GnssReceiver::Rtk;
+    let reports = sweep(&SEEDS[..4], |seed| {
+        run_mission(&s, seed, RunOptions::default())
+    });
+    for r in &reports {
+        eprintln!("{}", summary(r));
+    }
+    for r in &reports {
+        assert_eq!(r.outcome, Outcome::Completed, "{}", summary(r));
+        assert_eq!(r.lines_inspected, r.lines_total, "{}", summary(r));
+        assert!(r.buoys_mapped + 4 >= r.buoys_total, "{}", summary(r));
+        assert!(r.buoy_rmse_m.is_some_and(|x| x <= 0.75), "{}", summary(r));
+        assert!(
+            r.buoy_rmse_aligned_m.is_some_and(|x| x <= 0.4),
+            "{}",
+            summary(r)
+        );
+    }
+}
+
+#[test]
 fn pause_mid_line_and_resume_continues_from_the_paused_point_and_completes() {
     let s = kristineberg_wrong_prior();
     let reports = sweep(&SEEDS, |seed| {

@@ -2,7 +2,7 @@
 //! inspection geometry and the tick rates. Plain data with documented defaults; no logic.
 
 use crate::control::AutopilotConfig;
-use crate::hardware::SensorKind;
+use crate::hardware::{GnssReceiver, SensorKind};
 use crate::mission::{OperatingArea, VehicleLimits, SAM_MAX_DEPTH_M};
 use crate::nav::NavConfig;
 
@@ -74,6 +74,10 @@ pub struct InspectionTuning {
     /// line, m: the vehicle fixes while it runs along the leg at the surface (20 s at 1 m/s
     /// and the surfacing), outside the farm by the circuit's margin, and dives by the corner.
     pub farm_fix_run_m: f64,
+    /// With centimetre fixes (RTK), surface under way for a fix beyond a line's end once this
+    /// long has passed since the last fix, s; `None`: never (a standalone receiver's fix would
+    /// move the frame the next line is placed in by metres).
+    pub line_fix_every_s: Option<f64>,
     /// Tightest turn planned, m (the simulated SAM turns 5.4 m at full thrust vector at 1 m/s;
     /// a planned turn it cannot fly overshoots into a loop).
     pub min_turn_radius_m: f64,
@@ -105,6 +109,7 @@ impl Default for InspectionTuning {
             overrun_m: 25.0,
             calibration_leg_m: 40.0,
             farm_fix_run_m: 30.0,
+            line_fix_every_s: None,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
             rope_max_angle_rad: 20f64.to_radians(),
@@ -146,7 +151,23 @@ impl AutonomyConfig {
             bt_rate_hz: DEFAULT_BT_RATE_HZ,
         }
     }
+
+    /// This configuration for a vehicle carrying `receiver`: the filter tuned to its fixes, and
+    /// with RTK a fix beyond a line's end every ten minutes, which keeps a long inspection's map
+    /// on its buoys.
+    pub fn for_gnss(mut self, receiver: GnssReceiver) -> Self {
+        self.nav = self.nav.for_gnss(receiver);
+        self.inspection.line_fix_every_s = match receiver {
+            GnssReceiver::Standalone => None,
+            GnssReceiver::Rtk => Some(RTK_LINE_FIX_EVERY_S),
+        };
+        self
+    }
 }
+
+/// How often an RTK vehicle fixes between lines, s: its dead reckoning drifts about 0.1 % of
+/// the distance, 0.6 m in ten minutes at 1 m/s.
+pub const RTK_LINE_FIX_EVERY_S: f64 = 600.0;
 
 /// SAM's sensor rates (sam-system.md: IMU 20-50 Hz, DVL 5 Hz, pressure 5 Hz) with a timeout of
 /// several periods, at least 1 s; GPS is absent under water, so it has no watchdog.
@@ -165,4 +186,19 @@ pub fn default_watches() -> Vec<SensorWatch> {
         watch(SensorKind::Battery, 1.0, 5.0),
         watch(SensorKind::Sonar, 10.0, 10.0),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_an_rtk_vehicle_fixes_between_lines() {
+        let rtk = AutonomyConfig::sam("a").for_gnss(GnssReceiver::Rtk);
+        assert_eq!(rtk.inspection.line_fix_every_s, Some(RTK_LINE_FIX_EVERY_S));
+        assert!(rtk.nav.gps_wander_std_m < 0.1);
+        let standalone = AutonomyConfig::sam("a").for_gnss(GnssReceiver::Standalone);
+        assert_eq!(standalone.inspection.line_fix_every_s, None);
+        assert_eq!(standalone.nav, NavConfig::default());
+    }
 }

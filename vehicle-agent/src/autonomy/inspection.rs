@@ -135,6 +135,14 @@ enum Phase {
     Survey {
         corner: usize,
     },
+    /// Beyond a line's end after its second side, a fix under way on the pass's heading, then
+    /// the turn onto `next`.
+    LineFix {
+        next: usize,
+        heading_rad: f64,
+        since_s: f64,
+        surfaced_s: Option<f64>,
+    },
     Approach {
         pass: usize,
     },
@@ -193,6 +201,8 @@ pub struct Inspection {
     rope_held_at_m: f64,
     /// When the run was last stepped, s (a gap means the operator paused it).
     last_step_s: Option<f64>,
+    /// When the last surface fix of the run ended, s.
+    last_fix_s: Option<f64>,
     los: LosGuidance,
 }
 
@@ -238,6 +248,7 @@ impl Inspection {
             rope_held: None,
             rope_held_at_m: 0.0,
             last_step_s: None,
+            last_fix_s: None,
             los: LosGuidance {
                 lookahead_m: tuning.lookahead_m,
             },
@@ -296,6 +307,7 @@ impl Inspection {
                         // Home is where the vehicle leaves the surface with a good fix.
                         let home = [pose.north_m, pose.east_m];
                         self.home = Some(home);
+                        self.last_fix_s = Some(t_s);
                         self.phase = Phase::Transit {
                             fix_at: farm_fix_point(
                                 home,
@@ -330,6 +342,7 @@ impl Inspection {
                         t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
                     });
                     if fixed || t_s - since_s >= tu.gps_wait_s {
+                        self.last_fix_s = Some(t_s);
                         // Diving on the first leg's line, by its first corner.
                         self.phase = Phase::Survey { corner: 0 };
                         sss.collect_buoys = true;
@@ -359,6 +372,43 @@ impl Inspection {
                         turn_rate_radps: 0.0,
                     };
                     return self.out(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false);
+                }
+                Phase::LineFix {
+                    next,
+                    heading_rad,
+                    since_s,
+                    surfaced_s,
+                } => {
+                    let surfaced_s =
+                        surfaced_s.or((pose.depth_m <= SURFACED_DEPTH_M).then_some(t_s));
+                    let fixed = surfaced_s.is_some_and(|at| {
+                        t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
+                    });
+                    if fixed || t_s - since_s >= tu.gps_wait_s {
+                        self.last_fix_s = Some(t_s);
+                        self.turn_onto(next, [pose.north_m, pose.east_m], heading_rad);
+                        continue;
+                    }
+                    self.phase = Phase::LineFix {
+                        next,
+                        heading_rad,
+                        since_s,
+                        surfaced_s,
+                    };
+                    // Under way, so the filter keeps the velocity until GPS is back.
+                    let steer = Steer::Go {
+                        heading_rad,
+                        depth_m: 0.0,
+                        speed_mps: speed,
+                        sonar_on: false,
+                        turn_rate_radps: 0.0,
+                    };
+                    return self.out(
+                        steer,
+                        phase_point("gps_fix"),
+                        self.pass_progress(next),
+                        false,
+                    );
                 }
                 Phase::Survey { corner } => {
                     let k = self.corners.len().saturating_sub(1).max(1);
@@ -427,7 +477,7 @@ impl Inspection {
                             self.cluster_buoys(sss);
                             sss.collect_buoys = false;
                         }
-                        self.finish_pass(pass);
+                        self.finish_pass(pass, t_s);
                         continue;
                     }
                     let rope = self.rope_track(pass, sss, on_track.along_m);
@@ -767,7 +817,7 @@ impl Inspection {
         });
     }
 
-    fn finish_pass(&mut self, p: usize) {
+    fn finish_pass(&mut self, p: usize, t_s: f64) {
         self.along_m[p] = self.expected(self.passes[p].line).length_m();
         let next = p + 1;
         if next >= self.passes.len() {
@@ -776,18 +826,38 @@ impl Inspection {
         }
         let (start, end) = self.track(p);
         let heading = (end[1] - start[1]).atan2(end[0] - start[0]);
+        // A fix after a line's second side: beyond the line's end, outside the farm.
+        let fix_due = self.tuning.line_fix_every_s.is_some_and(|every| {
+            self.passes[p].starboard && self.last_fix_s.is_none_or(|last| t_s - last >= every)
+        });
+        if fix_due {
+            self.phase = Phase::LineFix {
+                next,
+                heading_rad: heading,
+                since_s: t_s,
+                surfaced_s: None,
+            };
+            return;
+        }
         let dir = [heading.cos(), heading.sin()];
         let turn_from = [
             end[0] + dir[0] * self.tuning.overrun_m,
             end[1] + dir[1] * self.tuning.overrun_m,
         ];
+        self.turn_onto(next, turn_from, heading);
+    }
+
+    /// The 180-degree turn from `from` on `heading_rad` onto pass `next`'s track (or a run-in
+    /// when no turn fits).
+    fn turn_onto(&mut self, next: usize, from: [f64; 2], heading_rad: f64) {
+        let dir = [heading_rad.cos(), heading_rad.sin()];
         // The next track's start, across the current direction (positive to starboard).
         let (next_start, _) = self.track(next);
-        let lateral = (next_start[0] - end[0]) * -dir[1] + (next_start[1] - end[1]) * dir[0];
+        let lateral = (next_start[0] - from[0]) * -dir[1] + (next_start[1] - from[1]) * dir[0];
         match line_turn(
-            turn_from[0],
-            turn_from[1],
-            heading,
+            from[0],
+            from[1],
+            heading_rad,
             lateral.abs().max(0.5),
             lateral > 0.0,
             self.tuning.min_turn_radius_m,

@@ -27,9 +27,10 @@ pub struct SimulatedVehicle {
 
 impl SimulatedVehicle {
     /// The built-in or file scenario's world with seed `seed` and a SAM-like brain in its frame.
-    /// The vehicle carries the scenario's GNSS receiver, so its filter is tuned to that receiver.
+    /// The vehicle carries the scenario's GNSS receiver, so its filter and its fixes are tuned
+    /// to that receiver.
     pub fn new(scenario: &Scenario, seed: u64, mut cfg: AutonomyConfig) -> Self {
-        cfg.nav = cfg.nav.for_gnss(scenario.vehicle.gnss);
+        cfg = cfg.for_gnss(scenario.vehicle.gnss);
         let world = SimWorld::new(scenario, seed);
         let frame: LocalFrame = world.frame();
         Self::from_parts(world, Autonomy::new(cfg, frame))
