@@ -77,7 +77,7 @@ pub enum GnssReceiver {
 
 impl GnssReceiver {
     /// White noise of each horizontal axis, m.
-    pub fn white_noise_m(self) -> f64 {
+    pub const fn white_noise_m(self) -> f64 {
         match self {
             GnssReceiver::Standalone => 1.5,
             GnssReceiver::Rtk => 0.02,
@@ -85,7 +85,7 @@ impl GnssReceiver {
     }
 
     /// Sigma of the slowly wandering error of each axis (multipath, atmosphere), m.
-    pub fn wander_m(self) -> f64 {
+    pub const fn wander_m(self) -> f64 {
         match self {
             GnssReceiver::Standalone => 1.5,
             GnssReceiver::Rtk => 0.02,
@@ -93,7 +93,7 @@ impl GnssReceiver {
     }
 
     /// Correlation time of that wander, s (about a minute, assumed typical).
-    pub fn wander_time_s(self) -> f64 {
+    pub const fn wander_time_s(self) -> f64 {
         60.0
     }
 }

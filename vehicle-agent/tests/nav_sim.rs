@@ -177,16 +177,21 @@ fn at(log: &[Step], t_s: f64) -> &Step {
     &log[i]
 }
 
+/// The calibration dive: north from a surface fix, a straight leg at depth, then 40 s of fixes.
+fn calibration_dive(seed: u64) -> Vec<Step> {
+    trial(
+        seed,
+        vec![],
+        straight_north(1000.0),
+        &calibration_phases(),
+        40.0,
+    )
+}
+
 #[test]
 fn a_straight_dive_between_surface_fixes_calibrates_the_compass() {
     for seed in SEEDS {
-        let log = trial(
-            seed,
-            vec![],
-            straight_north(1000.0),
-            &calibration_phases(),
-            40.0,
-        );
+        let log = calibration_dive(seed);
         let end = log.last().expect("steps");
         let dived = log.iter().find(|s| s.underwater()).expect("dived");
         let before = dived.heading_error_rad().to_degrees();
@@ -411,13 +416,7 @@ fn gps_fixes_at_the_surface_pull_back_a_drifted_estimate() {
     // The calibration dive is flown with the compass bias unknown (1.5 deg sigma): the estimate
     // drifts by up to ~3 % of 500 m before it surfaces.
     for seed in SEEDS {
-        let log = trial(
-            seed,
-            vec![],
-            straight_north(1000.0),
-            &calibration_phases(),
-            40.0,
-        );
+        let log = calibration_dive(seed);
         let dived = log.iter().rposition(|s| s.underwater()).expect("dived");
         let (before, end) = (&log[dived], log.last().expect("steps"));
         println!(

@@ -316,11 +316,6 @@ impl Autonomy {
         &self.brain.pose
     }
 
-    /// The navigation filter itself (its biases, gate counts), for review and logs.
-    pub fn navigation(&self) -> &Ekf {
-        &self.brain.ekf
-    }
-
     /// Whether the inspection is following a detected rope now.
     pub fn following_rope(&self) -> bool {
         matches!(&self.brain.run, Some((_, Run::Inspection(i))) if i.on_rope())

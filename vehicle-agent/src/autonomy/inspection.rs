@@ -129,8 +129,7 @@ enum Phase {
     /// drift, and the filter learns the compass's bias from how far the dead reckoning moved
     /// from the fix at home (a bias turns the whole track about the last fix).
     FarmFix {
-        since_s: f64,
-        surfaced_s: Option<f64>,
+        fix: SurfaceFix,
     },
     Survey {
         corner: usize,
@@ -140,8 +139,7 @@ enum Phase {
     LineFix {
         next: usize,
         heading_rad: f64,
-        since_s: f64,
-        surfaced_s: Option<f64>,
+        fix: SurfaceFix,
     },
     Approach {
         pass: usize,
@@ -162,6 +160,47 @@ enum Phase {
     Return,
     Surface,
     Done,
+}
+
+/// A fix taken at the surface under way: since when it is wanted and since when the vehicle is
+/// up.
+#[derive(Debug, Clone, Copy)]
+struct SurfaceFix {
+    since_s: f64,
+    surfaced_s: Option<f64>,
+}
+
+impl SurfaceFix {
+    fn new(t_s: f64) -> Self {
+        Self {
+            since_s: t_s,
+            surfaced_s: None,
+        }
+    }
+
+    /// Whether the fix is done at `t_s`: up long enough with a good estimate, or waited out.
+    fn done(&mut self, t_s: f64, pose: &PoseEstimate, tu: &InspectionTuning) -> bool {
+        if pose.depth_m <= SURFACED_DEPTH_M {
+            self.surfaced_s.get_or_insert(t_s);
+        }
+        let fixed = self.surfaced_s.is_some_and(|at| {
+            t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
+        });
+        fixed || t_s - self.since_s >= tu.gps_wait_s
+    }
+}
+
+/// Up at the surface under way on `heading_rad`: the velocity the filter carries from the DVL
+/// holds until GPS takes over (a vehicle that stops drifts off what the filter knows in the
+/// seconds between them).
+fn surface_under_way(heading_rad: f64, speed_mps: f64) -> Steer {
+    Steer::Go {
+        heading_rad,
+        depth_m: 0.0,
+        speed_mps,
+        sonar_on: false,
+        turn_rate_radps: 0.0,
+    }
 }
 
 /// What the mission asks for this tick.
@@ -324,24 +363,15 @@ impl Inspection {
                     let target = fix_at;
                     if dist(pose, target) <= tu.arrival_m {
                         self.phase = Phase::FarmFix {
-                            since_s: t_s,
-                            surfaced_s: None,
+                            fix: SurfaceFix::new(t_s),
                         };
                         continue;
                     }
                     let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
                     return self.out(steer, phase_point("transit"), PROGRESS_TRANSIT, false);
                 }
-                Phase::FarmFix {
-                    since_s,
-                    surfaced_s,
-                } => {
-                    let surfaced_s =
-                        surfaced_s.or((pose.depth_m <= SURFACED_DEPTH_M).then_some(t_s));
-                    let fixed = surfaced_s.is_some_and(|at| {
-                        t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
-                    });
-                    if fixed || t_s - since_s >= tu.gps_wait_s {
+                Phase::FarmFix { mut fix } => {
+                    if fix.done(t_s, pose, &tu) {
                         self.last_fix_s = Some(t_s);
                         // Diving on the first leg's line, by its first corner.
                         self.phase = Phase::Survey { corner: 0 };
@@ -349,14 +379,8 @@ impl Inspection {
                         sss.survey_rope_depth_m = Some(self.plan.rope_depth_m);
                         continue;
                     }
-                    self.phase = Phase::FarmFix {
-                        since_s,
-                        surfaced_s,
-                    };
-                    // Surfaced under way along the first leg's line, outside the farm by the
-                    // circuit's margin: the velocity the filter carries from the DVL holds until
-                    // GPS takes over (a vehicle that stops drifts off what the filter knows in
-                    // the seconds between them).
+                    self.phase = Phase::FarmFix { fix };
+                    // Along the first leg's line, outside the farm by the circuit's margin.
                     let (a, b) = (
                         self.corners[0],
                         self.corners.get(1).copied().unwrap_or(self.corners[0]),
@@ -364,27 +388,15 @@ impl Inspection {
                     let los =
                         self.los
                             .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m);
-                    let steer = Steer::Go {
-                        heading_rad: los.heading_setpoint_rad,
-                        depth_m: 0.0,
-                        speed_mps: speed,
-                        sonar_on: false,
-                        turn_rate_radps: 0.0,
-                    };
+                    let steer = surface_under_way(los.heading_setpoint_rad, speed);
                     return self.out(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false);
                 }
                 Phase::LineFix {
                     next,
                     heading_rad,
-                    since_s,
-                    surfaced_s,
+                    mut fix,
                 } => {
-                    let surfaced_s =
-                        surfaced_s.or((pose.depth_m <= SURFACED_DEPTH_M).then_some(t_s));
-                    let fixed = surfaced_s.is_some_and(|at| {
-                        t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
-                    });
-                    if fixed || t_s - since_s >= tu.gps_wait_s {
+                    if fix.done(t_s, pose, &tu) {
                         self.last_fix_s = Some(t_s);
                         self.turn_onto(next, [pose.north_m, pose.east_m], heading_rad);
                         continue;
@@ -392,17 +404,9 @@ impl Inspection {
                     self.phase = Phase::LineFix {
                         next,
                         heading_rad,
-                        since_s,
-                        surfaced_s,
+                        fix,
                     };
-                    // Under way, so the filter keeps the velocity until GPS is back.
-                    let steer = Steer::Go {
-                        heading_rad,
-                        depth_m: 0.0,
-                        speed_mps: speed,
-                        sonar_on: false,
-                        turn_rate_radps: 0.0,
-                    };
+                    let steer = surface_under_way(heading_rad, speed);
                     return self.out(
                         steer,
                         phase_point("gps_fix"),
@@ -834,8 +838,7 @@ impl Inspection {
             self.phase = Phase::LineFix {
                 next,
                 heading_rad: heading,
-                since_s: t_s,
-                surfaced_s: None,
+                fix: SurfaceFix::new(t_s),
             };
             return;
         }

@@ -20,9 +20,9 @@ pub const TYPICAL_DVL_SCALE_STD: f64 = 0.003;
 /// Smallest sigma believed of an RTK fix, m (a fixed solution is good to a centimetre or two).
 pub const RTK_MIN_STD_M: f64 = 0.01;
 /// Slow error of a single-frequency GPS receiver, about 1.5 m per axis (assumed typical).
-pub const TYPICAL_GPS_WANDER_M: f64 = 1.5;
+pub const TYPICAL_GPS_WANDER_M: f64 = GnssReceiver::Standalone.wander_m();
 /// Its correlation time, about a minute (assumed typical).
-pub const TYPICAL_GPS_WANDER_TIME_S: f64 = 60.0;
+pub const TYPICAL_GPS_WANDER_TIME_S: f64 = GnssReceiver::Standalone.wander_time_s();
 
 /// Noise, gates and initial uncertainty of [`crate::nav::Ekf`]. Standard deviations are one sigma.
 ///

@@ -193,14 +193,6 @@ impl Ekf {
         self.p[(BIAS_C, BIAS_C)].max(0.0).sqrt()
     }
 
-    /// The DVL's estimated scale error k (it reads (1 + k) times the velocity) and its sigma.
-    pub fn dvl_scale_error(&self) -> (f64, f64) {
-        (
-            self.x[DVL_SCALE],
-            self.p[(DVL_SCALE, DVL_SCALE)].max(0.0).sqrt(),
-        )
-    }
-
     /// Readings rejected by the gates so far.
     pub fn rejected(&self) -> RejectCounts {
         self.rejected
