@@ -2,6 +2,11 @@
 //!
 //! The shell (`run`) owns the Zenoh router session, the HTTP server and the simulated vehicles;
 //! the fleet registry (`fleet`) is plain state updated from decoded messages.
+//!
+//! The shore knows a vehicle only by what it says: `protocol` messages over Zenoh and IMC through
+//! `imc`/`kelpie-imc`. It must not know the vehicle's insides (autonomy, simulator, hardware): the
+//! one exception is `simulated`, which hosts `--sim` vehicles through the `vehicle-agent`
+//! composition exactly as separate processes would run.
 
 pub mod auth;
 pub mod fleet;

@@ -6,7 +6,7 @@ use anyhow::{anyhow, Context};
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 use vehicle_agent::link::TimeScale;
-use vehicle_agent::sim::Scenario;
+use vehicle_agent::simulated::Scenario;
 
 /// Distance between the start points of consecutive simulated vehicles, m (east), so that they
 /// neither start on one spot nor collide while they wait at the surface.

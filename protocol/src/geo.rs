@@ -72,3 +72,10 @@ mod tests {
         assert_eq!(e, 0.0);
     }
 }
+
+/// Wrap an angle to [-pi, pi): headings in the local frame, on the vehicle and on the shore.
+pub fn wrap_angle(angle_rad: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let a = (angle_rad + std::f64::consts::PI).rem_euclid(two_pi);
+    a - std::f64::consts::PI
+}

@@ -11,9 +11,9 @@ use gateway::simulated::scenario_for;
 use kelpie_tests::{wait_for, GatewayPorts, TempDir};
 use protocol::FarmMap;
 use serde_json::{json, Value};
-use vehicle_agent::harness::evaluate::{score_buoys, BUOY_MATCH_M};
+use sim::evaluate::{score_buoys, BUOY_MATCH_M};
+use sim::{Scenario, SimWorld};
 use vehicle_agent::harness::inspection_plan;
-use vehicle_agent::sim::{Scenario, SimWorld};
 
 /// The vehicles' clocks run this much faster than the wall clock.
 const TIME_SCALE: &str = "20";

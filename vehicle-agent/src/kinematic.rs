@@ -13,12 +13,13 @@ use protocol::{
     MissionStatus, PlanBody, Telemetry, VehicleEvent, Waypoint,
 };
 
-use crate::mission::{
-    ArrivalTolerance, MissionConfig, MissionManager, NedPosition, OperatingArea, VehicleLimits,
-    WaypointExecutor,
+use autonomy::mission::{
+    ArrivalTolerance, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
 };
+
 use crate::onboard::Onboard;
-use crate::pose::wrap_angle;
+use hardware::pose::wrap_angle;
+use protocol::mission::{OperatingArea, VehicleLimits};
 
 /// Id of the demonstration plan loaded at start.
 pub const DEMO_PLAN_ID: &str = "demo-square";

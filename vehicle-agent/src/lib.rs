@@ -1,24 +1,24 @@
-//! Kelpie's on-board autonomy stack, one library used by the `vehicle-agent` binary.
+//! The vehicle program around the autonomy: the Zenoh link to the shore (`link`, the only async
+//! code on the vehicle), the IMC mission log (`logbook`), the command line (`cli`), and the
+//! composition of a simulated vehicle, autonomy + simulator (`simulated`), with what runs and
+//! scores it against the simulator's truth (`harness`, `closed_loop`, `sss_evaluate`).
 //!
-//! The functional core (`nav`, `control`, `perception`, `bt`, `mission`) is plain synchronous code:
-//! readings and time in, commands out. `sim` is the simulated hardware behind [`hardware::Hardware`];
-//! `link` is the only async code, the shell that talks Zenoh.
+//! This is the one crate that knows both the autonomy (`autonomy`) and the simulated world (`sim`):
+//! it plugs one into the other through `hardware`, as a real vehicle's drivers would be plugged in.
+//! The shore links it only to host `gateway --sim` vehicles. The `kinematic` point vehicle is the
+//! stand-in for rehearsing the shore side alone.
 
-pub mod autonomy;
-pub mod bt;
-pub mod control;
-pub mod hardware;
+pub mod cli;
+pub mod closed_loop;
 pub mod harness;
 pub mod kinematic;
 pub mod link;
 pub mod logbook;
-pub mod mission;
-pub mod nav;
 pub mod onboard;
 pub mod peers;
-pub mod perception;
-pub mod pose;
-pub mod sim;
+pub mod plot;
+pub mod simulated;
+pub mod sss_evaluate;
 
 /// The local frame of a scenario's farm origin: a built-in name or a scenario TOML file.
 pub fn origin_for_scenario(name_or_path: &str) -> anyhow::Result<protocol::geo::LocalFrame> {

@@ -1,7 +1,7 @@
 //! `vehicle-agent`: Kelpie's on-board stack as a command-line program.
 
 use clap::{Parser, Subcommand};
-use vehicle_agent::{control, perception, sim};
+use vehicle_agent::cli;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -21,15 +21,15 @@ enum Command {
     Run(vehicle_agent::link::RunArgs),
     /// Simulator tools.
     #[command(subcommand)]
-    Sim(sim::cli::SimCommand),
+    Sim(cli::sim::SimCommand),
     /// Sidescan perception on recorded data.
     #[command(subcommand)]
-    Sss(perception::cli::SssCommand),
+    Sss(cli::sss::SssCommand),
     /// Guidance and control tools.
     #[command(subcommand)]
-    Control(control::cli::ControlCommand),
+    Control(cli::control::ControlCommand),
     /// Run one whole mission of the full stack against the simulator, as fast as possible.
-    Simulate(vehicle_agent::harness::cli::SimulateArgs),
+    Simulate(cli::simulate::SimulateArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -39,6 +39,6 @@ fn main() -> anyhow::Result<()> {
         Command::Sim(cmd) => cmd.run(),
         Command::Sss(cmd) => cmd.run(),
         Command::Control(cmd) => cmd.run(),
-        Command::Simulate(args) => vehicle_agent::harness::cli::simulate(args),
+        Command::Simulate(args) => cli::simulate::simulate(args),
     }
 }

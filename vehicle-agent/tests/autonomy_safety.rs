@@ -2,9 +2,9 @@
 //! closed loop; a leak, a DVL dropout longer than its watchdog and a depth-limit breach each
 //! start emergency surfacing on the next tick and bring the vehicle up within 30 s.
 
-use vehicle_agent::hardware::SensorKind;
+use hardware::SensorKind;
+use sim::{FaultKind, FaultSpec, Scenario};
 use vehicle_agent::harness::{run_mission, waypoint_plan, Outcome, RunOptions};
-use vehicle_agent::sim::{FaultKind, FaultSpec, Scenario};
 
 const SEEDS: [u64; 10] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10];
 

@@ -2,14 +2,14 @@
 //! for the simulator): the whole chain EKF -> LOS -> cascaded PID follows a line 3 m off a rope in
 //! a 0.1 m/s cross current, holds 2 m depth, and never drives an actuator past its limits.
 
-use vehicle_agent::control::autopilot::AutopilotConfig;
-use vehicle_agent::control::fig14::{run_fig14, PLANT_MIN_TURN_RADIUS_M};
-use vehicle_agent::control::los::LosGuidance;
-use vehicle_agent::control::plant::{PlantConfig, TestPlant};
-use vehicle_agent::control::run::{run_plan, RunLog, RunPlan};
-use vehicle_agent::hardware::{RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD};
-use vehicle_agent::nav::NavConfig;
-use vehicle_agent::pose::PoseEstimate;
+use autonomy::control::autopilot::AutopilotConfig;
+use autonomy::control::los::LosGuidance;
+use autonomy::nav::NavConfig;
+use hardware::pose::PoseEstimate;
+use hardware::{RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD};
+use vehicle_agent::closed_loop::fig14::{run_fig14, PLANT_MIN_TURN_RADIUS_M};
+use vehicle_agent::closed_loop::plant::{PlantConfig, TestPlant};
+use vehicle_agent::closed_loop::run::{run_plan, RunLog, RunPlan};
 
 /// Time after which the vehicle is taken to have settled on the line and at depth, s.
 const SETTLE_S: f64 = 60.0;
@@ -111,7 +111,7 @@ fn plain_los_sits_downstream_of_the_line_and_crab_compensation_removes_it() {
 fn actuators_stay_within_their_limits_and_slew_rates() {
     let log = run_fig14(3).expect("valid plan");
     let cfg = AutopilotConfig::default();
-    let mut prev: Option<(f64, vehicle_agent::hardware::ActuatorCommand)> = None;
+    let mut prev: Option<(f64, hardware::ActuatorCommand)> = None;
     for s in &log.samples {
         let c = s.command;
         assert!(c.rpm.abs() <= RPM_LIMIT);

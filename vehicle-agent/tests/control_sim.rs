@@ -2,14 +2,14 @@
 //! involved: the chain EKF -> LOS -> cascaded PID follows a known straight line 3 m off a rope in
 //! a 0.1 m/s cross current at 2 m depth, and flies the Figure 14 pattern.
 
-use vehicle_agent::control::autopilot::AutopilotConfig;
-use vehicle_agent::control::fig14::{run_fig14_sim, SIM_LOOKAHEAD_M, SIM_MIN_TURN_RADIUS_M};
-use vehicle_agent::control::los::LosGuidance;
-use vehicle_agent::control::run::{run_plan, ClosedLoop, RunLog, RunPlan, SteppedVehicle};
-use vehicle_agent::hardware::{RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD};
-use vehicle_agent::nav::NavConfig;
-use vehicle_agent::pose::PoseEstimate;
-use vehicle_agent::sim::{Scenario, SimWorld};
+use autonomy::control::autopilot::AutopilotConfig;
+use autonomy::control::los::LosGuidance;
+use autonomy::nav::NavConfig;
+use hardware::pose::PoseEstimate;
+use hardware::{RPM_LIMIT, THRUST_VECTOR_LIMIT_RAD};
+use sim::{Scenario, SimWorld};
+use vehicle_agent::closed_loop::fig14::{run_fig14_sim, SIM_LOOKAHEAD_M, SIM_MIN_TURN_RADIUS_M};
+use vehicle_agent::closed_loop::run::{run_plan, ClosedLoop, RunLog, RunPlan, SteppedVehicle};
 
 const SEEDS: [u64; 4] = [1, 2, 3, 4];
 /// Time after which the vehicle is taken to have settled on the line and at depth, s.

@@ -3,14 +3,14 @@
 //! Specifies: compass calibration on a straight dive between surface fixes, dead-reckoning drift
 //! under 1 % of distance, graceful DVL dropout, GPS pull-back and filter consistency (NEES).
 
-use vehicle_agent::control::autopilot::AutopilotConfig;
-use vehicle_agent::control::fig14::{SIM_LOOKAHEAD_M, SIM_MIN_TURN_RADIUS_M};
-use vehicle_agent::control::los::LosGuidance;
-use vehicle_agent::control::run::{ClosedLoop, RunPlan, RunSample, SteppedVehicle};
-use vehicle_agent::hardware::SensorKind;
-use vehicle_agent::nav::NavConfig;
-use vehicle_agent::pose::wrap_angle;
-use vehicle_agent::sim::{FaultKind, FaultSpec, Scenario, SimWorld};
+use autonomy::control::autopilot::AutopilotConfig;
+use autonomy::control::los::LosGuidance;
+use autonomy::nav::NavConfig;
+use hardware::pose::wrap_angle;
+use hardware::SensorKind;
+use sim::{FaultKind, FaultSpec, Scenario, SimWorld};
+use vehicle_agent::closed_loop::fig14::{SIM_LOOKAHEAD_M, SIM_MIN_TURN_RADIUS_M};
+use vehicle_agent::closed_loop::run::{ClosedLoop, RunPlan, RunSample, SteppedVehicle};
 
 const SEEDS: [u64; 4] = [1, 2, 3, 4];
 /// Control period, s.

@@ -3,11 +3,11 @@
 
 mod support;
 
+use autonomy::perception::synth::{sidescan_ping, to_csv};
+use autonomy::perception::window_changepoint;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use vehicle_agent::perception::cli_bench::{ruptures_peer, temp_dir};
-use vehicle_agent::perception::synth::{sidescan_ping, to_csv};
-use vehicle_agent::perception::window_changepoint;
+use vehicle_agent::cli::sss_bench::{ruptures_peer, temp_dir};
 
 /// Hand-made signals where exact arithmetic ties: constants, alternations, lone spikes, steps.
 fn tie_signals() -> Vec<Vec<f64>> {

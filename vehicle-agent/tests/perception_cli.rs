@@ -1,10 +1,10 @@
 //! The `sss detect` command on a recorded-style CSV: one JSON line per detection, malformed
 //! lines named by number.
 
+use autonomy::perception::synth::sidescan_ping;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use vehicle_agent::perception::cli_bench::temp_dir;
-use vehicle_agent::perception::synth::sidescan_ping;
+use vehicle_agent::cli::sss_bench::temp_dir;
 
 fn run(args: &[&str], file: &std::path::Path) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_vehicle-agent"))

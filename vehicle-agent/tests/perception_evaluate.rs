@@ -1,9 +1,9 @@
 //! Perception on simulated passes over Kristineberg (the paper's site): rope detection precision
 //! and recall on straight passes, and the buoy map after one circuit, over several seeds.
 
-use vehicle_agent::hardware::Side;
-use vehicle_agent::perception::evaluate::{evaluate, EvaluateOptions};
-use vehicle_agent::sim::Scenario;
+use hardware::Side;
+use sim::Scenario;
+use vehicle_agent::sss_evaluate::{evaluate, EvaluateOptions};
 
 /// Floors and ceilings the pipeline must keep on every seed.
 const MIN_PASS_RECALL: f64 = 0.95;

@@ -3,13 +3,13 @@
 
 mod support;
 
+use autonomy::perception::synth::{buoy_set, rope_set, to_csv};
+use autonomy::perception::{fit_vbgmm, VbgmmConfig};
 use std::path::PathBuf;
-use vehicle_agent::perception::cli_bench::{
+use vehicle_agent::cli::sss_bench::{
     kelpie_ransac, mixture_labels_means, score_clustering, score_line, sklearn_gmm_peer,
     sklearn_ransac_peer, temp_dir,
 };
-use vehicle_agent::perception::synth::{buoy_set, rope_set, to_csv};
-use vehicle_agent::perception::{fit_vbgmm, VbgmmConfig};
 
 #[test]
 fn clustering_is_no_worse_than_sklearn_bayesian_gmm() {

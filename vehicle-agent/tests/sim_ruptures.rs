@@ -10,8 +10,8 @@ mod support;
 use std::io::Write;
 use std::process::{Command, Stdio};
 
-use vehicle_agent::hardware::{ActuatorCommand, Hardware, SensorReading, Side};
-use vehicle_agent::sim::{Scenario, SimWorld};
+use hardware::{ActuatorCommand, Hardware, SensorReading, Side};
+use sim::{Scenario, SimWorld};
 
 /// SAM's detector: nadir on ping[100:] with width 100; rope on ping[40:nadir] with width 4.
 const PEER: &str = r#"
@@ -65,7 +65,7 @@ fn pings() -> Vec<(Vec<f32>, usize, usize)> {
                 .points
                 .iter()
                 .min_by(|a, b| {
-                    let d = |p: &&vehicle_agent::sim::farm::RopePoint| {
+                    let d = |p: &&sim::farm::RopePoint| {
                         (p.north_m - t.pose.north_m).hypot(p.east_m - t.pose.east_m)
                     };
                     d(a).total_cmp(&d(b))

@@ -2,13 +2,13 @@
 //! prior (10 m off, 10 degrees turned) and the commercial farm over ten seeds each, pause and resume in
 //! the middle of a line, and a replacement plan with a NaN depth that must be rejected.
 
+use hardware::GnssReceiver;
 use protocol::PlanBody;
-use vehicle_agent::hardware::GnssReceiver;
+use sim::Scenario;
 use vehicle_agent::harness::{
     inspection_plan, run_mission, Outcome, PauseOnLine, Report, RunOptions, ScriptAction,
     ScriptItem,
 };
-use vehicle_agent::sim::Scenario;
 
 const SEEDS: [u64; 10] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10];
 

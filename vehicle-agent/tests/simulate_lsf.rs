@@ -6,8 +6,8 @@ mod support;
 use std::path::Path;
 use std::process::Command;
 
+use sim::Scenario;
 use vehicle_agent::harness::run::{run_mission, RunOptions};
-use vehicle_agent::sim::Scenario;
 
 #[test]
 fn imcpy_parses_the_mission_log_of_a_simulated_inspection() {

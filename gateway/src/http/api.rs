@@ -8,6 +8,7 @@ use axum::extract::{Path, Query, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::Json;
 use protocol::keys::{validate_vehicle_id, Topic};
+use protocol::mission::{validate, VehicleLimits};
 use protocol::{
     decode, encode, Command, CommandAck, CommandKind, FarmMap, Message, MissionPlan, MissionPut,
     MissionReply,
@@ -15,7 +16,6 @@ use protocol::{
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
 use serde_json::{json, Value};
-use vehicle_agent::mission::{validate, VehicleLimits};
 
 use super::{ApiError, AppState};
 use crate::fleet::VehicleView;

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use vehicle_agent::logbook::address::{next_address, preferred_address, VEHICLE_ADDRESS_COUNT};
+use kelpie_imc::address::{next_address, preferred_address, VEHICLE_ADDRESS_COUNT};
 
 /// Why no address could be given.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

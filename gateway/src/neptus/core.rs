@@ -12,11 +12,11 @@ use imc::{
     RequestType, SystemType, TextMessage, VehicleState, ADDRESS_ANNOUNCE, ADDRESS_BROADCAST,
     ADDRESS_NULL, ENTITY_UNKNOWN, HEADER_LEN,
 };
+use kelpie_imc::{plan_control_state, plan_point_label};
 use protocol::{
     CommandAck, CommandKind, FarmMap, MissionPlan, MissionReply, MissionState, MissionStatus,
     PlanPoint, VehicleMode,
 };
-use vehicle_agent::logbook::{plan_control_state, plan_point_label};
 
 use super::features::map_events;
 use super::plan::{convert, single_maneuver_plan, ConvertedPlan};
@@ -983,7 +983,7 @@ impl VehicleBridge {
     fn estimated_state(&self) -> Option<EstimatedState> {
         let v = self.view.as_ref()?;
         let (lat, lon) = (v.lat?, v.lon?);
-        let heading = vehicle_agent::pose::wrap_angle(v.heading_deg.unwrap_or(0.0).to_radians());
+        let heading = protocol::geo::wrap_angle(v.heading_deg.unwrap_or(0.0).to_radians());
         let speed = v.speed_mps.unwrap_or(0.0);
         Some(EstimatedState {
             lat: lat.to_radians(),

@@ -6,13 +6,13 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use imc::{Maneuver, PlanSpecification, SpeedUnits, ZUnits};
 use protocol::geo::LocalFrame;
+use protocol::mission::VehicleLimits;
 use protocol::{MissionPlan, PlanBody, StationHold, Waypoint};
-use vehicle_agent::mission::VehicleLimits;
 
 /// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
 pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
 /// Speed taken as 100 % when a maneuver gives its speed in percent: the vehicle's speed limit.
-pub const FULL_SPEED_MPS: f64 = vehicle_agent::mission::SAM_MAX_SPEED_MPS;
+pub const FULL_SPEED_MPS: f64 = protocol::mission::SAM_MAX_SPEED_MPS;
 
 /// Why a Neptus plan cannot become a Kelpie plan.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -456,7 +456,7 @@ pub(crate) mod tests {
         assert_eq!(w[2].depth_m, 6.0);
         assert_eq!(w[2].hold.and_then(|h| h.duration_s), Some(30.0));
         // The converted plan is one the vehicle accepts.
-        assert!(vehicle_agent::mission::validate(&c.plan, &VehicleLimits::sam(), None).is_ok());
+        assert!(protocol::mission::validate(&c.plan, &VehicleLimits::sam(), None).is_ok());
     }
 
     #[test]

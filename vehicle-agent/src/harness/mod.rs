@@ -2,13 +2,10 @@
 //! CPU allows, applies scripted operator commands, scores the run against the simulator's truth
 //! and writes the report. It is the only autonomy-side code that reads truth, and only to score.
 
-pub mod cli;
-pub mod evaluate;
 pub mod report;
 pub mod run;
 pub mod scene;
 
-pub use evaluate::{Evaluator, STANDOFF_BAND_M};
 pub use report::{EmergencyReport, LineReport, Outcome, Report};
 pub use run::{
     inspection_plan, run_mission, waypoint_plan, PauseOnLine, RunOptions, ScriptAction, ScriptItem,

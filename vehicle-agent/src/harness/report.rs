@@ -13,25 +13,7 @@ pub enum Outcome {
     Timeout,
 }
 
-/// One farm line's score.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LineReport {
-    pub id: usize,
-    pub length_m: f64,
-    /// Share of the rope's length passed within the standoff band on both sides.
-    pub inspected_fraction: f64,
-    /// Share passed within the band to port / to starboard of the rope (looking along the line).
-    pub port_fraction: f64,
-    pub starboard_fraction: f64,
-    /// Stretches of at least a metre not passed within the band, (from, to) m along the rope:
-    /// what a re-run would have to cover.
-    #[serde(default)]
-    pub port_gaps_m: Vec<(f64, f64)>,
-    #[serde(default)]
-    pub starboard_gaps_m: Vec<(f64, f64)>,
-    /// Cross-track error against the true rope's offset path while following it, m.
-    pub xtrack_rms_m: Option<f64>,
-}
+pub use sim::evaluate::LineReport;
 
 /// One emergency.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,7 +68,7 @@ pub struct Report {
     /// Where the inspection's lines came from: `prior`, `ropes` (the circuit's rope
     /// detections) or `buoys` (the circuit's buoy map); absent for waypoint plans.
     #[serde(default)]
-    pub map_source: Option<crate::autonomy::inspection::MapSource>,
+    pub map_source: Option<autonomy::brain::inspection::MapSource>,
 }
 
 /// One scripted command or plan and the vehicle's answer.

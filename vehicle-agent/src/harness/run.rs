@@ -8,15 +8,15 @@ use protocol::{
     Command, CommandKind, InspectionPlan, MissionPlan, MissionPut, MissionState, PlanBody, Waypoint,
 };
 
-use crate::autonomy::vehicle::CONTROL_STEP_S;
-use crate::autonomy::{AutonomyConfig, SimulatedVehicle};
-use crate::hardware::{ActuatorCommand, Hardware, SensorReading};
 use crate::logbook::{LogConfig, MissionLog};
-use crate::mission::OperatingArea;
-use crate::sim::Scenario;
+use crate::simulated::{SimulatedVehicle, CONTROL_STEP_S};
+use autonomy::brain::AutonomyConfig;
+use hardware::{ActuatorCommand, Hardware, SensorReading};
+use protocol::mission::OperatingArea;
+use sim::Scenario;
 
-use super::evaluate::{score_buoys, score_buoys_aligned, Evaluator};
 use super::report::{EmergencyReport, OperatorExchange, Outcome, Report};
+use sim::evaluate::{score_buoys, score_buoys_aligned, Evaluator};
 
 /// The inspection's line depth, m (1 m above the ropes at 2 m, as SAM's runs).
 pub const LINE_DEPTH_M: f64 = 1.0;
@@ -292,7 +292,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
                 status
                     .current
                     .as_ref()
-                    .map(crate::mission::describe)
+                    .map(autonomy::mission::describe)
                     .unwrap_or_default()
                     .replace(',', ";")
             );
@@ -307,7 +307,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
                 status
                     .current
                     .as_ref()
-                    .map(crate::mission::describe)
+                    .map(autonomy::mission::describe)
                     .unwrap_or_default()
             );
         }
@@ -355,7 +355,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let lines = eval.lines();
     let lines_inspected = lines
         .iter()
-        .filter(|l| l.inspected_fraction >= super::evaluate::INSPECTED_FRACTION)
+        .filter(|l| l.inspected_fraction >= sim::evaluate::INSPECTED_FRACTION)
         .count();
     let aborted = operator
         .iter()

@@ -4,8 +4,8 @@
 
 use serde::Serialize;
 
-use crate::autonomy::Autonomy;
-use crate::sim::Truth;
+use autonomy::brain::Autonomy;
+use sim::Truth;
 
 /// A point (north, east), m.
 pub type Ne = [f64; 2];

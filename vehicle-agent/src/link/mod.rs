@@ -30,7 +30,7 @@ pub use vehicle::{onboard, simulated_vehicle, VehicleKind};
 pub use zenoh_config::client_config;
 
 use crate::onboard::Onboard;
-use crate::sim::Scenario;
+use sim::Scenario;
 
 /// Arguments of `vehicle-agent run`.
 #[derive(Debug, clap::Args)]

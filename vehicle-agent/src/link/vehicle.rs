@@ -2,12 +2,13 @@
 //! tree, control, sidescan perception) by default, or the kinematic point vehicle on request.
 //! Builds the vehicle only; it must never step it, publish, or read a clock.
 
-use crate::autonomy::{AutonomyConfig, SimulatedVehicle};
 use crate::harness::run::AREA_RADIUS_M;
 use crate::kinematic::KinematicVehicle;
-use crate::mission::OperatingArea;
 use crate::onboard::Onboard;
-use crate::sim::Scenario;
+use crate::simulated::SimulatedVehicle;
+use autonomy::brain::AutonomyConfig;
+use protocol::mission::OperatingArea;
+use sim::Scenario;
 
 /// Which vehicle stands behind the link.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use super::*;
-use crate::pose::PoseEstimate;
+use hardware::pose::PoseEstimate;
+use protocol::{MissionState, PlanPoint};
 
 fn python() -> PathBuf {
     crate::peers::python().unwrap_or_else(|e| panic!("{e:#}"))

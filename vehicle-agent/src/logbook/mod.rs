@@ -2,7 +2,6 @@
 //! EstimatedState, mission status as PlanControlState, events as LogBookEntry and sidescan pings as
 //! SonarData. It has no clock of its own (every call passes `t_s`) and never decides anything.
 
-pub mod address;
 pub mod sidescan;
 
 #[cfg(test)]
@@ -15,14 +14,14 @@ use std::path::{Path, PathBuf};
 use flate2::write::GzEncoder;
 use imc::{
     Announce, EstimatedState, Header, LogBookEntry, LogBookType, LsfError, LsfWriter, Packet,
-    PlanControlState, PlanOutcome, PlanState, SystemType, ADDRESS_NULL, ENTITY_SYSTEM,
-    ENTITY_UNKNOWN,
+    PlanControlState, PlanOutcome, SystemType, ADDRESS_NULL, ENTITY_SYSTEM, ENTITY_UNKNOWN,
 };
 use protocol::geo::LocalFrame;
-use protocol::{MissionState, MissionStatus, PlanPoint, Severity, Telemetry, VehicleEvent};
+use protocol::{MissionStatus, Severity, Telemetry, VehicleEvent};
 
-use crate::hardware::{Side, SonarPing};
-use crate::pose::{wrap_angle, PoseEstimate};
+use hardware::pose::{wrap_angle, PoseEstimate};
+use hardware::{Side, SonarPing};
+use kelpie_imc::plan_control_state;
 
 pub use sidescan::SidescanError;
 
@@ -58,7 +57,7 @@ pub enum LogbookError {
 #[derive(Debug, Clone)]
 pub struct LogConfig {
     pub vehicle_id: String,
-    /// IMC system address of the vehicle (usually [`address::preferred_address`] of its id).
+    /// IMC system address of the vehicle (usually [`kelpie_imc::address::preferred_address`] of its id).
     pub system_address: u16,
     /// The farm origin of the vehicle's local NED frame.
     pub frame: LocalFrame,
@@ -71,7 +70,7 @@ impl LogConfig {
     pub fn new(vehicle_id: &str, frame: LocalFrame, epoch_unix_s: f64) -> Self {
         Self {
             vehicle_id: vehicle_id.to_string(),
-            system_address: address::preferred_address(vehicle_id),
+            system_address: kelpie_imc::address::preferred_address(vehicle_id),
             frame,
             epoch_unix_s,
         }
@@ -326,56 +325,11 @@ pub fn estimated_state(frame: &LocalFrame, pose: &PoseEstimate) -> EstimatedStat
     }
 }
 
-/// The label of a point in a plan, used as PlanControlState's `man_id` when the plan has no IMC
-/// maneuver ids of its own: `wp-3`, `line-2-port`, or the phase's name.
-pub fn plan_point_label(point: &PlanPoint) -> String {
-    match point {
-        PlanPoint::Waypoint { leg, .. } => format!("wp-{leg}"),
-        PlanPoint::Line { line, side, .. } => format!(
-            "line-{line}-{}",
-            match side {
-                Side::Port => "port",
-                Side::Starboard => "starboard",
-            }
-        ),
-        PlanPoint::Phase { name } => name.clone(),
-    }
-}
-
-/// PlanControlState of a mission status; `previous` is the outcome last reported, kept until a
-/// plan ends again.
-pub fn plan_control_state(status: &MissionStatus, previous: PlanOutcome) -> PlanControlState {
-    let (state, last_outcome) = match status.state {
-        MissionState::Running | MissionState::Paused => (PlanState::EXECUTING, previous),
-        MissionState::Aborted => (PlanState::BLOCKED, PlanOutcome::FAILURE),
-        MissionState::Stopped => (PlanState::READY, PlanOutcome::FAILURE),
-        MissionState::Completed => (PlanState::READY, PlanOutcome::SUCCESS),
-        MissionState::None | MissionState::Ready => (PlanState::READY, previous),
-    };
-    let executing = state == PlanState::EXECUTING;
-    PlanControlState {
-        state,
-        plan_id: status.plan_id.clone().unwrap_or_default(),
-        plan_eta: -1,
-        plan_progress: if executing {
-            (status.progress * 100.0) as f32
-        } else {
-            -1.0
-        },
-        man_id: match (&status.current, executing) {
-            (Some(point), true) => plan_point_label(point),
-            _ => String::new(),
-        },
-        man_type: 0,
-        man_eta: -1,
-        last_outcome,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use imc::{LsfReader, Message};
+    use imc::{LsfReader, Message, PlanState};
+    use protocol::{MissionState, PlanPoint};
 
     fn frame() -> LocalFrame {
         LocalFrame::new(58.25, 11.45)
@@ -517,7 +471,7 @@ mod tests {
         assert_eq!(states, 1);
         assert!(packets
             .iter()
-            .all(|p| p.header.src == address::preferred_address("sim-1")));
+            .all(|p| p.header.src == kelpie_imc::address::preferred_address("sim-1")));
         let entry = packets
             .iter()
             .find_map(|p| match &p.message {

@@ -3,7 +3,7 @@
 
 use imc::{BeamConfig, SonarData, SonarType};
 
-use crate::hardware::{Side, SonarPing};
+use hardware::{Side, SonarPing};
 
 /// SAM's DeepVision sidescan works at 340 kHz; MRA keys sidescan channels by `frequency`.
 pub const SIDESCAN_FREQUENCY_HZ: u32 = 340_000;

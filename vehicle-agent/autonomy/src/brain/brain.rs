@@ -1,0 +1,537 @@
+//! `Autonomy`, the whole on-board brain: readings in, actuator commands out, with operator
+//! commands, plans and status in `protocol` types. It owns navigation, watchdogs, safety, the
+//! Kelpie tree, the mission manager and the missions; it sees readings only, never sim truth.
+
+use protocol::geo::LocalFrame;
+use protocol::{
+    BtSnapshot, BuoyEstimate, Command, CommandAck, CommandKind, FarmMap, LineEstimate, MapPoint,
+    MissionPut, MissionReply, MissionState, MissionStatus, PlanPoint, RopeFit, Telemetry,
+    VehicleEvent, VehicleMode,
+};
+
+use crate::bt::{TickClock, Tree};
+use crate::control::LosGuidance;
+use crate::mission::{
+    ArrivalTolerance, LocalPlan, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
+};
+use crate::nav::Ekf;
+use hardware::pose::PoseEstimate;
+use hardware::{ActuatorCommand, SensorKind, SensorReading, Stamped};
+
+use super::config::AutonomyConfig;
+use super::inspection::{Inspection, SURFACED_DEPTH_M};
+use super::perceive::Sidescan;
+use super::safety::{SafetyInputs, SafetyMonitor, SafetyStatus};
+use super::steer::{Helm, Steer};
+use super::tree::kelpie_tree;
+use super::watchdog::Watchdogs;
+
+/// The DVL must deliver below this depth (above it, at the surface, it may lose lock in the waves).
+pub const DVL_ARM_DEPTH_M: f64 = 0.8;
+/// ... and within this pitch, rad (the DVL loses lock beyond about 0.5 rad).
+pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
+
+/// Waypoint arrival radius, m: SAM's configured 1.5 m is smaller than this vehicle's turning
+/// circle (about 3.3 m radius at 1 m/s, more in a current), which makes it orbit a missed
+/// waypoint; SAM's default tolerance, 5 m, does not.
+pub const WAYPOINT_ARRIVAL_M: f64 = 5.0;
+/// Propellers at this speed or more drive the vehicle (SAM cruises at about 600 rpm), rpm.
+pub const PROPELLED_MIN_RPM: f64 = 100.0;
+
+/// The mission being flown.
+pub(crate) enum Run {
+    Waypoints(WaypointExecutor),
+    Inspection(Box<Inspection>),
+}
+
+/// The tree's blackboard: everything the nodes read and write.
+pub struct Brain {
+    pub(crate) cfg: AutonomyConfig,
+    pub(crate) frame: LocalFrame,
+    pub(crate) mission: MissionManager,
+    pub(crate) ekf: Ekf,
+    pub(crate) helm: Helm,
+    pub(crate) watchdogs: Watchdogs,
+    pub(crate) safety: SafetyMonitor,
+    pub(crate) status: SafetyStatus,
+    pub(crate) inputs: SafetyInputs,
+    pub(crate) pose: PoseEstimate,
+    pub(crate) sss: Sidescan,
+    pub(crate) run: Option<(u64, Run)>,
+    pub(crate) steer: Steer,
+    pub(crate) hold_depth_m: Option<f64>,
+    /// Emergencies raised on board or by abort: (t_s, reason).
+    pub(crate) emergencies: Vec<(f64, String)>,
+    pub(crate) t_s: f64,
+    /// A waypoint run dives only once the estimate has a good GPS fix.
+    nav_ready: bool,
+    surface_since_s: Option<f64>,
+    los: LosGuidance,
+}
+
+/// The whole on-board brain.
+pub struct Autonomy {
+    brain: Brain,
+    tree: Tree<Brain>,
+    clock: TickClock,
+}
+
+impl Autonomy {
+    /// A brain for the local frame `frame` (the farm origin), idle at the surface with no plan.
+    pub fn new(cfg: AutonomyConfig, frame: LocalFrame) -> Self {
+        let mission = MissionManager::new(
+            cfg.vehicle_id.clone(),
+            MissionConfig {
+                limits: cfg.limits.clone(),
+                area: cfg.safety.area.clone(),
+                frame,
+            },
+        );
+        // A zero or bad rate falls back to SAM's 3 Hz, never to a panic.
+        let clock = TickClock::new(cfg.bt_rate_hz)
+            .or_else(|_| TickClock::new(3.0))
+            .unwrap_or_else(|_| unreachable_clock());
+        let brain = Brain {
+            ekf: Ekf::new(cfg.nav.clone(), frame, None),
+            helm: Helm::new(cfg.autopilot.clone()),
+            watchdogs: Watchdogs::new(&cfg.watches),
+            safety: SafetyMonitor::new(cfg.safety.clone()),
+            status: SafetyStatus::default(),
+            inputs: SafetyInputs::default(),
+            pose: PoseEstimate::default(),
+            sss: Sidescan::new(),
+            run: None,
+            steer: Steer::Surface,
+            hold_depth_m: None,
+            emergencies: Vec::new(),
+            t_s: 0.0,
+            nav_ready: false,
+            surface_since_s: None,
+            los: LosGuidance {
+                lookahead_m: cfg.inspection.lookahead_m,
+            },
+            mission,
+            frame,
+            cfg,
+        };
+        Self {
+            brain,
+            tree: Tree::new(kelpie_tree()),
+            clock,
+        }
+    }
+
+    /// One control step at `t_s` with the readings that arrived since the last one.
+    pub fn step(&mut self, t_s: f64, readings: &[Stamped<SensorReading>]) -> ActuatorCommand {
+        let b = &mut self.brain;
+        b.t_s = t_s;
+        for r in readings {
+            b.watchdogs.feed(r.reading.sensor(), r.t_s);
+            match &r.reading {
+                SensorReading::Sonar(ping) => {
+                    b.ekf.predict_to(r.t_s);
+                    let pose = b.ekf.estimate();
+                    b.sss.ping(ping, &pose);
+                    continue;
+                }
+                SensorReading::Leak(l) => b.inputs.leak = l.leak,
+                SensorReading::Battery(bat) => b.inputs.battery_fraction = Some(bat.fraction),
+                SensorReading::Depth(d) => b.inputs.depth_m = Some(d.depth_m),
+                SensorReading::Dvl(d) => b.inputs.altitude_m = Some(d.altitude_m),
+                SensorReading::Altimeter(a) => b.inputs.altitude_m = Some(a.altitude_m),
+                _ => {}
+            }
+            // A reading the filter refuses (gated, stale) is not used; the brain goes on.
+            let _ = b.ekf.handle(r);
+        }
+        b.ekf.predict_to(t_s);
+        b.pose = b.ekf.estimate();
+        b.arm_watchdogs(t_s);
+        let mut status = b.safety.check(t_s, &b.pose, &b.inputs);
+        status.data = b.watchdogs.silence(t_s).map(|s| s.describe());
+        b.status = status;
+        if self.clock.poll(t_s) {
+            self.tree.tick(&mut self.brain, t_s);
+        }
+        let b = &mut self.brain;
+        let cmd = b.helm.command(t_s, &b.pose, b.steer);
+        b.inputs.commanded_rpm = cmd.rpm;
+        b.ekf.set_propelled(cmd.rpm.abs() >= PROPELLED_MIN_RPM);
+        cmd
+    }
+
+    /// Apply an operator command and acknowledge it.
+    pub fn command(&mut self, command: &Command) -> CommandAck {
+        let b = &mut self.brain;
+        let before = b.mission.state();
+        let ack = b.mission.handle_command(command, b.t_s);
+        let now = b.mission.state();
+        if command.command == CommandKind::Start
+            && now == MissionState::Running
+            && before != MissionState::Running
+        {
+            // A start runs the plan from its beginning.
+            b.run = None;
+        }
+        if command.command == CommandKind::Abort {
+            b.note_emergency("operator abort");
+        }
+        if command.command == CommandKind::ClearEmergency && !b.mission.emergency() {
+            self.tree.reset_latch("SafetyLatch");
+        }
+        ack
+    }
+
+    /// Accept a plan whole or reject it with the reason, keeping the old one.
+    pub fn put_plan(&mut self, put: &MissionPut) -> MissionReply {
+        let b = &mut self.brain;
+        b.mission.handle_put(put, b.t_s)
+    }
+
+    /// Telemetry from the estimate.
+    pub fn telemetry(&self) -> Telemetry {
+        let b = &self.brain;
+        let p = &b.pose;
+        let (lat, lon) = b.frame.to_geo(p.north_m, p.east_m);
+        Telemetry {
+            vehicle_id: b.cfg.vehicle_id.clone(),
+            time_unix_s: b.t_s,
+            lat,
+            lon,
+            north_m: p.north_m,
+            east_m: p.east_m,
+            depth_m: p.depth_m,
+            altitude_m: p.altitude_m,
+            heading_deg: p.heading_rad.to_degrees().rem_euclid(360.0),
+            pitch_deg: p.pitch_rad.to_degrees(),
+            speed_mps: p.speed_mps(),
+            position_std_m: p.position_std_m(),
+            mode: self.mode(),
+            battery_fraction: b.inputs.battery_fraction.unwrap_or(0.0),
+            bt_tip: self.tree.tip().map(str::to_string),
+        }
+    }
+
+    /// The vehicle mode (emergency over everything).
+    pub fn mode(&self) -> VehicleMode {
+        self.brain.mission.mode()
+    }
+
+    pub fn mission_status(&self) -> MissionStatus {
+        self.brain.mission.status(self.brain.t_s)
+    }
+
+    /// The mission manager, for state queries.
+    pub fn mission(&self) -> &MissionManager {
+        &self.brain.mission
+    }
+
+    /// Where the running inspection's lines came from (prior, ropes or buoys), if one runs.
+    pub fn map_source(&self) -> Option<super::inspection::MapSource> {
+        match &self.brain.run {
+            Some((_, Run::Inspection(insp))) => Some(insp.map_source()),
+            _ => None,
+        }
+    }
+
+    /// The farm as mapped by the running inspection, if any.
+    pub fn farm_map(&self) -> Option<FarmMap> {
+        let b = &self.brain;
+        let Some((_, Run::Inspection(insp))) = &b.run else {
+            return None;
+        };
+        let point = |p: [f64; 2]| {
+            let (lat, lon) = b.frame.to_geo(p[0], p[1]);
+            MapPoint {
+                lat,
+                lon,
+                north_m: p[0],
+                east_m: p[1],
+            }
+        };
+        let buoys = insp
+            .mapped_buoys()
+            .unwrap_or(&[])
+            .iter()
+            .enumerate()
+            .map(|(id, (m, count))| {
+                let (lat, lon) = b.frame.to_geo(m.north_m, m.east_m);
+                let var = m.std_m * m.std_m;
+                BuoyEstimate {
+                    id,
+                    lat,
+                    lon,
+                    north_m: m.north_m,
+                    east_m: m.east_m,
+                    cov_ne_m2: [[var, 0.0], [0.0, var]],
+                    count: *count,
+                }
+            })
+            .collect();
+        let lines = insp
+            .lines()
+            .iter()
+            .enumerate()
+            .map(|(id, l)| LineEstimate {
+                id,
+                start: point(l.start),
+                end: point(l.end),
+                heading_deg: l.heading_rad().to_degrees().rem_euclid(360.0),
+                lateral_std_m: 0.0,
+                buoy_ids: Vec::new(),
+            })
+            .collect();
+        let rope_fit = b.sss.rope_fit().map(|f| RopeFit {
+            start: point(f.start),
+            end: point(f.end),
+            inlier_ratio: f.inlier_ratio,
+            detections: b.sss.rope_detections(),
+        });
+        Some(FarmMap {
+            vehicle_id: b.cfg.vehicle_id.clone(),
+            time_unix_s: b.t_s,
+            buoys,
+            lines,
+            rope_fit,
+        })
+    }
+
+    pub fn bt_snapshot(&self) -> BtSnapshot {
+        self.tree
+            .snapshot_message(&self.brain.cfg.vehicle_id, self.brain.t_s)
+    }
+
+    /// Events since the last call (mission, commands, emergencies).
+    pub fn drain_events(&mut self) -> Vec<VehicleEvent> {
+        self.brain.mission.take_events()
+    }
+
+    /// Every emergency raised so far: (t_s, reason).
+    pub fn emergencies(&self) -> &[(f64, String)] {
+        &self.brain.emergencies
+    }
+
+    /// The navigation estimate.
+    pub fn pose(&self) -> &PoseEstimate {
+        &self.brain.pose
+    }
+
+    /// Whether the inspection is following a detected rope now.
+    pub fn following_rope(&self) -> bool {
+        matches!(&self.brain.run, Some((_, Run::Inspection(i))) if i.on_rope())
+    }
+
+    /// Sidescan pings processed, rope detections accepted, buoy detections held.
+    pub fn perception_counts(&self) -> (u64, u64, usize) {
+        let (pings, ropes) = self.brain.sss.counts();
+        (pings, ropes, self.brain.sss.buoy_points().len())
+    }
+
+    /// Every buoy detection held for the map, local frame (north, east).
+    pub fn buoy_detections(&self) -> &[[f64; 2]] {
+        self.brain.sss.buoy_points()
+    }
+
+    /// The signal-change ratio of each buoy detection, in the order of `buoy_detections`.
+    pub fn buoy_detection_ratios(&self) -> &[f64] {
+        self.brain.sss.buoy_ratios()
+    }
+
+    /// The lines as the inspection's circuit placed them, local frame (north, east).
+    pub fn circuit_lines(&self) -> Vec<[[f64; 2]; 2]> {
+        match &self.brain.run {
+            Some((_, Run::Inspection(insp))) => insp
+                .circuit_lines()
+                .unwrap_or_default()
+                .iter()
+                .map(|l| [l.start, l.end])
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The circuit's rope detections (local frame).
+    pub fn survey_rope_detections(&self) -> &[[f64; 2]] {
+        self.brain.sss.survey_ropes()
+    }
+
+    /// The signal-change ratio of each of the circuit's rope detections.
+    pub fn survey_rope_ratios(&self) -> &[f64] {
+        self.brain.sss.survey_rope_ratios()
+    }
+
+    /// Every rope detection the tracker accepted (bounded), local frame (north, east).
+    pub fn rope_detections_log(&self) -> &[[f64; 2]] {
+        self.brain.sss.rope_log()
+    }
+
+    /// The tree rendered as text, for the terminal.
+    pub fn render_tree(&self) -> String {
+        self.tree.render()
+    }
+}
+
+/// `TickClock::new(3.0)` cannot fail; this keeps `new` free of `expect`.
+fn unreachable_clock() -> TickClock {
+    match TickClock::new(1.0) {
+        Ok(c) => c,
+        Err(_) => unreachable!("a 1 Hz clock is valid"),
+    }
+}
+
+impl Brain {
+    fn arm_watchdogs(&mut self, t_s: f64) {
+        let submerged =
+            self.pose.depth_m > DVL_ARM_DEPTH_M && self.pose.pitch_rad.abs() < DVL_ARM_PITCH_RAD;
+        let altitude_ok = self.inputs.altitude_m.is_none_or(|a| a > 1.0);
+        for kind in [
+            SensorKind::Imu,
+            SensorKind::Compass,
+            SensorKind::Depth,
+            SensorKind::Leak,
+            SensorKind::Battery,
+        ] {
+            self.watchdogs.arm(kind, true, t_s);
+        }
+        self.watchdogs
+            .arm(SensorKind::Dvl, submerged && altitude_ok, t_s);
+        self.watchdogs
+            .arm(SensorKind::Sonar, self.helm.last().sonar_on, t_s);
+    }
+
+    /// Record an emergency once per latch.
+    pub(crate) fn note_emergency(&mut self, reason: &str) {
+        let fresh =
+            self.emergencies.last().is_none_or(|(_, r)| r != reason) || !self.mission.emergency();
+        if fresh {
+            self.emergencies.push((self.t_s, reason.to_string()));
+        }
+    }
+
+    /// Make sure the run matches the loaded plan's revision.
+    fn ensure_run(&mut self) -> bool {
+        let revision = self.mission.revision();
+        if self.run.as_ref().is_some_and(|(r, _)| *r == revision) {
+            return true;
+        }
+        self.sss = Sidescan::new();
+        self.nav_ready = false;
+        self.surface_since_s = None;
+        let run = match self.mission.local_plan() {
+            Some(LocalPlan::Waypoints(legs)) => {
+                let tolerance = ArrivalTolerance {
+                    horizontal_m: WAYPOINT_ARRIVAL_M,
+                    ..ArrivalTolerance::default()
+                };
+                let plan = self.mission.plan().map(|p| p.plan());
+                match WaypointExecutor::new(legs.clone(), tolerance).and_then(|e| match plan {
+                    Some(plan) => e.with_holds_from(plan),
+                    None => Ok(e),
+                }) {
+                    Ok(e) => Run::Waypoints(e),
+                    Err(_) => return false,
+                }
+            }
+            Some(LocalPlan::Inspection(i)) => {
+                Run::Inspection(Box::new(Inspection::new(i.clone(), self.cfg.inspection)))
+            }
+            None => return false,
+        };
+        self.run = Some((revision, run));
+        true
+    }
+
+    /// One tick of the plan: steer, report progress, complete. Failure when it cannot run.
+    pub(crate) fn follow_plan(&mut self, t_s: f64) -> crate::bt::Status {
+        use crate::bt::Status;
+        self.hold_depth_m = None;
+        if !self.ensure_run() {
+            return Status::Failure;
+        }
+        let pose = self.pose;
+        let Some(current) = self.mission.current().cloned() else {
+            return Status::Failure;
+        };
+        let Some((_, run)) = self.run.as_mut() else {
+            return Status::Failure;
+        };
+        let (point, progress, complete, steer) = match run {
+            Run::Waypoints(exec) => {
+                if !self.nav_ready {
+                    // GPS fix at the surface first (dead reckoning from a bad start never recovers).
+                    let since = *self.surface_since_s.get_or_insert(t_s);
+                    self.nav_ready = pose.position_std_m() <= self.cfg.inspection.gps_good_std_m
+                        && t_s - since >= self.cfg.inspection.gps_min_wait_s;
+                    self.steer = Steer::Surface;
+                    return Status::Running;
+                }
+                let Ok(step) = exec.step_at(t_s, &NedPosition::from(&pose), &current) else {
+                    return Status::Failure;
+                };
+                let leg = &exec.legs()[step.leg];
+                let heading = match leg.from {
+                    Some(from) if step.leg == leg_of(&current) && step.hold.is_none() => {
+                        let los = self.los.segment(
+                            (from.north_m, from.east_m),
+                            (leg.to.north_m, leg.to.east_m),
+                            pose.north_m,
+                            pose.east_m,
+                        );
+                        los.heading_setpoint_rad
+                    }
+                    _ => (leg.to.east_m - pose.east_m).atan2(leg.to.north_m - pose.north_m),
+                };
+                let on_station = step.hold.is_some_and(|h| !h.returning);
+                let steer = if step.complete || (on_station && leg.depth_m <= SURFACED_DEPTH_M) {
+                    Steer::Surface
+                } else if on_station {
+                    Steer::Hold {
+                        depth_m: leg.depth_m,
+                    }
+                } else {
+                    Steer::Go {
+                        heading_rad: heading,
+                        depth_m: leg.depth_m,
+                        speed_mps: leg.speed_mps,
+                        sonar_on: leg.sensors.iter().any(|s| s == "sidescan"),
+                        turn_rate_radps: 0.0,
+                    }
+                };
+                (step.point, step.progress, step.complete, steer)
+            }
+            Run::Inspection(insp) => {
+                let s = insp.step(t_s, &pose, &mut self.sss);
+                (s.point, s.progress, s.complete, s.steer)
+            }
+        };
+        self.steer = steer;
+        if complete {
+            let _ = self.mission.complete(t_s);
+            return Status::Success;
+        }
+        let _ = self.mission.report_progress(point, progress);
+        Status::Running
+    }
+
+    /// Hold where the vehicle is (stop, pause).
+    pub(crate) fn hold(&mut self) {
+        let depth = *self.hold_depth_m.get_or_insert(self.pose.depth_m.max(0.0));
+        self.steer = if depth <= SURFACED_DEPTH_M {
+            Steer::Surface
+        } else {
+            Steer::Hold { depth_m: depth }
+        };
+    }
+
+    /// Whether the inspection follows a detected rope.
+    pub(crate) fn rope_in_sight(&self) -> bool {
+        matches!(&self.run, Some((_, Run::Inspection(i))) if i.on_rope())
+    }
+}
+
+fn leg_of(point: &PlanPoint) -> usize {
+    match point {
+        PlanPoint::Waypoint { leg, .. } => *leg,
+        _ => usize::MAX,
+    }
+}

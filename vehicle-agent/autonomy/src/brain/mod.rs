@@ -1,0 +1,17 @@
+//! The on-board brain wired together: navigation, watchdogs and safety, the Kelpie behaviour
+//! tree, the mission manager, waypoint plans and the inspection mission with sidescan perception.
+//! Functional core: readings and `t_s` in, actuator commands out; it never reads the simulator's
+//! truth, a clock or a socket.
+
+pub mod brain;
+pub mod config;
+pub mod inspection;
+pub mod perceive;
+pub mod safety;
+pub mod steer;
+pub mod survey_map;
+pub mod tree;
+pub mod watchdog;
+
+pub use brain::Autonomy;
+pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch};

@@ -1,0 +1,189 @@
+//! The sidescan chain on board: detect in each ping, project detections through the navigation
+//! estimate, collect buoy positions for the map and gated rope positions for the rope tracker.
+//! It sees pings and the estimate only, never the simulator's truth.
+
+use crate::perception::{
+    project, RopeLine, RopeTracker, RopeTrackerConfig, SidescanConfig, SidescanDetector,
+};
+use hardware::pose::PoseEstimate;
+use hardware::{Side, SonarPing};
+
+/// Most buoy detections kept (a long mission cannot grow without bound).
+pub const MAX_BUOY_POINTS: usize = 20_000;
+
+/// Rope detections used on board (survey and following) need this signal-change ratio. The
+/// detector admits anything above 1.55 (the original's threshold); in simulated circuits
+/// clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4, and clutter
+/// at a steady range lines up into a false rope parallel to the track.
+pub const ROPE_MIN_RATIO: f64 = 3.0;
+
+/// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RopeWatch {
+    pub start: [f64; 2],
+    pub end: [f64; 2],
+    /// The side of the vehicle the rope should be on; `None` takes both (with a wrong prior or a
+    /// drifted estimate the vehicle may start on the rope's other side).
+    pub side: Option<Side>,
+    pub depth_m: f64,
+    /// Detections farther than this from the expected line are dropped, m.
+    pub gate_m: f64,
+}
+
+/// The sidescan pipeline's state.
+#[derive(Debug, Clone)]
+pub struct Sidescan {
+    detector: SidescanDetector,
+    buoys: Vec<[f64; 2]>,
+    /// Signal-change ratio of each buoy detection (same order as `buoys`).
+    buoy_ratios: Vec<f64>,
+    rope: RopeTracker,
+    /// Collect buoy detections.
+    pub collect_buoys: bool,
+    /// Feed rope detections near this line to the tracker.
+    pub rope_watch: Option<RopeWatch>,
+    /// Keep every rope detection, projected at this rope depth, for the survey's farm map.
+    pub survey_rope_depth_m: Option<f64>,
+    /// Rope detections (survey and following) need at least this signal-change ratio (see
+    /// [`ROPE_MIN_RATIO`]).
+    pub rope_min_ratio: f64,
+    survey_ropes: Vec<[f64; 2]>,
+    /// Signal-change ratio of each survey rope detection.
+    survey_rope_ratios: Vec<f64>,
+    pings: u64,
+    rope_hits: u64,
+    /// Accepted rope detections, for after-action review (bounded).
+    rope_log: Vec<[f64; 2]>,
+    /// Accepted rope detections since the rope was last cleared (one pass), bounded.
+    pass_ropes: Vec<[f64; 2]>,
+}
+
+impl Default for Sidescan {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Sidescan {
+    pub fn new() -> Self {
+        Self {
+            detector: SidescanDetector::new(SidescanConfig::default()),
+            buoys: Vec::new(),
+            buoy_ratios: Vec::new(),
+            rope: RopeTracker::new(RopeTrackerConfig::default()),
+            collect_buoys: false,
+            rope_watch: None,
+            survey_rope_depth_m: None,
+            rope_min_ratio: ROPE_MIN_RATIO,
+            survey_ropes: Vec::new(),
+            survey_rope_ratios: Vec::new(),
+            pings: 0,
+            rope_hits: 0,
+            rope_log: Vec::new(),
+            pass_ropes: Vec::new(),
+        }
+    }
+
+    /// Process one ping taken at `pose`; a ping the detector refuses is skipped.
+    pub fn ping(&mut self, ping: &SonarPing, pose: &PoseEstimate) {
+        self.pings += 1;
+        let Ok(found) = self.detector.detect(ping) else {
+            return;
+        };
+        let seabed = pose.altitude_m.map(|a| a + pose.depth_m);
+        if self.collect_buoys && self.buoys.len() < MAX_BUOY_POINTS {
+            if let Some(d) = found.buoy {
+                // The detection's index is already the centre of the buoy's return.
+                if let Some((n, e)) = project(&d, ping.side, pose, 0.0, seabed) {
+                    self.buoys.push([n, e]);
+                    self.buoy_ratios.push(d.ratio);
+                }
+            }
+        }
+        if let (Some(depth_m), Some(d)) = (self.survey_rope_depth_m, found.rope) {
+            if self.survey_ropes.len() < MAX_BUOY_POINTS && d.ratio >= self.rope_min_ratio {
+                if let Some((n, e)) = project(&d, ping.side, pose, depth_m, seabed) {
+                    self.survey_ropes.push([n, e]);
+                    self.survey_rope_ratios.push(d.ratio);
+                }
+            }
+        }
+        if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
+            if watch.side.is_none_or(|s| s == ping.side) && d.ratio >= self.rope_min_ratio {
+                if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
+                    if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
+                        self.rope.push(n, e);
+                        self.rope_hits += 1;
+                        if self.rope_log.len() < MAX_BUOY_POINTS {
+                            self.rope_log.push([n, e]);
+                        }
+                        if self.pass_ropes.len() < MAX_BUOY_POINTS {
+                            self.pass_ropes.push([n, e]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Buoy detections so far, local frame.
+    pub fn buoy_points(&self) -> &[[f64; 2]] {
+        &self.buoys
+    }
+
+    /// Rope detections of the survey, local frame.
+    pub fn survey_ropes(&self) -> &[[f64; 2]] {
+        &self.survey_ropes
+    }
+
+    /// Signal-change ratio of each survey rope detection, in the order of [`Self::survey_ropes`].
+    pub fn survey_rope_ratios(&self) -> &[f64] {
+        &self.survey_rope_ratios
+    }
+
+    /// Signal-change ratio of each buoy detection, in the order of [`Self::buoy_points`].
+    pub fn buoy_ratios(&self) -> &[f64] {
+        &self.buoy_ratios
+    }
+
+    /// Accepted rope detections so far (bounded), local frame.
+    pub fn rope_log(&self) -> &[[f64; 2]] {
+        &self.rope_log
+    }
+
+    /// The current rope fit, if enough detections agree.
+    pub fn rope_fit(&self) -> Option<RopeLine> {
+        self.rope.fit()
+    }
+
+    /// Rope detections held by the tracker.
+    pub fn rope_detections(&self) -> usize {
+        self.rope.len()
+    }
+
+    /// Rope detections accepted since the rope was last cleared, local frame.
+    pub fn pass_ropes(&self) -> &[[f64; 2]] {
+        &self.pass_ropes
+    }
+
+    /// Forget the rope (a new line).
+    pub fn clear_rope(&mut self) {
+        self.rope.clear();
+        self.pass_ropes.clear();
+    }
+
+    /// Pings processed and rope detections accepted, for reports.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.pings, self.rope_hits)
+    }
+}
+
+/// Perpendicular distance from `p` to the infinite line through `a` and `b`.
+pub fn distance_to_line(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let (dn, de) = (b[0] - a[0], b[1] - a[1]);
+    let len = dn.hypot(de);
+    if len < 1e-9 {
+        return (p[0] - a[0]).hypot(p[1] - a[1]);
+    }
+    ((p[0] - a[0]) * de - (p[1] - a[1]) * dn).abs() / len
+}
