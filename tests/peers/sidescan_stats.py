@@ -1,6 +1,7 @@
 """Measures the real SAM waterfall's statistics for the simulator's calibration: speckle of the water
 column and the seabed, rope and buoy contrast, the seabed's first-return edge, the ring-down, ping
-to ping gain, weak pings and the rope's along-track range variation. Reads the vendored files only.
+to ping gain, weak pings and the rope's along-track range variation. Reads the vendored files; writes
+only to stdout, and with --write to measured-statistics.json.
 
     .venv/bin/python tests/peers/sidescan_stats.py            # summary on stdout
     .venv/bin/python tests/peers/sidescan_stats.py --write    # also measured-statistics.json

@@ -26,6 +26,8 @@
 //! bytes says how long the header is, [`packet_start`] on a packet's first 14 bytes how long the
 //! packet is, and [`decode_packet`] decodes it.
 
+#![warn(missing_docs)]
+
 mod error;
 mod file_header;
 mod le;

@@ -94,6 +94,34 @@ fn every_ping_is_read_461_pings_of_two_1024_sample_channels_at_30_m() {
     assert_eq!(offset, bytes.len(), "the last ping ends the file");
 }
 
+/// Figures from an independent read of the same bytes (numpy `frombuffer` at the offsets the file
+/// layout gives: 1024 + 4480 x ping + 256 + 64, and + 2048 + 64 for starboard).
+#[test]
+fn the_samples_are_those_an_independent_reader_sees() {
+    let bytes = wreck();
+    let pings = XtfReader::new(&bytes).unwrap().all_pings().unwrap();
+    let sum = |ch: usize| -> u64 {
+        pings
+            .iter()
+            .map(|p| p.channels[ch].samples.to_f64().iter().sum::<f64>() as u64)
+            .sum()
+    };
+    assert_eq!(sum(0), 3_898_453_472);
+    assert_eq!(sum(1), 3_570_551_906);
+    let Samples::U16(first) = &pings[0].channels[0].samples else {
+        panic!("2-byte samples")
+    };
+    assert_eq!(first[..4], [91, 8460, 17597, 17573]);
+    let Samples::U16(last) = &pings[460].channels[0].samples else {
+        panic!("2-byte samples")
+    };
+    assert_eq!(last[1020..], [32767; 4], "the port samples nearest nadir saturate");
+    let Samples::U16(hit) = &pings[281].channels[1].samples else {
+        panic!("2-byte samples")
+    };
+    assert_eq!(hit[135..141], [122, 234, 173, 111, 78, 152]);
+}
+
 #[test]
 fn times_run_forward_through_the_minute_and_the_auv_dives_north_along_the_wreck() {
     let bytes = wreck();
