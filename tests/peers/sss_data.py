@@ -60,6 +60,11 @@ def rope_stretches(path=os.path.join(FARM, "rope-visibility.csv")):
             s["near_sample"] = int(r["near_sample"])
             s["far_sample"] = int(r["far_sample"])
         out.append(s)
+    for side in ("port", "stbd"):
+        mine = sorted((s for s in out if s["side"] == side), key=lambda s: s["first_ping"])
+        for a, b in zip(mine, mine[1:]):
+            if a["last_ping"] >= b["first_ping"]:
+                raise ValueError(f"{path}: {side} stretches {a} and {b} overlap")
     return out
 
 
