@@ -115,7 +115,11 @@ fn the_samples_are_those_an_independent_reader_sees() {
     let Samples::U16(last) = &pings[460].channels[0].samples else {
         panic!("2-byte samples")
     };
-    assert_eq!(last[1020..], [32767; 4], "the port samples nearest nadir saturate");
+    assert_eq!(
+        last[1020..],
+        [32767; 4],
+        "the port samples nearest nadir saturate"
+    );
     let Samples::U16(hit) = &pings[281].channels[1].samples else {
         panic!("2-byte samples")
     };
