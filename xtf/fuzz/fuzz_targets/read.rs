@@ -26,7 +26,10 @@ fn check(bytes: &[u8]) {
     let mut packets = 0usize;
     for packet in reader.packets() {
         packets += 1;
-        assert!(packets <= bytes.len() / xtf::PACKET_START_LEN + 1, "the chain ends");
+        assert!(
+            packets <= bytes.len() / xtf::PACKET_START_LEN + 1,
+            "the chain ends"
+        );
         if let Ok(xtf::Packet::Sonar(ping)) = packet {
             let sample_bytes: usize = ping.channels.iter().map(|c| c.samples.len()).sum();
             assert!(ping.offset + ping.header.start.len <= bytes.len());
