@@ -152,7 +152,7 @@ fn the_simulator_cannot_reach_the_autonomy() {
 #[test]
 fn the_hardware_interface_and_the_contract_know_neither_side() {
     let graph = normal_dependency_graph();
-    for crate_name in ["hardware", "protocol", "imc", "kelpie-imc"] {
+    for crate_name in ["hardware", "protocol", "imc", "kelpie-imc", "xtf"] {
         for forbidden in [
             "autonomy",
             "sim",
