@@ -1,4 +1,5 @@
-//! The HTTP and WebSocket API for operators, and the browser map's static files.
+//! The HTTP and WebSocket API for operators, and the browser map's static files (`web/`, its npm
+//! packages under `/vendor/npm/`, Leaflet also under `/vendor/leaflet/`).
 //!
 //! Every request that changes anything needs `Authorization: Bearer <token>`; errors are JSON
 //! objects `{"error": "..."}` with a 4xx/5xx status.
@@ -79,9 +80,12 @@ pub fn router(state: AppState, web_dir: &Path) -> Router {
         .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))
         .with_state(state);
     let leaflet = ServeDir::new(web_dir.join("node_modules/leaflet/dist"));
+    // The page's npm packages (Leaflet-Geoman, uPlot, Turf), loaded as plain files: no build step.
+    let packages = ServeDir::new(web_dir.join("node_modules"));
     Router::new()
         .nest("/api", api)
         .nest_service("/vendor/leaflet", leaflet)
+        .nest_service("/vendor/npm", packages)
         .fallback_service(ServeDir::new(web_dir))
 }
 
