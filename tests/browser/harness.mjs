@@ -6,6 +6,7 @@ import { tmpdir } from 'node:os';
 import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import assert from 'node:assert/strict';
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const artifactsDir = join(here, 'artifacts');
@@ -35,7 +36,7 @@ export async function startGateway(extraArgs = []) {
   const zenohPort = await freePort();
   const dataDir = mkdtempSync(join(tmpdir(), 'kelpie-browser-'));
   const args = ['--http', `127.0.0.1:${httpPort}`, '--zenoh-listen', `tcp/127.0.0.1:${zenohPort}`,
-    '--data-dir', dataDir, '--token', 'browser-test-token', ...extraArgs];
+    '--data-dir', dataDir, '--token', TOKEN, ...extraArgs];
   const child = spawn(join(binDir(), 'gateway'), args, { stdio: ['ignore', 'inherit', 'inherit'], env: { ...process.env, RUST_LOG: 'warn' } });
   const url = `http://127.0.0.1:${httpPort}/`;
   const deadline = Date.now() + 20000;
@@ -54,7 +55,7 @@ export async function startGateway(extraArgs = []) {
   }
   return {
     url,
-    token: 'browser-test-token',
+    token: TOKEN,
     async stop() {
       child.kill('SIGKILL');
       rmSync(dataDir, { recursive: true, force: true });
@@ -70,4 +71,119 @@ export async function launchBrowser() {
     args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
       '--disable-sync', '--no-first-run', '--disable-quic'],
   });
+}
+
+/** The operator token every test gateway is started with. */
+export const TOKEN = 'browser-test-token';
+/** Kristineberg's farm origin (the gateway's default --sim-scenario), degrees. */
+export const ORIGIN = { lat: 58.249721, lon: 11.44624 };
+/** A vehicle has a GPS fix when its position is known this well, m. */
+export const FIX_STD_M = 2.5;
+
+/** A console line that only reports an HTTP status the test asked for (the browser logs every 4xx). */
+function expectedStatusLine(text, statuses) {
+  const m = /Failed to load resource: the server responded with a status of (\d+)/.exec(text);
+  return m !== null && statuses.has(Number(m[1]));
+}
+
+/**
+ * Open the page in a fresh context, collecting page errors and console errors; `token` puts the
+ * operator token in the address fragment as scripts/demo's URL does. `expect(status)` declares an
+ * HTTP error status the test provokes on purpose (a 422, a 401), whose console line is then allowed.
+ */
+export async function openPage(browser, gateway, { token = null, viewport = { width: 1280, height: 900 } } = {}) {
+  const context = await browser.newContext({ viewport, acceptDownloads: true });
+  const page = await context.newPage();
+  const errors = [];
+  const allowed = new Set();
+  page.on('pageerror', (err) => errors.push(`pageerror: ${err.message}`));
+  page.on('console', (msg) => {
+    if (msg.type() === 'error' && !expectedStatusLine(msg.text(), allowed)) errors.push(`console: ${msg.text()}`);
+  });
+  await page.goto(`${gateway.url}${token ? `#token=${token}` : ''}`);
+  await page.waitForFunction(() => document.querySelectorAll('[data-vehicle-id]').length >= 2, null, { timeout: 30000 });
+  return {
+    page,
+    context,
+    errors,
+    expect(status) {
+      allowed.add(status);
+    },
+    async shot(name) {
+      await page.screenshot({ path: join(artifactsDir, `${name}.png`) });
+    },
+  };
+}
+
+/** Accessibility violations of impact serious or critical found by axe-core in the page as it is. */
+export async function seriousAxeViolations(page) {
+  await page.addScriptTag({ path: join(here, 'node_modules/axe-core/axe.min.js') });
+  const result = await page.evaluate(async () => window.axe.run(document, { resultTypes: ['violations'] }));
+  return result.violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical')
+    .map((v) => `${v.id} (${v.impact}): ${v.help} at ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join(', ')}`);
+}
+
+/** GET a gateway JSON endpoint (read-only checks of what the page did). */
+export async function getJson(gateway, path) {
+  const res = await fetch(`${gateway.url}${path.replace(/^\//, '')}`);
+  return { status: res.status, body: await res.json() };
+}
+
+/** Wait until a vehicle's position is known within FIX_STD_M. */
+export async function waitForFix(gateway, id, timeoutMs = 60000) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const { body: v } = await getJson(gateway, `/api/vehicles/${id}`);
+    if (Number.isFinite(v.position_std_m) && v.position_std_m <= FIX_STD_M) return v;
+    if (Date.now() > deadline) throw new Error(`${id} got no GPS fix: ${JSON.stringify(v)}`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+}
+
+/** Whether the gateway's OpenAPI document lists `method path`. */
+export async function gatewayOffers(gateway, method, path) {
+  const { body } = await getJson(gateway, '/api/openapi.json');
+  return Boolean(body.paths?.[path]?.[method]);
+}
+
+/** Metres between two {lat, lon} on a local plane (enough over a farm). */
+export function metresBetween(a, b) {
+  const dn = (b.lat - a.lat) * 111320;
+  const de = (b.lon - a.lon) * 111320 * Math.cos((a.lat * Math.PI) / 180);
+  return Math.hypot(dn, de);
+}
+
+/** {lat, lon} of a point `north_m`, `east_m` from `from`. */
+export function offset(from, north_m, east_m) {
+  return { lat: from.lat + north_m / 111320, lon: from.lon + east_m / (111320 * Math.cos((from.lat * Math.PI) / 180)) };
+}
+
+/** The page's screen position of a {lat, lon} on its map (to click or drag there). */
+export async function screenPoint(page, p) {
+  const { x, y } = await page.evaluate(({ lat, lon }) => window.kelpie.map.latLngToContainerPoint([lat, lon]), p);
+  const box = await page.getByTestId('map').boundingBox();
+  return { x: box.x + x, y: box.y + y };
+}
+
+/** The position the page shows for vehicle `id`'s marker. */
+export async function markerOf(page, id) {
+  return page.$eval(`[data-vehicle-id="${id}"]`, (el) => ({ lat: Number(el.dataset.lat), lon: Number(el.dataset.lon), mode: el.dataset.mode }));
+}
+
+/** Wait until the element with `testid` has text matching `pattern`. */
+export async function waitText(page, testid, pattern, timeout = 30000) {
+  await page.waitForFunction(({ t, source }) => new RegExp(source).test(document.querySelector(`[data-testid="${t}"]`)?.textContent ?? ''),
+    { t: testid, source: pattern.source }, { timeout });
+}
+
+/** Wait for the vehicle's answer shown in `testid` (an output with data-outcome) and check it. */
+export async function waitOutcome(page, testid, outcome, timeout = 15000) {
+  await page.waitForFunction((t) => {
+    const o = document.querySelector(`[data-testid="${t}"]`)?.dataset.outcome;
+    return o !== undefined && o !== 'pending';
+  }, testid, { timeout });
+  const got = await page.getByTestId(testid).evaluate((el) => ({ outcome: el.dataset.outcome, text: el.textContent }));
+  assert.equal(got.outcome, outcome, got.text);
+  return got.text;
 }

@@ -1,0 +1,120 @@
+// An inspection planned from the farm itself: the operator places the first line's end buoys on the
+// map, gives the prior's fields, previews, uploads and starts it; the page shows the phases in order,
+// the mapped buoys with their ellipses and the lines, until the mission completes.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import {
+  startGateway, launchBrowser, openPage, waitForFix, getJson, screenPoint, offset, gatewayOffers,
+  seriousAxeViolations, waitText, waitOutcome, TOKEN,
+} from './harness.mjs';
+
+const ID = 'sim-1';
+/** The Kristineberg farm as the README's inspection describes it. */
+const FARM = { center: { lat: 58.250798, lon: 11.450549 }, heading_deg: 6, lines: 2, line_length_m: 28, spacing_m: 10, buoys_per_line: 3 };
+/** Phases of the inspection in the order the vehicle goes through them. */
+const PHASES = ['gps_fix', 'survey', 'line', 'return', 'surface'];
+/** The whole inspection at 20x takes about a minute of wall time; a loaded machine gets more. */
+const MISSION_TIMEOUT_MS = 300000;
+
+/** The first line's end buoys (line 0 lies to port, the other line to starboard). */
+function firstLineEnds() {
+  const h = (FARM.heading_deg * Math.PI) / 180;
+  const across = -((FARM.lines - 1) / 2) * FARM.spacing_m;
+  const half = FARM.line_length_m / 2;
+  const at = (along) => offset(FARM.center, along * Math.cos(h) - across * Math.sin(h), along * Math.sin(h) + across * Math.cos(h));
+  return { a: at(-half), b: at(half) };
+}
+
+let gateway;
+let browser;
+before(async () => {
+  gateway = await startGateway(['--sim', '2', '--sim-time-scale', '20', '--no-neptus']);
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+  await gateway?.stop();
+});
+
+test('an inspection described by its end buoys is flown through its phases to completion', async (t) => {
+  const ui = await openPage(browser, gateway, { token: TOKEN });
+  const { page } = ui;
+  await page.getByTestId(`vehicle-${ID}`).click();
+  await waitText(page, 'status-vehicle', new RegExp(ID));
+  // Record every phase the status panel shows, in order, from now on.
+  await page.evaluate(() => {
+    window.seenPhases = [];
+    const el = document.querySelector('[data-testid="status-phase"]');
+    const note = () => {
+      const p = el.dataset.phase;
+      if (p && window.seenPhases[window.seenPhases.length - 1] !== p) window.seenPhases.push(p);
+    };
+    new MutationObserver(note).observe(el, { attributes: true, childList: true, characterData: true, subtree: true });
+  });
+
+  await t.test('the farm is described by its first line\'s end buoys and the prior\'s fields', async () => {
+    await page.getByTestId('tab-inspection').click();
+    await page.getByTestId('place-buoys-tool').click();
+    const { a, b } = firstLineEnds();
+    for (const p of [a, b]) {
+      const s = await screenPoint(page, p);
+      await page.mouse.click(s.x, s.y);
+    }
+    await page.getByTestId('farm-lines').fill(String(FARM.lines));
+    await page.getByTestId('farm-spacing_m').fill(String(FARM.spacing_m));
+    await page.getByTestId('farm-buoys_per_line').fill(String(FARM.buoys_per_line));
+    await page.getByTestId('farm-rope_depth_m').fill('2');
+    await page.getByTestId('farm-rope_depth_m').press('Tab');
+    const summary = await page.getByTestId('farm-summary').evaluate((el) => ({ ...el.dataset }));
+    assert.ok(Math.abs(Number(summary.headingDeg) - FARM.heading_deg) < 1.5, `heading ${summary.headingDeg}`);
+    assert.ok(Math.abs(Number(summary.lineLengthM) - FARM.line_length_m) < 1, `length ${summary.lineLengthM}`);
+    assert.equal(await page.locator('path.prior-line').count(), FARM.lines);
+    assert.equal(await page.locator('path.prior-buoy').count(), FARM.lines * FARM.buoys_per_line);
+    await ui.shot('inspection-described');
+  });
+
+  await t.test('the path the vehicle will fly is previewed before upload', async (st) => {
+    if (!(await gatewayOffers(gateway, 'post', '/api/plans/preview'))) {
+      await page.getByTestId('preview-button').click();
+      await waitText(page, 'preview-note', /not available from this gateway/);
+      st.skip('needs POST /api/plans/preview (the vehicle\'s planning code behind the gateway)');
+      return;
+    }
+    await page.getByTestId('preview-button').click();
+    await page.waitForFunction(() => document.querySelector('[data-testid="preview-note"]')?.dataset.state === 'shown', null, { timeout: 15000 });
+    assert.ok(await page.locator('path.preview-line').count() >= 2 * FARM.lines, 'a pass on each side of each line');
+    assert.ok(await page.locator('path.preview-turn').count() >= 1, 'the turns');
+    assert.ok(await page.locator('path.preview-return').count() >= 1, 'the return');
+    await ui.shot('inspection-preview');
+  });
+
+  await t.test('the inspection is uploaded and started; its phases appear in order', async () => {
+    await waitForFix(gateway, ID);
+    await page.getByTestId('upload-button').click();
+    await waitOutcome(page, 'upload-result', 'accepted');
+    await page.waitForFunction(() => document.querySelector('[data-testid="sync-state"]')?.dataset.state === 'same', null, { timeout: 10000 });
+    await page.getByTestId('cmd-start').click();
+    await waitOutcome(page, 'command-result', 'accepted');
+    await page.waitForFunction(() => window.seenPhases.includes('survey'), null, { timeout: 120000 });
+    await ui.shot('inspection-survey');
+    await page.waitForFunction(() => window.seenPhases.includes('line'), null, { timeout: MISSION_TIMEOUT_MS });
+    await ui.shot('inspection-line');
+  });
+
+  await t.test('buoys with their ellipses and the lines appear, and the mission completes', async () => {
+    await page.waitForFunction(() => document.querySelector('[data-testid="status-mission-state"]')?.dataset.state === 'completed', null, { timeout: MISSION_TIMEOUT_MS });
+    const seen = await page.evaluate(() => window.seenPhases);
+    const order = PHASES.map((p) => seen.indexOf(p));
+    assert.ok(order.every((i) => i >= 0), `phases seen: ${seen.join(', ')}`);
+    assert.deepEqual([...order].sort((x, y) => x - y), order, `phases in order: ${seen.join(', ')}`);
+    await page.waitForFunction((n) => document.querySelectorAll('path.farm-buoy-ellipse').length >= n, FARM.lines * FARM.buoys_per_line - 1, { timeout: 20000 });
+    assert.ok(await page.locator('path.farm-line').count() >= FARM.lines);
+    assert.ok(await page.locator('path.farm-prior-buoy').count() === FARM.lines * FARM.buoys_per_line, 'the prior is drawn beside the estimate');
+    const { body: farm } = await getJson(gateway, `/api/vehicles/${ID}/farm`);
+    assert.equal(await page.locator('path.farm-buoy-ellipse').count(), farm.buoys.length + (await getJson(gateway, '/api/vehicles/sim-2/farm')).body.buoys.length);
+    await ui.shot('inspection-completed');
+    assert.deepEqual(await seriousAxeViolations(page), []);
+    assert.deepEqual(ui.errors, []);
+  });
+  await ui.context.close();
+});

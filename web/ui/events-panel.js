@@ -1,0 +1,63 @@
+// Events: the gateway's audit trail (every command and plan, refused or not) and the vehicles' own
+// events, newest first, filterable by vehicle and severity. Polls the trail, hears vehicle events live.
+import { h, fmtClock } from '../dom.js';
+import { fromAudit, fromVehicle, filterEvents, SEVERITIES } from '../model/events.js';
+
+/** How often the audit trail is polled, ms (it has no live stream). */
+const POLL_MS = 3000;
+/** Events kept on the page. */
+const KEPT = 2000;
+const SHOWN = 200;
+
+export function mountEvents({ root, fleet, api }) {
+  const events = [];
+  let afterId = 0;
+  const vehicle = h('select', { id: 'events-vehicle', dataset: { testid: 'events-vehicle-filter' } }, h('option', { value: '' }, 'all vehicles'));
+  const severity = h('select', { id: 'events-severity', dataset: { testid: 'events-severity-filter' } },
+    ...SEVERITIES.map((s) => h('option', { value: s }, `${s} and worse`)));
+  const list = h('ol', { class: 'event-list', dataset: { testid: 'event-list' }, 'aria-live': 'off' });
+  root.append(h('div', { class: 'field-row' },
+    h('label', { for: 'events-vehicle' }, 'Vehicle'), vehicle,
+    h('label', { for: 'events-severity' }, 'Severity'), severity), list);
+  vehicle.addEventListener('change', render);
+  severity.addEventListener('change', render);
+
+  function add(e) {
+    events.push(e);
+    if (events.length > KEPT) events.splice(0, events.length - KEPT);
+  }
+
+  function render() {
+    const shown = filterEvents(events, { vehicle: vehicle.value, minSeverity: severity.value }).slice(0, SHOWN);
+    list.replaceChildren(...shown.map((e) => h('li', { dataset: { severity: e.severity, source: e.source, vehicleId: e.vehicle_id } },
+      h('time', {}, fmtClock(e.time_unix_s)), ' ', h('span', { class: `severity severity-${e.severity}` }, e.severity), ' ',
+      h('span', { class: 'event-vehicle' }, e.vehicle_id || 'gateway'), ' ', e.text)));
+  }
+
+  async function poll() {
+    const res = await api.events(afterId);
+    if (res.ok && Array.isArray(res.body) && res.body.length) {
+      for (const entry of res.body) add(fromAudit(entry));
+      afterId = res.body[res.body.length - 1].id;
+      render();
+    }
+  }
+
+  fleet.on('event', ({ event, seq }) => {
+    add(fromVehicle(event, seq));
+    render();
+  });
+  fleet.on('vehicle', (v) => {
+    if (![...vehicle.options].some((o) => o.value === v.id)) {
+      vehicle.append(h('option', { value: v.id }, v.id));
+    }
+  });
+  return {
+    start() {
+      poll();
+      setInterval(poll, POLL_MS);
+    },
+    /** Fetch the trail now (after the operator did something). */
+    refresh: poll,
+  };
+}
