@@ -90,10 +90,12 @@ function expectedStatusLine(text, statuses) {
  * Open the page in a fresh context, collecting page errors and console errors; `token` puts the
  * operator token in the address fragment as scripts/demo's URL does. `expect(status)` declares an
  * HTTP error status the test provokes on purpose (a 422, a 401), whose console line is then allowed.
+ * `setup(page)` runs before the page loads (e.g. to route requests).
  */
-export async function openPage(browser, gateway, { token = null, viewport = { width: 1280, height: 900 } } = {}) {
+export async function openPage(browser, gateway, { token = null, viewport = { width: 1280, height: 900 }, setup = null } = {}) {
   const context = await browser.newContext({ viewport, acceptDownloads: true });
   const page = await context.newPage();
+  if (setup) await setup(page);
   const errors = [];
   const allowed = new Set();
   page.on('pageerror', (err) => errors.push(`pageerror: ${err.message}`));
@@ -101,7 +103,11 @@ export async function openPage(browser, gateway, { token = null, viewport = { wi
     if (msg.type() === 'error' && !expectedStatusLine(msg.text(), allowed)) errors.push(`console: ${msg.text()}`);
   });
   await page.goto(`${gateway.url}${token ? `#token=${token}` : ''}`);
-  await page.waitForFunction(() => document.querySelectorAll('[data-vehicle-id]').length >= 2, null, { timeout: 30000 });
+  // Both vehicles shown with a known position (the map centres on the first that has one).
+  await page.waitForFunction(() => {
+    const els = [...document.querySelectorAll('[data-vehicle-id]')];
+    return els.length >= 2 && els.every((el) => el.dataset.stdM !== '' && Number(el.dataset.stdM) <= 20);
+  }, null, { timeout: 30000 });
   return {
     page,
     context,

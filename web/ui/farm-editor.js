@@ -65,7 +65,7 @@ export function mountFarmEditor({ root, map, fleet, api, tools, onChange }) {
     values.side = side.value;
     update();
   });
-  form.prepend(h('label', { for: 'farm-side' }, 'Other lines lie'), side, h('span'));
+  form.prepend(h('label', { for: 'farm-side' }, 'Other lines lie'), side);
   const endsError = h('span', { class: 'field-error', dataset: { testid: 'farm-ends-error' }, role: 'alert', hidden: true });
   errorsEl.set('inspection.farm', endsError);
   const summary = h('p', { class: 'farm-summary', dataset: { testid: 'farm-summary' }, 'aria-live': 'polite' });

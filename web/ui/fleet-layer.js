@@ -27,6 +27,7 @@ function iconHtml(v, selected) {
 export function createFleetLayer({ map, fleet }) {
   const entries = new Map(); // id -> {marker, track, circle}
   let centred = false;
+  let guessed = false;
 
   function icon(v) {
     return L.divIcon({ className: 'vehicle-icon', html: iconHtml(v, fleet.selectedId() === v.id), iconSize: [28, 28], iconAnchor: [14, 14] });
@@ -56,9 +57,12 @@ export function createFleetLayer({ map, fleet }) {
       e.track.addLatLng([v.lat, v.lon]);
       if (points.length > TRACK_POINTS) e.track.setLatLngs(points.slice(-TRACK_POINTS * 0.75));
     }
+    // Centre on the first vehicle once its position is known (before its first fix it believes
+    // itself at the farm origin); until then on wherever it believes it is.
     if (!centred) {
-      centred = true;
-      map.setView([v.lat, v.lon], 18);
+      if (known || !guessed) map.setView([v.lat, v.lon], 18);
+      guessed = true;
+      centred = known;
     }
   }
 

@@ -30,7 +30,6 @@ export function mountFleetPanel({ listEl, statusEl, fleet }) {
       h('span', { class: `mode mode-${mode}` }, mode),
     );
     item.button.setAttribute('aria-pressed', String(fleet.selectedId() === v.id));
-    item.button.setAttribute('aria-label', `${v.id}, ${mode}`);
   }
 
   const rows = [
