@@ -83,7 +83,8 @@ test('a waypoint deeper than the vehicle\'s limit shows the gateway\'s message a
   await page.getByTestId(`vehicle-${ID}`).click();
   const v = (await getJson(gateway, `/api/vehicles/${ID}`)).body;
   const here = { lat: v.lat, lon: v.lon };
-  await addWaypoints(page, [offset(here, 30, 0), offset(here, 30, 30), offset(here, 0, 30)]);
+  // North-west of the vehicles (sim-2 starts 10 m east of sim-1), clear of their markers.
+  await addWaypoints(page, [offset(here, 30, -30), offset(here, 50, -30), offset(here, 50, 0)]);
   await page.getByTestId('waypoint-1-depth').fill('25');
   await page.getByTestId('waypoint-1-depth').press('Enter');
   await page.getByTestId('upload-button').click();

@@ -15,7 +15,7 @@ export function mountEvents({ root, fleet, api }) {
   const vehicle = h('select', { id: 'events-vehicle', dataset: { testid: 'events-vehicle-filter' } }, h('option', { value: '' }, 'all vehicles'));
   const severity = h('select', { id: 'events-severity', dataset: { testid: 'events-severity-filter' } },
     ...SEVERITIES.map((s) => h('option', { value: s }, `${s} and worse`)));
-  const list = h('ol', { class: 'event-list', dataset: { testid: 'event-list' }, 'aria-live': 'off' });
+  const list = h('ol', { class: 'event-list', dataset: { testid: 'event-list' }, tabindex: '0', 'aria-label': 'Events, newest first' });
   root.append(h('div', { class: 'field-row' },
     h('label', { for: 'events-vehicle' }, 'Vehicle'), vehicle,
     h('label', { for: 'events-severity' }, 'Severity'), severity), list);
@@ -29,7 +29,7 @@ export function mountEvents({ root, fleet, api }) {
 
   function render() {
     const shown = filterEvents(events, { vehicle: vehicle.value, minSeverity: severity.value }).slice(0, SHOWN);
-    list.replaceChildren(...shown.map((e) => h('li', { dataset: { severity: e.severity, source: e.source, vehicleId: e.vehicle_id } },
+    list.replaceChildren(...shown.map((e) => h('li', { dataset: { severity: e.severity, source: e.source, vehicle: e.vehicle_id } },
       h('time', {}, fmtClock(e.time_unix_s)), ' ', h('span', { class: `severity severity-${e.severity}` }, e.severity), ' ',
       h('span', { class: 'event-vehicle' }, e.vehicle_id || 'gateway'), ' ', e.text)));
   }

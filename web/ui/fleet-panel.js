@@ -16,7 +16,7 @@ export function mountFleetPanel({ listEl, statusEl, fleet }) {
   function renderItem(v) {
     let item = items.get(v.id);
     if (!item) {
-      const button = h('button', { type: 'button', class: 'vehicle-button', dataset: { testid: `vehicle-${v.id}`, vehicleId: v.id }, onclick: () => fleet.select(v.id) });
+      const button = h('button', { type: 'button', class: 'vehicle-button', dataset: { testid: `vehicle-${v.id}`, vehicle: v.id }, onclick: () => fleet.select(v.id) });
       item = h('li', {}, button);
       item.button = button;
       items.set(v.id, item);
@@ -63,7 +63,7 @@ export function mountFleetPanel({ listEl, statusEl, fleet }) {
     if (!v) return;
     const now = Date.now() / 1000;
     heading.replaceChildren(h('span', { class: 'swatch', style: `background:${vehicleColor(v.id)}`, 'aria-hidden': 'true' }), ` ${v.id}`);
-    heading.dataset.vehicleId = v.id;
+    heading.dataset.vehicle = v.id;
     for (const [key, , value] of rows) cells.get(key).textContent = value(v, now);
     cells.get('mode').dataset.mode = v.mode ?? '';
     cells.get('mission-state').dataset.state = v.mission?.state ?? 'none';
