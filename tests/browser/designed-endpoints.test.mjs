@@ -108,7 +108,9 @@ test('the page uses the designed endpoints when the gateway offers them', async 
 
   await t.test('an earlier visit\'s map is drawn when its layer is on', async () => {
     await page.getByTestId('layer-visit').check();
-    assert.equal(await page.getByTestId('farm-layers-notes').textContent(), '');
+    // The fake answers every vehicle with the same visit: one buoy each.
+    await page.waitForFunction(() => document.querySelectorAll('path.farm-visit-buoy').length === 2);
+    assert.doesNotMatch(await page.getByTestId('farm-layers-notes').textContent(), /Earlier visits/);
   });
   assert.deepEqual(ui.errors, []);
   await ui.context.close();

@@ -167,7 +167,16 @@ export function offset(from, north_m, east_m) {
 
 /** The page's screen position of a {lat, lon} on its map (to click or drag there). */
 export async function screenPoint(page, p) {
-  const { x, y } = await page.evaluate(({ lat, lon }) => window.kelpie.map.latLngToContainerPoint([lat, lon]), p);
+  // Wait out a pan or zoom animation: the point must stay put between two looks.
+  let last = null;
+  let x;
+  let y;
+  for (let tries = 0; tries < 50; tries += 1) {
+    ({ x, y } = await page.evaluate(({ lat, lon }) => window.kelpie.map.latLngToContainerPoint([lat, lon]), p));
+    if (last && Math.abs(last.x - x) < 0.5 && Math.abs(last.y - y) < 0.5) break;
+    last = { x, y };
+    await new Promise((r) => setTimeout(r, 60));
+  }
   const box = await page.getByTestId('map').boundingBox();
   return { x: box.x + x, y: box.y + y };
 }

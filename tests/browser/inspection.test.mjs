@@ -56,9 +56,10 @@ test('an inspection described by its end buoys is flown through its phases to co
     await page.getByTestId('tab-inspection').click();
     await page.getByTestId('place-buoys-tool').click();
     const { a, b } = firstLineEnds();
-    for (const p of [a, b]) {
+    for (const [p, which] of [[a, 'a'], [b, 'b']]) {
       const s = await screenPoint(page, p);
       await page.mouse.click(s.x, s.y);
+      await page.getByTestId(`end-buoy-${which}`).waitFor({ timeout: 5000 });
     }
     await page.getByTestId('farm-lines').fill(String(FARM.lines));
     await page.getByTestId('farm-spacing_m').fill(String(FARM.spacing_m));

@@ -184,11 +184,18 @@ export function mountFarmEditor({ root, map, fleet, api, tools, onChange }) {
     previewLayer.clearLayers();
     const v = fleet.selected();
     const color = v ? vehicleColor(v.id) : '#1f5fa8';
-    L.geoJSON(body.path, {
-      style: (f) => ({ color, opacity: 0.9, ...(SEGMENT_STYLE[f.properties?.segment] ?? { weight: 2 }), className: `preview-path preview-${f.properties?.segment ?? 'path'}` }),
-      pointToLayer: (f, ll) => L.circleMarker(ll, { radius: 5, color, fillColor: '#ffd84d', fillOpacity: 1, className: 'preview-fix' })
-        .bindTooltip(f.properties?.name ?? f.properties?.segment ?? 'fix'),
-    }).addTo(previewLayer);
+    for (const f of body.path?.features ?? []) {
+      const segment = f.properties?.segment ?? 'path';
+      const g = f.geometry;
+      if (g?.type === 'LineString') {
+        L.polyline(g.coordinates.map(([lon, lat]) => [lat, lon]), {
+          color, opacity: 0.9, ...(SEGMENT_STYLE[segment] ?? { weight: 2 }), className: `preview-path preview-${segment}`,
+        }).bindTooltip(f.properties?.line !== undefined ? `line ${f.properties.line}, ${f.properties.side} side` : segment.replace(/_/g, ' ')).addTo(previewLayer);
+      } else if (g?.type === 'Point') {
+        L.circleMarker([g.coordinates[1], g.coordinates[0]], { radius: 5, color, fillColor: '#ffd84d', fillOpacity: 1, className: 'preview-fix' })
+          .bindTooltip(f.properties?.name ?? segment).addTo(previewLayer);
+      }
+    }
   }
 
   async function importFile(file) {

@@ -116,7 +116,7 @@ export function mountFarmLayers({ root, map, fleet, api }) {
     const record = res.ok ? [...res.body].reverse().find((r) => r.hash === hash) : null;
     e.prior = record?.plan?.inspection?.farm ?? null;
     drawPrior(v.id);
-    if (e.prior && isVisitShown()) refreshVisit(v.id);
+    if (isVisitShown()) refreshVisit(v.id);
   }
 
   const isVisitShown = () => api.offers('get', '/api/vehicles/{id}/farm/visits');
@@ -169,6 +169,7 @@ export function mountFarmLayers({ root, map, fleet, api }) {
       renderNotes();
       renderCounts();
       for (const v of fleet.vehicles()) {
+        if (isVisitShown()) refreshVisit(v.id);
         const res = await api.farm(v.id);
         if (res.ok && (res.body?.buoys?.length || res.body?.lines?.length)) drawMap(res.body);
       }

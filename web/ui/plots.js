@@ -1,7 +1,7 @@
 // Depth and heading of the selected vehicle against their set-points over the last minutes (uPlot).
 // Fed by the fleet stream; keeps a short history per vehicle so switching vehicles keeps the past.
 import uPlot from 'uplot';
-import { h } from '../dom.js';
+import { h, fmtClock } from '../dom.js';
 
 /** How much history the plots show, s. */
 export const WINDOW_S = 300;
@@ -32,7 +32,7 @@ export function mountPlots({ root, fleet }) {
     ...size(depthEl),
     legend: { show: false },
     cursor: { drag: { x: false, y: false } },
-    axes: [{ stroke: '#333', grid: { stroke: '#e3e3e3' } }, { stroke: '#333', label, grid: { stroke: '#e3e3e3' }, size: 50 }],
+    axes: [{ stroke: '#333', grid: { stroke: '#e3e3e3' }, values: (u, splits) => splits.map((t) => fmtClock(t)) }, { stroke: '#333', label, grid: { stroke: '#e3e3e3' }, size: 50 }],
   });
   const depthPlot = new uPlot({
     ...common('Depth (m)', 'm'),
