@@ -101,7 +101,7 @@ test('a waypoint deeper than the vehicle\'s limit shows the gateway\'s message a
   await ui.context.close();
 });
 
-test('plans go out as GeoJSON and come back, a QGroundControl plan is imported, the map measures', async () => {
+test('plans go out as GeoJSON and come back, a QGroundControl plan and a farm are imported, the map measures', async () => {
   const ui = await openPage(browser, gateway, { token: TOKEN });
   const { page } = ui;
   await addWaypoints(page, [offset(ORIGIN, 110, 240), offset(ORIGIN, 130, 240)]);
@@ -130,6 +130,11 @@ test('plans go out as GeoJSON and come back, a QGroundControl plan is imported, 
   assert.equal(await page.getByTestId('waypoint-1-hold').isChecked(), true);
   await page.getByTestId('undo-button').click();
   await page.waitForFunction(() => document.querySelectorAll('[data-testid="waypoint-list"] > li').length === 3);
+  // Delete removes the selected waypoint.
+  await page.getByTestId('waypoint-0-select').click();
+  await page.keyboard.press('Delete');
+  await page.waitForFunction(() => document.querySelectorAll('[data-testid="waypoint-list"] > li').length === 2);
+
 
   await page.getByTestId('measure-tool').click();
   // Clear of the vehicles (which start 100 m north, 250 m east of the origin) and the plan.
@@ -142,6 +147,25 @@ test('plans go out as GeoJSON and come back, a QGroundControl plan is imported, 
   assert.ok(Math.abs(Number(m.distanceM) - 40) < 1, `measured ${m.distanceM} m`);
   assert.ok(Math.abs(Number(m.bearingDeg) - 90) < 1, `bearing ${m.bearingDeg}`);
   assert.match(await page.getByTestId('cursor-readout').textContent(), /° N, .*° E/);
+  // A farm as GeoJSON lines and buoys becomes the inspection's prior.
+  const farm = { type: 'FeatureCollection', features: [] };
+  for (const [k, east] of [[0, 240], [1, 250]]) {
+    const s = offset(ORIGIN, 110, east);
+    const e = offset(ORIGIN, 140, east);
+    farm.features.push({ type: 'Feature', geometry: { type: 'LineString', coordinates: [[s.lon, s.lat], [e.lon, e.lat]] }, properties: { line: k } });
+    for (const n of [110, 125, 140]) {
+      const b = offset(ORIGIN, n, east);
+      farm.features.push({ type: 'Feature', geometry: { type: 'Point', coordinates: [b.lon, b.lat] }, properties: {} });
+    }
+  }
+  await page.getByTestId('tab-inspection').click();
+  await page.getByTestId('farm-file-input').setInputFiles({ name: 'farm.geojson', mimeType: 'application/geo+json', buffer: Buffer.from(JSON.stringify(farm)) });
+  await waitText(page, 'farm-file-note', /Imported 2 lines/);
+  const summary = await page.getByTestId('farm-summary').evaluate((el) => ({ ...el.dataset }));
+  assert.ok(Math.abs(Number(summary.lineLengthM) - 30) < 0.5, `length ${summary.lineLengthM}`);
+  assert.ok(Math.abs(Number(summary.headingDeg)) < 0.5 || Math.abs(Number(summary.headingDeg) - 360) < 0.5, `heading ${summary.headingDeg}`);
+  assert.ok(Math.abs(Number(await page.getByTestId('farm-spacing_m').inputValue()) - 10) < 0.1);
+  assert.equal(await page.locator('path.prior-buoy').count(), 6);
   await ui.shot('access-files-and-measure');
   assert.deepEqual(ui.errors, []);
   await ui.context.close();
