@@ -57,7 +57,7 @@ export function createApi({ session }) {
     previewPlan: (plan, vehicleId) => request('POST', `/api/plans/preview${vehicleId ? `?vehicle=${encodeURIComponent(vehicleId)}` : ''}`, canonicalPlanJson(plan)),
     tiles: () => request('GET', '/api/tiles'),
     farmVisits: (id) => request('GET', `${vehicle(id)}/farm/visits`),
-    limits: (id) => request('GET', `${vehicle(id)}/limits`),
+    detections: (id) => request('GET', `${vehicle(id)}/detections`),
     sonarUrl(id) {
       const proto = window.location.protocol === 'https:' ? 'wss' : 'ws';
       return `${proto}://${window.location.host}${vehicle(id)}/sonar`;

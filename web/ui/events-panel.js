@@ -34,15 +34,22 @@ export function mountEvents({ root, fleet, api }) {
       h('span', { class: 'event-vehicle' }, e.vehicle_id || 'gateway'), ' ', e.text)));
   }
 
-  async function poll() {
-    const res = await api.events(afterId);
-    if (res.ok && Array.isArray(res.body) && res.body.length) {
-      for (const entry of res.body) add(fromAudit(entry));
-      afterId = res.body[res.body.length - 1].id;
-      render();
-    }
+  function addAudit(entries) {
+    const fresh = entries.filter((entry) => entry.id > afterId);
+    if (!fresh.length) return;
+    for (const entry of fresh) add(fromAudit(entry));
+    afterId = fresh[fresh.length - 1].id;
+    render();
   }
 
+  async function poll() {
+    const res = await api.events(afterId);
+    if (res.ok && Array.isArray(res.body)) addAudit(res.body);
+  }
+
+  // A gateway that streams its audit trail ({type: "audit", entry}) spares the polling its wait.
+  // An entry that does not follow the last one seen means some were missed: fetch them.
+  fleet.on('audit', (msg) => (msg.entry?.id === afterId + 1 ? addAudit([msg.entry]) : poll()));
   fleet.on('event', ({ event, seq }) => {
     add(fromVehicle(event, seq));
     render();

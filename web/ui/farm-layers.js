@@ -170,6 +170,10 @@ export function mountFarmLayers({ root, map, fleet, api }) {
       renderCounts();
       for (const v of fleet.vehicles()) {
         if (isVisitShown()) refreshVisit(v.id);
+        if (api.offers('get', '/api/vehicles/{id}/detections')) {
+          const res = await api.detections(v.id);
+          if (res.ok && Array.isArray(res.body)) addDetections({ vehicle_id: v.id, detections: res.body });
+        }
         const res = await api.farm(v.id);
         if (res.ok && (res.body?.buoys?.length || res.body?.lines?.length)) drawMap(res.body);
       }

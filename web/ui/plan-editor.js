@@ -32,6 +32,13 @@ export function mountPlanEditor({ root, map, fleet, tools, onChange }) {
   const addButton = h('button', { type: 'button', class: 'tool', dataset: { testid: 'add-waypoints-tool' }, 'aria-pressed': 'false' }, 'Add waypoints');
   const undoButton = h('button', { type: 'button', dataset: { testid: 'undo-button' }, title: 'Undo (Ctrl+Z)', onclick: () => doUndo() }, 'Undo');
   const redoButton = h('button', { type: 'button', dataset: { testid: 'redo-button' }, title: 'Redo (Ctrl+Y)', onclick: () => doRedo() }, 'Redo');
+  const centreButton = h('button', {
+    type: 'button', dataset: { testid: 'add-at-centre-button' }, title: 'Add a waypoint where the map is centred (pan with the arrow keys)',
+    onclick: () => {
+      const c = map.getCenter();
+      change(appendWaypoint(plan(), c.lat, c.lng), plan().waypoints.length);
+    },
+  }, 'Add at map centre');
   const clearButton = h('button', { type: 'button', dataset: { testid: 'new-plan-button' }, onclick: () => change(emptyPlan()) }, 'New plan');
   const nameInput = h('input', { id: 'plan-name', type: 'text', maxlength: 64, dataset: { testid: 'plan-name' } });
   nameInput.addEventListener('change', () => change({ ...plan(), plan_id: nameInput.value.trim() }));
@@ -44,7 +51,7 @@ export function mountPlanEditor({ root, map, fleet, tools, onChange }) {
   const stats = h('dl', { class: 'plan-stats', dataset: { testid: 'plan-stats' } });
   const problems = h('ul', { class: 'problems', dataset: { testid: 'plan-problems' }, 'aria-live': 'polite' });
   root.append(
-    h('div', { class: 'button-row' }, addButton, undoButton, redoButton, clearButton),
+    h('div', { class: 'button-row' }, addButton, centreButton, undoButton, redoButton, clearButton),
     h('div', { class: 'field-row' }, h('label', { for: 'plan-name' }, 'Plan name'), nameInput),
     empty, list, stats, problems,
     h('div', { class: 'button-row files' }, saveButton, h('label', { for: 'plan-file', class: 'file-label' }, 'Load GeoJSON or QGC .plan'), fileInput),
