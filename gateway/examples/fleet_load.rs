@@ -90,9 +90,15 @@ async fn main() -> anyhow::Result<()> {
         .map(|dir| dir.join("gateway"))
         .ok_or_else(|| anyhow!("cannot locate the gateway binary"))?;
     let http_port = free_port()?;
-    let zenoh = format!("tcp/127.0.0.1:{}", free_port()?);
+    let zenoh = format!("tls/127.0.0.1:{}", free_port()?);
     let data = std::env::temp_dir().join(format!("kelpie-load-{}", std::process::id()));
     std::fs::create_dir_all(&data)?;
+    // Every load vehicle is admitted to the fleet, with its own certificate, before the router
+    // starts (it reads the fleet at start).
+    gateway::pki::ensure(&data, "shore", &[])?;
+    for index in 0..args.vehicles {
+        gateway::pki::issue_vehicle(&data, &format!("load-{index}"), None)?;
+    }
     let mut gateway = Command::new(&gateway_bin)
         .args([
             "--http",
@@ -106,14 +112,20 @@ async fn main() -> anyhow::Result<()> {
         .spawn()
         .with_context(|| format!("starting {}", gateway_bin.display()))?;
     let pid = gateway.id();
-    let result = run(&args, http_port, &zenoh, pid).await;
+    let result = run(&args, http_port, &zenoh, pid, &data).await;
     let _ = gateway.kill();
     let _ = gateway.wait();
     let _ = std::fs::remove_dir_all(&data);
     result
 }
 
-async fn run(args: &Args, http_port: u16, zenoh: &str, pid: u32) -> anyhow::Result<()> {
+async fn run(
+    args: &Args,
+    http_port: u16,
+    zenoh: &str,
+    pid: u32,
+    data: &std::path::Path,
+) -> anyhow::Result<()> {
     // Wait for the HTTP server.
     let deadline = Instant::now() + Duration::from_secs(20);
     while std::net::TcpStream::connect(("127.0.0.1", http_port)).is_err() {
@@ -155,7 +167,9 @@ async fn run(args: &Args, http_port: u16, zenoh: &str, pid: u32) -> anyhow::Resu
     let period = Duration::from_secs_f64(1.0 / args.rate_hz);
     for index in 0..args.vehicles {
         let id = format!("load-{index}");
-        let session = vehicle_agent::link::open_client(zenoh).await?;
+        let bundle = data.join(gateway::pki::PKI_DIR).join("issued").join(&id);
+        let creds = vehicle_agent::link::Credentials::from_dir(&bundle)?;
+        let session = vehicle_agent::link::open_client(zenoh, &creds).await?;
         tasks.push(tokio::spawn(async move {
             let Ok(alive) = vehicle_key(&id, Topic::Alive) else {
                 return;

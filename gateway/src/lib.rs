@@ -12,6 +12,7 @@ pub mod auth;
 pub mod fleet;
 pub mod http;
 pub mod neptus;
+pub mod pki;
 pub mod router;
 pub mod simulated;
 pub mod store;
@@ -32,15 +33,24 @@ fn parse_sim_time_scale(text: &str) -> Result<TimeScale, TimeScaleError> {
 
 /// Command-line arguments of `gateway`.
 #[derive(Debug, Clone, clap::Parser)]
-#[command(name = "gateway", version, about = "Kelpie's shore station")]
+#[command(
+    name = "gateway",
+    version,
+    about = "Kelpie's shore station",
+    args_conflicts_with_subcommands = true
+)]
 pub struct Args {
+    /// Manage the fleet's certificates instead of running the station.
+    #[command(subcommand)]
+    pub command: Option<Subcommand>,
     /// Address of the HTTP server (API, WebSocket and the browser map).
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub http: SocketAddr,
-    /// Zenoh endpoint the router listens on; vehicles connect here.
-    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+    /// Zenoh endpoint the router listens on (TLS); vehicles connect here with their fleet
+    /// certificates.
+    #[arg(long, default_value = "tls/127.0.0.1:7447")]
     pub zenoh_listen: String,
-    /// Zenoh endpoints of other routers (another gateway) to connect to.
+    /// Zenoh endpoints (TLS) of other routers (another gateway) to connect to.
     #[arg(long)]
     pub zenoh_connect: Vec<String>,
     /// Directory for the gateway's state (token, database).
@@ -70,14 +80,154 @@ pub struct Args {
     pub neptus: neptus::NeptusArgs,
 }
 
+/// `gateway credentials ...`: the fleet's certificates (docs/security.md).
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum Subcommand {
+    /// Issue, list and revoke the fleet's certificates.
+    #[command(subcommand)]
+    Credentials(CredentialsCommand),
+}
+
+/// What `gateway credentials` does; each works on the data directory of the gateway that holds
+/// the fleet's CA, and a running gateway takes the change at its next start.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum CredentialsCommand {
+    /// Create the fleet's CA and this gateway's certificate, as a first start does (nothing
+    /// changes when they exist).
+    Init {
+        /// This gateway's name (`--name` of the gateway).
+        #[arg(long, default_value = "shore")]
+        name: String,
+        #[arg(long, default_value = "data")]
+        data_dir: PathBuf,
+        /// Host names or addresses vehicles reach this gateway's router at, besides
+        /// localhost and 127.0.0.1.
+        #[arg(long)]
+        host: Vec<String>,
+    },
+    /// Admit vehicle ID and write its bundle (ca.pem, vehicle.pem, vehicle.key) for
+    /// `vehicle-agent run --credentials DIR`.
+    Vehicle {
+        id: String,
+        #[arg(long, default_value = "data")]
+        data_dir: PathBuf,
+        /// Where to write the bundle (default DATA_DIR/pki/issued/ID).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Admit another gateway NAME and write its pki/ directory (no CA key) into OUT.
+    Gateway {
+        name: String,
+        #[arg(long, default_value = "data")]
+        data_dir: PathBuf,
+        /// Host names or addresses the new gateway's router is reached at.
+        #[arg(long)]
+        host: Vec<String>,
+        /// Its pki/ directory, e.g. OTHER_DATA_DIR/pki.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print the vehicles and gateways the router admits.
+    List {
+        #[arg(long, default_value = "data")]
+        data_dir: PathBuf,
+    },
+    /// Take vehicle ID out of the fleet: from the gateway's next start its certificate is
+    /// still valid TLS but may do nothing.
+    Revoke {
+        id: String,
+        #[arg(long, default_value = "data")]
+        data_dir: PathBuf,
+    },
+}
+
+/// Carry out `gateway credentials ...`, printing what it wrote.
+pub fn credentials(command: &CredentialsCommand) -> anyhow::Result<()> {
+    match command {
+        CredentialsCommand::Init {
+            name,
+            data_dir,
+            host,
+        } => {
+            let pki = pki::ensure(data_dir, name, host)?;
+            println!(
+                "gateway {name}: fleet CA {} and certificate {}",
+                pki.ca_cert.display(),
+                pki.cert.display()
+            );
+        }
+        CredentialsCommand::Vehicle { id, data_dir, out } => {
+            let files = pki::issue_vehicle(data_dir, id, out.as_deref())?;
+            println!(
+                "vehicle {id} admitted; its credentials are in {} (restart the gateway to admit it)",
+                files.dir.display()
+            );
+        }
+        CredentialsCommand::Gateway {
+            name,
+            data_dir,
+            host,
+            out,
+        } => {
+            pki::issue_gateway(data_dir, name, host, out)?;
+            println!(
+                "gateway {name} admitted; its pki directory is {}",
+                out.display()
+            );
+        }
+        CredentialsCommand::List { data_dir } => {
+            let fleet = pki::FleetList::load(&data_dir.join(pki::PKI_DIR))?;
+            for g in &fleet.gateways {
+                println!("gateway {g}");
+            }
+            for v in &fleet.vehicles {
+                println!("vehicle {v}");
+            }
+        }
+        CredentialsCommand::Revoke { id, data_dir } => {
+            let dir = data_dir.join(pki::PKI_DIR);
+            let mut fleet = pki::FleetList::load(&dir)?;
+            if !fleet.vehicles.remove(id) {
+                anyhow::bail!("vehicle {id} is not in the fleet of {}", dir.display());
+            }
+            fleet.save(&dir)?;
+            println!("vehicle {id} revoked (from the gateway's next start)");
+        }
+    }
+    Ok(())
+}
+
+/// The host part of a `tls/HOST:PORT` endpoint, for the gateway's certificate.
+fn endpoint_host(endpoint: &str) -> Option<String> {
+    let address = endpoint.split_once('/')?.1;
+    let (host, _port) = address.rsplit_once(':')?;
+    Some(host.trim_start_matches('[').trim_end_matches(']').to_string())
+}
+
 /// Run the gateway until Ctrl-C.
 pub async fn run(args: Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.data_dir)
         .with_context(|| format!("creating the data directory {}", args.data_dir.display()))?;
     let token = auth::load_or_create_token(args.token.clone(), &args.data_dir)?;
+    router::require_tls("--zenoh-listen", &args.zenoh_listen)?;
+    let hosts: Vec<String> = endpoint_host(&args.zenoh_listen).into_iter().collect();
+    let gateway_pki = pki::ensure(&args.data_dir, &args.name, &hosts)
+        .with_context(|| format!("the fleet's certificates in {}", args.data_dir.display()))?;
+    let mut fleet_list = gateway_pki.fleet.clone();
+    let sim_credentials = simulated::issue_credentials(&gateway_pki, args.sim)?;
+    for index in 1..=args.sim {
+        fleet_list.vehicles.insert(simulated::vehicle_id(index));
+    }
+    let tls = router::RouterTls {
+        ca_cert: gateway_pki.ca_cert.clone(),
+        cert: gateway_pki.cert.clone(),
+        key: gateway_pki.key.clone(),
+    };
     let session = zenoh::open(router::router_config(
         &args.zenoh_listen,
         &args.zenoh_connect,
+        &tls,
+        &fleet_list,
     )?)
     .await
     .map_err(|e| anyhow!("starting the Zenoh router on {}: {e}", args.zenoh_listen))?;
@@ -94,8 +244,13 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         scenario: args.sim_scenario.clone(),
         time_scale: args.sim_time_scale,
     };
-    let vehicles =
-        simulated::start(args.sim, &args.zenoh_listen, &sim_options, stop_rx.clone()).await?;
+    let vehicles = simulated::start(
+        &sim_credentials,
+        &args.zenoh_listen,
+        &sim_options,
+        stop_rx.clone(),
+    )
+    .await?;
     let neptus = if args.neptus.no_neptus {
         None
     } else {

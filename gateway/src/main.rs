@@ -5,6 +5,9 @@ use clap::Parser;
 
 fn main() -> anyhow::Result<()> {
     let args = gateway::Args::parse();
+    if let Some(gateway::Subcommand::Credentials(command)) = &args.command {
+        return gateway::credentials(command);
+    }
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

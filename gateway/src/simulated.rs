@@ -1,11 +1,14 @@
 //! `--sim N`: simulated vehicles started beside the gateway, each with its own Zenoh session to
-//! the router, exactly as separate `vehicle-agent run` processes would connect. Each is the full
-//! stack (`SimulatedVehicle`) of the chosen scenario, started 10 m east of the one before.
+//! the router and its own fleet certificate, exactly as separate `vehicle-agent run` processes
+//! would connect. Each is the full stack (`SimulatedVehicle`) of the chosen scenario, started
+//! 10 m east of the one before.
 
 use anyhow::{anyhow, Context};
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
-use vehicle_agent::link::TimeScale;
+use vehicle_agent::link::{Credentials, TimeScale};
+
+use crate::pki::{issue_sim_vehicle, GatewayPki};
 use vehicle_agent::simulated::Scenario;
 
 /// Distance between the start points of consecutive simulated vehicles, m (east), so that they
@@ -34,20 +37,36 @@ pub fn scenario_for(base: &Scenario, index: usize) -> Scenario {
     scenario
 }
 
-/// Start `count` simulated vehicles named `sim-1` .. `sim-N` connected to `endpoint`, vehicle
-/// `k` with hardware seed `k`. Fails before connecting anything when the scenario is unknown.
+/// Certificates for `count` simulated vehicles `sim-1` .. `sim-N`, issued by the gateway's CA.
+pub fn issue_credentials(pki: &GatewayPki, count: usize) -> anyhow::Result<Vec<Credentials>> {
+    (1..=count)
+        .map(|index| {
+            let files = issue_sim_vehicle(pki, &vehicle_id(index))?;
+            Ok(Credentials {
+                ca_cert: files.ca_cert,
+                cert: files.cert,
+                key: files.key,
+            })
+        })
+        .collect()
+}
+
+/// Start one simulated vehicle for each of `credentials` (`sim-1` .. `sim-N` in order) connected
+/// to `endpoint`, vehicle `k` with hardware seed `k`. Fails before connecting anything when the
+/// scenario is unknown.
 pub async fn start(
-    count: usize,
+    credentials: &[Credentials],
     endpoint: &str,
     options: &SimOptions,
     stop: watch::Receiver<bool>,
 ) -> anyhow::Result<Vec<JoinHandle<()>>> {
     let base = Scenario::load(&options.scenario)
         .map_err(|e| anyhow!("--sim-scenario {}: {e}", options.scenario))?;
-    let mut handles = Vec::with_capacity(count);
-    for index in 1..=count {
+    let mut handles = Vec::with_capacity(credentials.len());
+    for (k, creds) in credentials.iter().enumerate() {
+        let index = k + 1;
         let id = vehicle_id(index);
-        let session = vehicle_agent::link::open_client(endpoint)
+        let session = vehicle_agent::link::open_client(endpoint, creds)
             .await
             .with_context(|| format!("vehicle {id}"))?;
         let scenario = scenario_for(&base, index);
@@ -123,7 +142,12 @@ mod tests {
             scenario: "atlantis".into(),
             time_scale: TimeScale::REAL_TIME,
         };
-        let err = start(1, "tcp/127.0.0.1:9", &options, rx)
+        let creds = Credentials {
+            ca_cert: "ca.pem".into(),
+            cert: "vehicle.pem".into(),
+            key: "vehicle.key".into(),
+        };
+        let err = start(&[creds], "tls/127.0.0.1:9", &options, rx)
             .await
             .expect_err("unknown scenario");
         assert!(err.to_string().contains("--sim-scenario atlantis"), "{err}");

@@ -35,7 +35,7 @@ export async function startGateway(extraArgs = []) {
   const httpPort = await freePort();
   const zenohPort = await freePort();
   const dataDir = mkdtempSync(join(tmpdir(), 'kelpie-browser-'));
-  const args = ['--http', `127.0.0.1:${httpPort}`, '--zenoh-listen', `tcp/127.0.0.1:${zenohPort}`,
+  const args = ['--http', `127.0.0.1:${httpPort}`, '--zenoh-listen', `tls/127.0.0.1:${zenohPort}`,
     '--data-dir', dataDir, '--token', TOKEN, ...extraArgs];
   const child = spawn(join(binDir(), 'gateway'), args, { stdio: ['ignore', 'inherit', 'inherit'], env: { ...process.env, RUST_LOG: 'warn' } });
   const url = `http://127.0.0.1:${httpPort}/`;

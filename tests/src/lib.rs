@@ -198,6 +198,36 @@ impl Drop for TempDir {
     }
 }
 
+/// Run `gateway credentials ARGS...` to completion; fails the test with its output otherwise.
+pub fn gateway_credentials(args: &[&str]) {
+    let out = Command::new(binary("gateway"))
+        .arg("credentials")
+        .args(args)
+        .output()
+        .expect("running gateway credentials");
+    assert!(
+        out.status.success(),
+        "gateway credentials {args:?}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The credentials bundle `gateway credentials vehicle ID` writes for vehicle `id` in `data_dir`.
+pub fn vehicle_credentials(data_dir: &std::path::Path, id: &str) -> PathBuf {
+    data_dir.join("pki").join("issued").join(id)
+}
+
+/// Admit vehicle `id` to the fleet of the gateway whose data directory is `data_dir` (which
+/// holds the fleet's CA: `gateway credentials init` or a first start made it) and return its
+/// credentials bundle. The gateway's router admits it
+/// from its next start on.
+pub fn admit_vehicle(data_dir: &std::path::Path, id: &str) -> PathBuf {
+    let dir = data_dir.display().to_string();
+    gateway_credentials(&["vehicle", id, "--data-dir", &dir]);
+    vehicle_credentials(data_dir, id)
+}
+
 /// Ports and paths of one gateway under test.
 #[derive(Debug, Clone)]
 pub struct GatewayPorts {
@@ -207,6 +237,9 @@ pub struct GatewayPorts {
     pub token: String,
     pub name: String,
     pub connect: Vec<String>,
+    /// Vehicles admitted to the fleet when the gateway starts (the router reads its fleet at
+    /// start; `start_vehicle` needs the vehicle here).
+    pub vehicles: Vec<String>,
 }
 
 impl GatewayPorts {
@@ -214,16 +247,50 @@ impl GatewayPorts {
     pub fn new(data_dir: &std::path::Path, name: &str) -> Self {
         Self {
             http_port: free_port(),
-            zenoh_endpoint: format!("tcp/127.0.0.1:{}", free_port()),
+            zenoh_endpoint: format!("tls/127.0.0.1:{}", free_port()),
             data_dir: data_dir.to_path_buf(),
             token: "test-token".into(),
             name: name.into(),
             connect: vec![],
+            vehicles: vec![],
         }
+    }
+
+    /// These ports with `ids` admitted at start.
+    pub fn with_vehicles(mut self, ids: &[&str]) -> Self {
+        self.vehicles.extend(ids.iter().map(|s| s.to_string()));
+        self
+    }
+
+    /// Set `other` up as a second gateway of this one's fleet (its certificate from this one's
+    /// CA, both admitting each other) connecting to this one; call before starting either.
+    pub fn join(&self, other: &mut GatewayPorts) {
+        self.ensure_pki();
+        let out = other.data_dir.join("pki").display().to_string();
+        let dir = self.data_dir.display().to_string();
+        gateway_credentials(&["gateway", &other.name, "--data-dir", &dir, "--out", &out]);
+        other.connect = vec![self.zenoh_endpoint.clone()];
+    }
+
+    /// Create this gateway's CA and its own certificate if there are none yet (what its first
+    /// start would do).
+    pub fn ensure_pki(&self) {
+        let dir = self.data_dir.display().to_string();
+        gateway_credentials(&["init", "--name", &self.name, "--data-dir", &dir]);
+    }
+
+    /// Admit vehicle `id` now (the router admits it from the gateway's next start).
+    pub fn admit(&self, id: &str) -> PathBuf {
+        self.ensure_pki();
+        admit_vehicle(&self.data_dir, id)
     }
 
     /// Start the gateway and wait until its HTTP API answers.
     pub fn start(&self, extra: &[&str]) -> ChildGuard {
+        self.ensure_pki();
+        for id in &self.vehicles {
+            admit_vehicle(&self.data_dir, id);
+        }
         let mut args = vec![
             "--http".to_string(),
             format!("127.0.0.1:{}", self.http_port),
@@ -256,10 +323,15 @@ impl GatewayPorts {
 
     /// Start `vehicle-agent run --id id` with `extra` arguments (e.g. `--time-scale 10`).
     pub fn start_vehicle_with(&self, id: &str, seed: u64, extra: &[&str]) -> ChildGuard {
+        let credentials = vehicle_credentials(&self.data_dir, id);
+        assert!(
+            credentials.exists(),
+            "vehicle {id} is not admitted: add it to GatewayPorts::vehicles before start()"
+        );
         ChildGuard::spawn(
             id,
             binary("vehicle-agent"),
-            &run_args(id, &self.zenoh_endpoint, seed, extra),
+            &run_args(id, &self.zenoh_endpoint, &credentials, seed, extra),
         )
     }
 
@@ -300,14 +372,23 @@ impl GatewayPorts {
     }
 }
 
-/// Arguments of `vehicle-agent run` for vehicle `id` connecting to `endpoint`.
-pub fn run_args(id: &str, endpoint: &str, seed: u64, extra: &[&str]) -> Vec<String> {
+/// Arguments of `vehicle-agent run` for vehicle `id` connecting to `endpoint` with the
+/// credentials bundle `credentials`.
+pub fn run_args(
+    id: &str,
+    endpoint: &str,
+    credentials: &std::path::Path,
+    seed: u64,
+    extra: &[&str],
+) -> Vec<String> {
     let mut args = vec![
         "run".to_string(),
         "--id".into(),
         id.into(),
         "--connect".into(),
         endpoint.into(),
+        "--credentials".into(),
+        credentials.display().to_string(),
         "--seed".into(),
         seed.to_string(),
     ];

@@ -3,50 +3,30 @@
 use std::time::Duration;
 
 use kelpie_tests::{
-    binary, distance_m, free_port, http, run_args, wait_for, waypoint_plan, ChildGuard,
+    binary, distance_m, http, run_args, vehicle_credentials, wait_for, waypoint_plan, ChildGuard,
+    GatewayPorts, TempDir,
 };
 use serde_json::Value;
 
 struct Fleet {
     http_port: u16,
-    zenoh_endpoint: String,
+    ports: GatewayPorts,
     _gateway: ChildGuard,
     _data: TempDir,
 }
 
-struct TempDir(std::path::PathBuf);
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+/// The vehicles these tests run, admitted to the fleet before the gateway starts.
+const VEHICLES: [&str; 4] = ["alpha", "bravo", "charlie", "echo"];
 
 fn start_gateway() -> Fleet {
-    let http_port = free_port();
-    let zenoh_endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let data =
-        std::env::temp_dir().join(format!("kelpie-fleet-{}-{http_port}", std::process::id()));
-    let args = [
-        "--http".to_string(),
-        format!("127.0.0.1:{http_port}"),
-        "--zenoh-listen".into(),
-        zenoh_endpoint.clone(),
-        "--data-dir".into(),
-        data.display().to_string(),
-        "--token".into(),
-        "test-token".into(),
-    ];
-    let gateway = ChildGuard::spawn("gateway", binary("gateway"), &args);
-    let up = wait_for(Duration::from_secs(20), || {
-        http(http_port, "GET", "/api/vehicles", None, None).ok()
-    });
-    assert!(up.is_some(), "the gateway's HTTP API did not come up");
+    let data = TempDir::new("fleet");
+    let ports = GatewayPorts::new(&data.0, "shore").with_vehicles(&VEHICLES);
+    let gateway = ports.start(&[]);
     Fleet {
-        http_port,
-        zenoh_endpoint,
+        http_port: ports.http_port,
+        ports,
         _gateway: gateway,
-        _data: TempDir(data),
+        _data: data,
     }
 }
 
@@ -55,13 +35,9 @@ fn start_gateway() -> Fleet {
 const TIME_SCALE: &str = "10";
 
 fn start_vehicle(fleet: &Fleet, id: &str, seed: u64) -> ChildGuard {
-    let args = run_args(
-        id,
-        &fleet.zenoh_endpoint,
-        seed,
-        &["--time-scale", TIME_SCALE],
-    );
-    ChildGuard::spawn(id, binary("vehicle-agent"), &args)
+    fleet
+        .ports
+        .start_vehicle_with(id, seed, &["--time-scale", TIME_SCALE])
 }
 
 /// Upload a short waypoint plan to `id` and start it.
@@ -266,7 +242,8 @@ fn run_refuses_a_bad_time_scale_naming_the_flag_before_connecting() {
         let out = std::process::Command::new(binary("vehicle-agent"))
             .args(run_args(
                 "delta",
-                "tcp/127.0.0.1:9",
+                "tls/127.0.0.1:9",
+                std::path::Path::new("/nonexistent"),
                 1,
                 &["--time-scale", bad],
             ))
@@ -281,7 +258,14 @@ fn run_refuses_a_bad_time_scale_naming_the_flag_before_connecting() {
 #[test]
 fn a_kinematic_vehicle_starts_at_once_on_its_demonstration_square() {
     let fleet = start_gateway();
-    let args = run_args("echo", &fleet.zenoh_endpoint, 4, &["--kinematic"]);
+    let credentials = vehicle_credentials(&fleet.ports.data_dir, "echo");
+    let args = run_args(
+        "echo",
+        &fleet.ports.zenoh_endpoint,
+        &credentials,
+        4,
+        &["--kinematic"],
+    );
     let _vehicle = ChildGuard::spawn("echo", binary("vehicle-agent"), &args);
     let running = wait_for(Duration::from_secs(10), || {
         let v = vehicle(fleet.http_port, "echo")?;

@@ -25,7 +25,7 @@ fn mode_becomes(gw: &GatewayPorts, id: &str, mode: &str, limit: Duration) -> boo
 #[test]
 fn plan_commands_and_audit_trail_survive_a_gateway_kill() {
     let data = TempDir::new("gateway-missions");
-    let gw = GatewayPorts::new(&data.0, "shore-a");
+    let gw = GatewayPorts::new(&data.0, "shore-a").with_vehicles(&["v1", "v2"]);
     let mut gateway = gw.start(&[]);
     let _v1 = gw.start_vehicle("v1", 1);
     let _v2 = gw.start_vehicle("v2", 2);
@@ -179,9 +179,10 @@ fn plan_commands_and_audit_trail_survive_a_gateway_kill() {
 fn a_second_gateway_sees_the_fleet_and_commands_it_under_its_own_name() {
     let data_a = TempDir::new("gateway-a");
     let data_b = TempDir::new("gateway-b");
-    let a = GatewayPorts::new(&data_a.0, "shore-a");
+    let a = GatewayPorts::new(&data_a.0, "shore-a").with_vehicles(&["v3"]);
     let mut b = GatewayPorts::new(&data_b.0, "shore-b");
-    b.connect = vec![a.zenoh_endpoint.clone()];
+    // B's certificate from A's CA; each admits the other.
+    a.join(&mut b);
     let _ga = a.start(&[]);
     let _gb = b.start(&[]);
     let _v = a.start_vehicle("v3", 3);

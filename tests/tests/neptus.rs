@@ -50,7 +50,7 @@ fn start_gateway(sim: usize, announce: Option<u16>, data: &Path) -> Gateway {
         "--http".to_string(),
         format!("127.0.0.1:{http_port}"),
         "--zenoh-listen".into(),
-        format!("tcp/127.0.0.1:{}", free_port()),
+        format!("tls/127.0.0.1:{}", free_port()),
         "--data-dir".into(),
         data.display().to_string(),
         "--token".into(),

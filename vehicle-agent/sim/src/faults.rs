@@ -1,5 +1,5 @@
 //! Fault injection: which of a scenario's faults are in force at a time, and what that means for
-//! the sensors, the thruster, the link and the farm.
+//! the sensors, the thruster, the link, the vehicle's freedom to move and the farm.
 //!
 //! Pure functions of the fault list and the time; it never changes anything itself.
 
@@ -37,6 +37,8 @@ pub struct FaultState {
     /// Fraction of the thrust the propellers still deliver.
     pub thrust_factor: f64,
     pub comms_loss: bool,
+    /// The vehicle is held in place horizontally.
+    pub entangled: bool,
     /// For each fault of the scenario: whether it changes the farm and is in force now.
     pub farm_faults: Vec<bool>,
 }
@@ -50,6 +52,7 @@ impl FaultState {
             leak: false,
             thrust_factor: 1.0,
             comms_loss: false,
+            entangled: false,
             farm_faults: vec![false; faults.len()],
         };
         for (i, f) in faults.iter().enumerate() {
@@ -62,6 +65,7 @@ impl FaultState {
                 FaultKind::Stuck(k) => s.stuck[sensor_index(k)] = true,
                 FaultKind::ThrusterDegraded => s.thrust_factor *= 1.0 - f.severity.clamp(0.0, 1.0),
                 FaultKind::CommsLoss => s.comms_loss = true,
+                FaultKind::Entangled => s.entangled = true,
                 FaultKind::BuoyMissing | FaultKind::BuoyDrifted | FaultKind::RopeBroken => {
                     s.farm_faults[i] = true
                 }

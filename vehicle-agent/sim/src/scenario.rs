@@ -204,6 +204,9 @@ pub enum FaultKind {
     BuoyDrifted,
     /// A rope parts at `at_fraction`; its loose ends sink.
     RopeBroken,
+    /// The vehicle is caught (a rope round its propeller guard): held where it is
+    /// horizontally, free to float up.
+    Entangled,
 }
 
 /// Sensor names as they appear in fault kinds (`dvl_dropout`, `depth_stuck`, ...).
@@ -237,6 +240,7 @@ impl TryFrom<String> for FaultKind {
             "buoy_missing" => Some(FaultKind::BuoyMissing),
             "buoy_drifted" => Some(FaultKind::BuoyDrifted),
             "rope_broken" => Some(FaultKind::RopeBroken),
+            "entangled" => Some(FaultKind::Entangled),
             other => {
                 let find = |suffix: &str| {
                     other
@@ -252,7 +256,7 @@ impl TryFrom<String> for FaultKind {
         kind.ok_or_else(|| {
             format!(
                 "unknown fault kind {text:?}; expected leak, thruster_degraded, comms_loss, buoy_missing, \
-                 buoy_drifted, rope_broken or <sensor>_dropout / <sensor>_stuck with sensor one of \
+                 buoy_drifted, rope_broken, entangled or <sensor>_dropout / <sensor>_stuck with sensor one of \
                  imu, compass, dvl, depth, altimeter, gps, leak, battery, sonar"
             )
         })
@@ -276,6 +280,7 @@ impl fmt::Display for FaultKind {
             FaultKind::BuoyMissing => write!(f, "buoy_missing"),
             FaultKind::BuoyDrifted => write!(f, "buoy_drifted"),
             FaultKind::RopeBroken => write!(f, "rope_broken"),
+            FaultKind::Entangled => write!(f, "entangled"),
         }
     }
 }
@@ -825,6 +830,7 @@ some_future_key = "ignored"
             "rope_broken",
             "comms_loss",
             "sonar_stuck",
+            "entangled",
         ] {
             let kind = FaultKind::try_from(text.to_string()).unwrap();
             assert_eq!(kind.to_string(), text);

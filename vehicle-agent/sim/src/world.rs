@@ -53,6 +53,8 @@ pub struct SimWorld {
     tick: u64,
     pending_s: f64,
     battery_wh: f64,
+    /// Where an `entangled` fault holds the vehicle (north, east), while it is in force.
+    held_at: Option<(f64, f64)>,
     truth: Truth,
 }
 
@@ -143,6 +145,7 @@ impl SimWorld {
             tick: 0,
             pending_s: 0.0,
             battery_wh,
+            held_at: None,
             truth,
         };
         world.refresh_truth();
@@ -205,6 +208,7 @@ impl SimWorld {
         };
         self.state
             .step(&self.command, &self.params, &sea, PHYSICS_STEP_S);
+        self.hold_if_entangled(cn, ce);
         self.tick += 1;
         let t = self.tick as f64 * PHYSICS_STEP_S;
         self.update_faults(t);
@@ -281,6 +285,22 @@ impl SimWorld {
             t_s: t,
             reading: SensorReading::Sonar(starboard),
         });
+    }
+
+    /// Caught: the vehicle stays where the fault found it, moving over the ground only up or
+    /// down (its speed through the water is the current's, opposite).
+    fn hold_if_entangled(&mut self, current_n_mps: f64, current_e_mps: f64) {
+        if !self.faults.entangled {
+            self.held_at = None;
+            return;
+        }
+        let s = &mut self.state;
+        let (n, e) = *self.held_at.get_or_insert((s.north_m, s.east_m));
+        s.north_m = n;
+        s.east_m = e;
+        let (sy, cy) = s.heading_rad.sin_cos();
+        s.u_mps = -s.pitch_rad.cos() * (cy * current_n_mps + sy * current_e_mps);
+        s.v_mps = sy * current_n_mps - cy * current_e_mps;
     }
 
     fn battery_fraction(&self) -> f64 {

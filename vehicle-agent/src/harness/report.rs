@@ -69,6 +69,16 @@ pub struct Report {
     /// detections) or `buoys` (the circuit's buoy map); absent for waypoint plans.
     #[serde(default)]
     pub map_source: Option<autonomy::brain::inspection::MapSource>,
+    /// Every event the vehicle raised (mission, commands, faults, emergencies), oldest first.
+    #[serde(default)]
+    pub events: Vec<protocol::VehicleEvent>,
+    /// Time the vehicle had no link to the shore (a `comms_loss` fault), s: the operator's
+    /// scripted actions wait on shore meanwhile.
+    #[serde(default)]
+    pub link_down_s: f64,
+    /// Deepest the vehicle truly went, m.
+    #[serde(default)]
+    pub max_depth_m: f64,
 }
 
 /// One scripted command or plan and the vehicle's answer.

@@ -125,12 +125,13 @@ pub fn default_config(scenario: &Scenario) -> AutonomyConfig {
 fn log_step<W: std::io::Write>(
     log: &mut MissionLog<W>,
     t_s: f64,
-    vehicle: &mut SimulatedVehicle,
+    vehicle: &SimulatedVehicle,
+    events: &[protocol::VehicleEvent],
 ) -> Result<(), crate::logbook::LogbookError> {
     log.log_pose(t_s, vehicle.autonomy.pose())?;
     log.log_mission(t_s, &vehicle.autonomy.mission_status())?;
-    for event in vehicle.autonomy.drain_events() {
-        log.log_event(t_s, &event)?;
+    for event in events {
+        log.log_event(t_s, event)?;
     }
     for reading in vehicle.last_readings() {
         if let SensorReading::Sonar(ping) = &reading.reading {
@@ -204,9 +205,14 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let mut finished_at: Option<f64> = None;
     let mut last_dry_s: Option<f64> = None;
     let mut pause_at: Option<f64> = None;
+    let mut events: Vec<protocol::VehicleEvent> = Vec::new();
+    let mut link_down_s = 0.0;
+    let mut max_depth_m: f64 = 0.0;
     loop {
         let t_s = vehicle.world.now_s();
-        while next_item < script.len() && script[next_item].at_s <= t_s + 1e-9 {
+        // Without a link the operator's actions wait on shore until it returns.
+        let link_up = vehicle.world.link_up();
+        while link_up && next_item < script.len() && script[next_item].at_s <= t_s + 1e-9 {
             request += 1;
             let id = format!("script-{request}");
             operator.push(apply(&mut vehicle, &script[next_item].action, &id, t_s));
@@ -235,13 +241,19 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         }
         let cmd = vehicle.step();
         let t_s = vehicle.world.now_s();
+        let new_events = vehicle.autonomy.drain_events();
         if let Some(l) = log.as_mut() {
-            if let Err(e) = log_step(l, t_s, &mut vehicle) {
+            if let Err(e) = log_step(l, t_s, &vehicle, &new_events) {
                 eprintln!("mission log stopped: {e}");
                 log = None;
             }
         }
+        events.extend(new_events);
+        if !link_up {
+            link_down_s += CONTROL_STEP_S;
+        }
         let truth = vehicle.world.truth();
+        max_depth_m = max_depth_m.max(truth.pose.depth_m);
         if truth.at_surface {
             last_dry_s = Some(t_s);
         }
@@ -403,6 +415,9 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         rope_detections,
         buoy_detections,
         map_source: vehicle.autonomy.map_source(),
+        events,
+        link_down_s,
+        max_depth_m,
     }
 }
 

@@ -11,6 +11,7 @@ mod schedule;
 mod vehicle;
 mod zenoh_config;
 
+use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use anyhow::{anyhow, Context};
@@ -27,7 +28,7 @@ pub use clock::{
 };
 pub use schedule::{Schedule, PROGRESS_PERIOD_S, STATUS_PERIOD_S, TELEMETRY_PERIOD_S};
 pub use vehicle::{onboard, simulated_vehicle, VehicleKind};
-pub use zenoh_config::client_config;
+pub use zenoh_config::{client_config, Credentials};
 
 use crate::onboard::Onboard;
 use sim::Scenario;
@@ -38,9 +39,13 @@ pub struct RunArgs {
     /// Vehicle id, used in every Zenoh key (letters, digits, '-' and '_').
     #[arg(long)]
     pub id: String,
-    /// Zenoh endpoint of the shore router.
-    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+    /// Zenoh endpoint of the shore router (TLS).
+    #[arg(long, default_value = "tls/127.0.0.1:7447")]
     pub connect: String,
+    /// The vehicle's credentials bundle: a directory with `ca.pem`, `vehicle.pem` and
+    /// `vehicle.key`, as `gateway credentials vehicle ID` writes it (docs/security.md).
+    #[arg(long, env = "KELPIE_CREDENTIALS")]
+    pub credentials: PathBuf,
     /// Scenario (built-in name or TOML file): the simulated world and farm, and the local frame.
     #[arg(long, default_value = "kristineberg")]
     pub scenario: String,
@@ -77,6 +82,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     protocol::keys::validate_vehicle_id(&args.id).map_err(|e| anyhow!("--id: {e}"))?;
     let scenario =
         Scenario::load(&args.scenario).map_err(|e| anyhow!("--scenario {}: {e}", args.scenario))?;
+    let credentials = Credentials::from_dir(&args.credentials)?;
+    let config = client_config(&args.connect, &credentials)?;
     tracing_subscriber::fmt()
         .with_env_filter(env_filter())
         .init();
@@ -85,7 +92,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .enable_all()
         .build()?;
     runtime.block_on(async move {
-        let session = zenoh::open(client_config(&args.connect)?)
+        let session = zenoh::open(config)
             .await
             .map_err(|e| anyhow!("opening Zenoh: {e}"))?;
         let onboard = onboard(args.kind(), &args.id, &scenario, args.seed);
@@ -311,9 +318,10 @@ fn unix_now_s() -> f64 {
         .unwrap_or(0.0)
 }
 
-/// Open a client session to `endpoint` (used by the gateway's built-in simulated vehicles too).
-pub async fn open_client(endpoint: &str) -> anyhow::Result<Session> {
-    zenoh::open(client_config(endpoint)?)
+/// Open a client session to `endpoint` with `credentials` (used by the gateway's built-in
+/// simulated vehicles too).
+pub async fn open_client(endpoint: &str, credentials: &Credentials) -> anyhow::Result<Session> {
+    zenoh::open(client_config(endpoint, credentials)?)
         .await
         .map_err(|e| anyhow!("opening Zenoh session to {endpoint}: {e}"))
         .context("zenoh")
@@ -336,11 +344,20 @@ mod tests {
 
     #[test]
     fn run_flies_the_full_stack_in_real_time_unless_told_otherwise() {
-        let args = parse(&["--id", "sam-1"]).expect("defaults");
+        let args = parse(&["--id", "sam-1", "--credentials", "c"]).expect("defaults");
         assert_eq!(args.kind(), VehicleKind::Simulated);
         assert_eq!(args.time_scale, TimeScale::REAL_TIME);
         assert_eq!(args.scenario, "kristineberg");
-        let args = parse(&["--id", "sam-1", "--kinematic", "--time-scale", "20"]).expect("flags");
+        let args = parse(&[
+            "--id",
+            "sam-1",
+            "--credentials",
+            "c",
+            "--kinematic",
+            "--time-scale",
+            "20",
+        ])
+        .expect("flags");
         assert_eq!(args.kind(), VehicleKind::Kinematic);
         assert_eq!(args.time_scale.factor(), 20.0);
     }
@@ -348,7 +365,8 @@ mod tests {
     #[test]
     fn run_refuses_a_time_scale_outside_its_range_naming_the_flag() {
         for bad in ["0", "1000", "NaN", "inf", "-1", "quick"] {
-            let err = parse(&["--id", "sam-1", "--time-scale", bad]).expect_err(bad);
+            let err =
+                parse(&["--id", "sam-1", "--credentials", "c", "--time-scale", bad]).expect_err(bad);
             let text = err.to_string();
             assert!(text.contains("--time-scale"), "{bad}: {text}");
             assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");

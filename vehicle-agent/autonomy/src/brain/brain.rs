@@ -20,6 +20,7 @@ use hardware::{ActuatorCommand, SensorKind, SensorReading, Stamped};
 
 use super::config::AutonomyConfig;
 use super::inspection::{Inspection, SURFACED_DEPTH_M};
+use super::liveness::{reading_values, Liveness};
 use super::perceive::Sidescan;
 use super::safety::{SafetyInputs, SafetyMonitor, SafetyStatus};
 use super::steer::{Helm, Steer};
@@ -52,6 +53,7 @@ pub struct Brain {
     pub(crate) ekf: Ekf,
     pub(crate) helm: Helm,
     pub(crate) watchdogs: Watchdogs,
+    pub(crate) liveness: Liveness,
     pub(crate) safety: SafetyMonitor,
     pub(crate) status: SafetyStatus,
     pub(crate) inputs: SafetyInputs,
@@ -95,6 +97,7 @@ impl Autonomy {
             ekf: Ekf::new(cfg.nav.clone(), frame, None),
             helm: Helm::new(cfg.autopilot.clone()),
             watchdogs: Watchdogs::new(&cfg.watches),
+            liveness: Liveness::new(&cfg.stuck),
             safety: SafetyMonitor::new(cfg.safety.clone()),
             status: SafetyStatus::default(),
             inputs: SafetyInputs::default(),
@@ -127,6 +130,9 @@ impl Autonomy {
         b.t_s = t_s;
         for r in readings {
             b.watchdogs.feed(r.reading.sensor(), r.t_s);
+            if let Some((sensor, value)) = reading_values(&r.reading) {
+                b.liveness.feed(sensor, r.t_s, value);
+            }
             match &r.reading {
                 SensorReading::Sonar(ping) => {
                     b.ekf.predict_to(r.t_s);
@@ -148,7 +154,11 @@ impl Autonomy {
         b.pose = b.ekf.estimate();
         b.arm_watchdogs(t_s);
         let mut status = b.safety.check(t_s, &b.pose, &b.inputs);
-        status.data = b.watchdogs.silence(t_s).map(|s| s.describe());
+        status.data = b
+            .watchdogs
+            .silence(t_s)
+            .map(|s| s.describe())
+            .or_else(|| b.liveness.stuck(t_s).map(|s| s.describe()));
         b.status = status;
         if self.clock.poll(t_s) {
             self.tree.tick(&mut self.brain, t_s);
@@ -156,7 +166,9 @@ impl Autonomy {
         let b = &mut self.brain;
         let cmd = b.helm.command(t_s, &b.pose, b.steer);
         b.inputs.commanded_rpm = cmd.rpm;
-        b.ekf.set_propelled(cmd.rpm.abs() >= PROPELLED_MIN_RPM);
+        let propelled = cmd.rpm.abs() >= PROPELLED_MIN_RPM;
+        b.ekf.set_propelled(propelled);
+        b.liveness.set_under_way(propelled, t_s);
         cmd
     }
 
@@ -501,6 +513,9 @@ impl Brain {
             }
             Run::Inspection(insp) => {
                 let s = insp.step(t_s, &pose, &mut self.sss);
+                for note in insp.take_notes() {
+                    self.mission.note_fault(t_s, note);
+                }
                 (s.point, s.progress, s.complete, s.steer)
             }
         };

@@ -19,6 +19,19 @@ pub struct SensorWatch {
     pub timeout_s: f64,
 }
 
+/// Liveness of one sensor: under way, its readings must leave `resolution` of each other within
+/// `window_s` (see `liveness`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StuckWatch {
+    pub sensor: SensorKind,
+    /// How long a reading may repeat under way, s.
+    pub window_s: f64,
+    /// Largest change that still counts as the same reading (well below the sensor's noise).
+    pub resolution: f64,
+    /// Fewest readings in the window that prove anything.
+    pub min_readings: usize,
+}
+
 /// Limits whose breach is an emergency.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SafetyLimits {
@@ -93,6 +106,9 @@ pub struct InspectionTuning {
     pub gps_wait_s: f64,
     /// Position uncertainty that counts as a good fix, m.
     pub gps_good_std_m: f64,
+    /// Worst position uncertainty the vehicle dives on once the wait is out, m: beyond it the
+    /// vehicle has had no fix at all and waits at the surface.
+    pub gps_dive_max_std_m: f64,
     /// Shortest time at the surface averaging fixes before diving, s.
     pub gps_min_wait_s: f64,
     /// Line-of-sight lookahead, m. SAM's 3 m makes the simulated SAM weave +-3 m about its
@@ -117,6 +133,8 @@ impl Default for InspectionTuning {
             arrival_m: 3.0,
             gps_wait_s: 120.0,
             gps_good_std_m: 2.0,
+            // Five standalone fixes' worth (2 m each); a vehicle with none knows 100 m.
+            gps_dive_max_std_m: 10.0,
             gps_min_wait_s: 20.0,
             lookahead_m: 6.0,
         }
@@ -133,6 +151,8 @@ pub struct AutonomyConfig {
     pub limits: VehicleLimits,
     pub safety: SafetyLimits,
     pub watches: Vec<SensorWatch>,
+    /// Liveness of the navigation sensors (compass, DVL, depth).
+    pub stuck: Vec<StuckWatch>,
     pub inspection: InspectionTuning,
     pub bt_rate_hz: f64,
 }
@@ -147,6 +167,7 @@ impl AutonomyConfig {
             limits: VehicleLimits::sam(),
             safety: SafetyLimits::default(),
             watches: default_watches(),
+            stuck: default_stuck_watches(),
             inspection: InspectionTuning::default(),
             bt_rate_hz: DEFAULT_BT_RATE_HZ,
         }
@@ -185,6 +206,30 @@ pub fn default_watches() -> Vec<SensorWatch> {
         watch(SensorKind::Leak, 1.0, 3.0),
         watch(SensorKind::Battery, 1.0, 5.0),
         watch(SensorKind::Sonar, 10.0, 10.0),
+    ]
+}
+
+/// How long a navigation sensor may repeat itself under way before it counts as stuck, s: five
+/// seconds hold 25-50 readings, and with a stuck compass the filter's heading is a degree or two
+/// off by then, not kilometres.
+pub const STUCK_WINDOW_S: f64 = 5.0;
+
+/// Liveness of the compass, DVL and depth sensor. Each resolution is about a hundredth of the
+/// sensor's noise (simulated as SAM's: compass 1 deg, DVL 1 cm/s, pressure 2 cm), so a live
+/// sensor never stays within it for a window, and a stuck one (the same value again) always does.
+pub fn default_stuck_watches() -> Vec<StuckWatch> {
+    let watch = |sensor, resolution, rate_hz: f64| StuckWatch {
+        sensor,
+        window_s: STUCK_WINDOW_S,
+        resolution,
+        // Half the readings the window should hold: dropouts do not make a stuck sensor alive.
+        min_readings: (STUCK_WINDOW_S * rate_hz / 2.0) as usize,
+    };
+    vec![
+        // On the unit circle: 1e-4 is 0.006 deg.
+        watch(SensorKind::Compass, 1e-4, 10.0),
+        watch(SensorKind::Dvl, 1e-4, 5.0),
+        watch(SensorKind::Depth, 2e-4, 5.0),
     ]
 }
 

@@ -6,6 +6,7 @@
 pub mod brain;
 pub mod config;
 pub mod inspection;
+pub mod liveness;
 pub mod perceive;
 pub mod safety;
 pub mod steer;
@@ -14,4 +15,4 @@ pub mod tree;
 pub mod watchdog;
 
 pub use brain::Autonomy;
-pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch};
+pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch, StuckWatch};

@@ -356,6 +356,11 @@ impl MissionManager {
         newly
     }
 
+    /// Report a fault the vehicle handles on its own (a fix waited out, ...) as a warning event.
+    pub fn note_fault(&mut self, t_s: f64, text: String) {
+        self.record(t_s, Severity::Warning, "fault", text);
+    }
+
     /// The events since the last call (plans accepted or rejected, command outcomes, state
     /// transitions, emergencies), oldest first, for `kelpie/v/{id}/events`.
     pub fn take_events(&mut self) -> Vec<VehicleEvent> {

@@ -26,15 +26,25 @@ impl SurfaceFix {
         }
     }
 
-    /// Whether the fix is done at `t_s`: up long enough with a good estimate, or waited out.
-    pub(super) fn done(&mut self, t_s: f64, pose: &PoseEstimate, tu: &InspectionTuning) -> bool {
+    /// Whether the fix is done at `t_s`: `Some(true)` up long enough with a good estimate,
+    /// `Some(false)` waited out without one, `None` still waiting.
+    pub(super) fn done(
+        &mut self,
+        t_s: f64,
+        pose: &PoseEstimate,
+        tu: &InspectionTuning,
+    ) -> Option<bool> {
         if pose.depth_m <= SURFACED_DEPTH_M {
             self.surfaced_s.get_or_insert(t_s);
         }
         let fixed = self.surfaced_s.is_some_and(|at| {
             t_s - at >= tu.gps_min_wait_s && pose.position_std_m() <= tu.gps_good_std_m
         });
-        fixed || t_s - self.since_s >= tu.gps_wait_s
+        if fixed {
+            Some(true)
+        } else {
+            (t_s - self.since_s >= tu.gps_wait_s).then_some(false)
+        }
     }
 }
 
@@ -52,6 +62,15 @@ pub(super) fn surface_under_way(heading_rad: f64, speed_mps: f64) -> Steer {
 }
 
 impl Inspection {
+    /// A fix under way waited out without GPS: the run carries on by dead reckoning, and says so.
+    fn note_no_fix(&mut self, what: &str, waited_s: f64, pose: &PoseEstimate) {
+        self.notes.push(format!(
+            "{what}: no GPS fix in {waited_s:.0} s at the surface; carrying on by dead reckoning \
+             (position known to {:.1} m)",
+            pose.position_std_m()
+        ));
+    }
+
     /// At the surface before leaving: a good fix, or the wait is out; home is where it leaves.
     pub(super) fn gps_fix(
         &mut self,
@@ -65,7 +84,19 @@ impl Inspection {
             since_s: Some(since),
         };
         let good = pose.position_std_m() <= tu.gps_good_std_m && t_s - since >= tu.gps_min_wait_s;
-        if good || t_s - since >= tu.gps_wait_s {
+        let waited_out = t_s - since >= tu.gps_wait_s;
+        // Never dive blind: without a fix the dead reckoning starts wherever the filter guessed.
+        let usable = pose.position_std_m() <= tu.gps_dive_max_std_m;
+        if waited_out && !usable && !self.no_fix_reported {
+            self.no_fix_reported = true;
+            self.notes.push(format!(
+                "no GPS fix in {:.0} s at the surface (position known to {:.0} m): waiting at the \
+                 surface, not diving without one",
+                t_s - since,
+                pose.position_std_m()
+            ));
+        }
+        if good || (waited_out && usable) {
             // Home is where the vehicle leaves the surface with a good fix.
             let home = [pose.north_m, pose.east_m];
             self.home = Some(home);
@@ -113,7 +144,10 @@ impl Inspection {
     ) -> Option<MissionStep> {
         let tu = self.tuning;
         let speed = self.plan.speed_mps;
-        if fix.done(t_s, pose, &tu) {
+        if let Some(fixed) = fix.done(t_s, pose, &tu) {
+            if !fixed {
+                self.note_no_fix("farm fix", tu.gps_wait_s, pose);
+            }
             self.last_fix_s = Some(t_s);
             // Diving on the first leg's line, by its first corner.
             self.phase = Phase::Survey { corner: 0 };
@@ -145,7 +179,10 @@ impl Inspection {
     ) -> Option<MissionStep> {
         let tu = self.tuning;
         let speed = self.plan.speed_mps;
-        if fix.done(t_s, pose, &tu) {
+        if let Some(fixed) = fix.done(t_s, pose, &tu) {
+            if !fixed {
+                self.note_no_fix("line fix", tu.gps_wait_s, pose);
+            }
             self.last_fix_s = Some(t_s);
             self.turn_onto(next, [pose.north_m, pose.east_m], heading_rad);
             return None;

@@ -131,6 +131,10 @@ pub struct Inspection {
     /// When the last surface fix of the run ended, s.
     last_fix_s: Option<f64>,
     los: LosGuidance,
+    /// Things the operator should hear of (a fix waited out), until the brain takes them.
+    notes: Vec<String>,
+    /// The home fix's wait ran out without GPS and that was reported.
+    no_fix_reported: bool,
 }
 
 /// Where the inspection's lines come from.
@@ -179,7 +183,14 @@ impl Inspection {
             los: LosGuidance {
                 lookahead_m: tuning.lookahead_m,
             },
+            notes: Vec::new(),
+            no_fix_reported: false,
         }
+    }
+
+    /// Warnings raised since the last call, for the vehicle's events.
+    pub fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
     }
 
     /// The buoys as mapped by the circuit (cluster means), once it is done.
