@@ -155,7 +155,10 @@ impl Authority {
             KeyUsagePurpose::DigitalSignature,
         ];
         validity(&mut params, CA_VALIDITY_DAYS);
-        let cert = params.self_signed(&key).map_err(cert_err("CA certificate"))?;
+        let cert = params
+            .clone()
+            .self_signed(&key)
+            .map_err(cert_err("CA certificate"))?;
         Ok(Self {
             cert_pem: cert.pem(),
             params,

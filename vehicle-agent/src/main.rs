@@ -30,6 +30,9 @@ enum Command {
     Control(cli::control::ControlCommand),
     /// Run one whole mission of the full stack against the simulator, as fast as possible.
     Simulate(cli::simulate::SimulateArgs),
+    /// The fault matrix: every fault case over several seeds, with its expected behaviour and
+    /// figure, as a table.
+    Faults(cli::faults::FaultsArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -40,5 +43,6 @@ fn main() -> anyhow::Result<()> {
         Command::Sss(cmd) => cmd.run(),
         Command::Control(cmd) => cmd.run(),
         Command::Simulate(args) => cli::simulate::simulate(args),
+        Command::Faults(args) => cli::faults::faults(args),
     }
 }

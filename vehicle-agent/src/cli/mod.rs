@@ -2,6 +2,7 @@
 //! parsing and files in, calls into the simulator, the autonomy or the harness, files out.
 
 pub mod control;
+pub mod faults;
 pub mod sim;
 pub mod simulate;
 pub mod sss;

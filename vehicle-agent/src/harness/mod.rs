@@ -2,6 +2,7 @@
 //! CPU allows, applies scripted operator commands, scores the run against the simulator's truth
 //! and writes the report. It is the only autonomy-side code that reads truth, and only to score.
 
+pub mod faults;
 pub mod report;
 pub mod run;
 pub mod scene;

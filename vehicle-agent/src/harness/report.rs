@@ -76,6 +76,13 @@ pub struct Report {
     /// scripted actions wait on shore meanwhile.
     #[serde(default)]
     pub link_down_s: f64,
+    /// Buoys in the vehicle's farm map at the end.
+    #[serde(default)]
+    pub map_buoys: usize,
+    /// Largest true crab angle (heading against the course over the ground) with the sidescan
+    /// on and under way, deg.
+    #[serde(default)]
+    pub max_crab_deg: f64,
     /// Deepest the vehicle truly went, m.
     #[serde(default)]
     pub max_depth_m: f64,

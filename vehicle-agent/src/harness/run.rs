@@ -208,6 +208,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
     let mut events: Vec<protocol::VehicleEvent> = Vec::new();
     let mut link_down_s = 0.0;
     let mut max_depth_m: f64 = 0.0;
+    let mut max_crab_deg: f64 = 0.0;
     loop {
         let t_s = vehicle.world.now_s();
         // Without a link the operator's actions wait on shore until it returns.
@@ -254,6 +255,10 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         }
         let truth = vehicle.world.truth();
         max_depth_m = max_depth_m.max(truth.pose.depth_m);
+        let ground = (truth.pose.u_mps, truth.pose.v_mps);
+        if cmd.sonar_on && ground.0.hypot(ground.1) >= 0.3 {
+            max_crab_deg = max_crab_deg.max(ground.1.atan2(ground.0).abs().to_degrees());
+        }
         if truth.at_surface {
             last_dry_s = Some(t_s);
         }
@@ -323,10 +328,12 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
                     .unwrap_or_default()
             );
         }
+        // Actions held on shore for a link that is down do not keep the run going.
+        let script_done = next_item >= script.len() || !vehicle.world.link_up();
         let done = matches!(
             status.state,
             MissionState::Completed | MissionState::Stopped
-        ) && next_item >= script.len()
+        ) && script_done
             || emergencies.iter().any(|e| e.surfaced_t_s.is_some());
         if done {
             let at = *finished_at.get_or_insert(t_s);
@@ -415,6 +422,8 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         rope_detections,
         buoy_detections,
         map_source: vehicle.autonomy.map_source(),
+        map_buoys: map.as_ref().map_or(0, |m| m.buoys.len()),
+        max_crab_deg,
         events,
         link_down_s,
         max_depth_m,

@@ -39,6 +39,18 @@ pub const WAYPOINT_ARRIVAL_M: f64 = 5.0;
 /// Propellers at this speed or more drive the vehicle (SAM cruises at about 600 rpm), rpm.
 pub const PROPELLED_MIN_RPM: f64 = 100.0;
 
+/// Crab angle (heading against the course over the ground) beyond which a sidescan that looks
+/// square to the heading no longer looks square to the track, rad: at 30 deg a 3 m standoff is
+/// seen 3.5 m out along a slant that leaves the rope's echo smeared along the pass (assumed,
+/// from the swath geometry; SAM's runs crab a few degrees).
+pub const MAX_CRAB_RAD: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// ... held this long with the sidescan on, s, before it is reported ...
+pub const CRAB_FOR_S: f64 = 10.0;
+/// ... and reported again at most this often, s.
+pub const CRAB_REPORT_EVERY_S: f64 = 300.0;
+/// Ground speeds below this give no meaningful course, m/s.
+const CRAB_MIN_SPEED_MPS: f64 = 0.3;
+
 /// The mission being flown.
 pub(crate) enum Run {
     Waypoints(WaypointExecutor),
@@ -69,6 +81,10 @@ pub struct Brain {
     nav_ready: bool,
     surface_since_s: Option<f64>,
     los: LosGuidance,
+    /// Since when the vehicle has crabbed past [`MAX_CRAB_RAD`] with the sidescan on.
+    crab_since_s: Option<f64>,
+    /// When a crab was last reported.
+    crab_reported_s: Option<f64>,
 }
 
 /// The whole on-board brain.
@@ -110,6 +126,8 @@ impl Autonomy {
             t_s: 0.0,
             nav_ready: false,
             surface_since_s: None,
+            crab_since_s: None,
+            crab_reported_s: None,
             los: LosGuidance {
                 lookahead_m: cfg.inspection.lookahead_m,
             },
@@ -153,6 +171,7 @@ impl Autonomy {
         b.ekf.predict_to(t_s);
         b.pose = b.ekf.estimate();
         b.arm_watchdogs(t_s);
+        b.watch_crab(t_s);
         let mut status = b.safety.check(t_s, &b.pose, &b.inputs);
         status.data = b
             .watchdogs
@@ -409,6 +428,35 @@ impl Brain {
             .arm(SensorKind::Dvl, submerged && altitude_ok, t_s);
         self.watchdogs
             .arm(SensorKind::Sonar, self.helm.last().sonar_on, t_s);
+    }
+
+    /// A current across the track makes the vehicle crab; past [`MAX_CRAB_RAD`] with the
+    /// sidescan on, the lines it flies are not seen square: say so (the operator must know the
+    /// coverage is in doubt even if the plan completes).
+    fn watch_crab(&mut self, t_s: f64) {
+        let p = &self.pose;
+        let moving = p.u_mps.hypot(p.v_mps) >= CRAB_MIN_SPEED_MPS;
+        let crab_rad = p.v_mps.atan2(p.u_mps).abs();
+        if !(self.helm.last().sonar_on && moving && crab_rad > MAX_CRAB_RAD) {
+            self.crab_since_s = None;
+            return;
+        }
+        let since = *self.crab_since_s.get_or_insert(t_s);
+        let due = self
+            .crab_reported_s
+            .is_none_or(|r| t_s - r >= CRAB_REPORT_EVERY_S);
+        if t_s - since >= CRAB_FOR_S && due {
+            self.crab_reported_s = Some(t_s);
+            self.mission.note_fault(
+                t_s,
+                format!(
+                    "crabbing {:.0} deg for {:.0} s with the sidescan on (a current across the \
+                     track): the sidescan does not look square to the lines; coverage in doubt",
+                    crab_rad.to_degrees(),
+                    t_s - since
+                ),
+            );
+        }
     }
 
     /// Record an emergency once per latch.
