@@ -52,6 +52,13 @@ impl LocalFrame {
     }
 }
 
+/// Wrap an angle to [-pi, pi): headings in the local frame, on the vehicle and on the shore.
+pub fn wrap_angle(angle_rad: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let a = (angle_rad + std::f64::consts::PI).rem_euclid(two_pi);
+    a - std::f64::consts::PI
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -73,9 +80,3 @@ mod tests {
     }
 }
 
-/// Wrap an angle to [-pi, pi): headings in the local frame, on the vehicle and on the shore.
-pub fn wrap_angle(angle_rad: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let a = (angle_rad + std::f64::consts::PI).rem_euclid(two_pi);
-    a - std::f64::consts::PI
-}

@@ -1,13 +1,24 @@
-//! Line plots rendered to PNG bytes with a built-in bitmap font (no system fonts): axes with
-//! ticks and labels, several series, a legend and vertical event marks. Pure: it returns bytes
-//! and never writes files.
+//! Line plots rendered to PNG bytes with plotters: axes with ticks and labels, several series, a
+//! legend and vertical event marks. Text is drawn with the vendored DejaVu Sans Mono (no system
+//! fonts needed). Pure: it returns bytes and never writes files.
 
-mod font;
+use std::sync::OnceLock;
 
-use font::{glyph, GLYPH_H, GLYPH_W};
+use plotters::prelude::*;
 
 /// An RGB colour.
 pub type Rgb = [u8; 3];
+
+/// The font family name the vendored face is registered under.
+const FONT: &str = "sans-serif";
+/// DejaVu Sans Mono, vendored with its licence in `vehicle-agent/assets/`.
+const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSansMono.ttf");
+const MARK: RGBColor = RGBColor(150, 150, 150);
+/// Below this size no plot fits its axes, labels and legend, px.
+const MIN_WIDTH_PX: usize = 210;
+const MIN_HEIGHT_PX: usize = 200;
+/// Share of the data's height added above and below, so lines do not touch the axes.
+const Y_PAD_FRACTION: f64 = 0.08;
 
 /// Why a plot could not be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -16,6 +27,10 @@ pub enum PlotError {
     NoData,
     #[error("plot size {width}x{height} is too small")]
     TooSmall { width: usize, height: usize },
+    #[error("the plot's font could not be loaded")]
+    Font,
+    #[error("drawing the plot failed: {0}")]
+    Draw(String),
     #[error("PNG encoding failed: {0}")]
     Encode(#[from] png::EncodingError),
 }
@@ -42,153 +57,33 @@ pub struct LinePlot {
     pub height: usize,
 }
 
-const WHITE: Rgb = [255, 255, 255];
-const BLACK: Rgb = [0, 0, 0];
-const GRID: Rgb = [225, 225, 225];
-const MARK: Rgb = [150, 150, 150];
-/// Font pixels are drawn as SCALE x SCALE blocks.
-const SCALE: usize = 2;
-const CHAR_ADVANCE: usize = (GLYPH_W + 1) * SCALE;
-const MARGIN_LEFT: usize = 90;
-const MARGIN_RIGHT: usize = 20;
-const MARGIN_TOP: usize = 40;
-const MARGIN_BOTTOM: usize = 60;
-
-struct Canvas {
-    w: usize,
-    h: usize,
-    px: Vec<u8>,
-}
-
-impl Canvas {
-    fn new(w: usize, h: usize) -> Self {
-        Self {
-            w,
-            h,
-            px: vec![255; w * h * 3],
-        }
-    }
-
-    fn set(&mut self, x: i64, y: i64, c: Rgb) {
-        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
-            let i = (y as usize * self.w + x as usize) * 3;
-            self.px[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn line(&mut self, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: Rgb, thick: bool) {
-        let (dx, dy) = ((x1 - x0).abs(), -(y1 - y0).abs());
-        let (sx, sy) = (if x0 < x1 { 1 } else { -1 }, if y0 < y1 { 1 } else { -1 });
-        let (mut x, mut y, mut err) = (x0, y0, dx + dy);
-        // Bresenham; bounded by the number of pixels between the ends.
-        for _ in 0..=(dx - dy + 1) {
-            self.set(x, y, c);
-            if thick {
-                self.set(x + 1, y, c);
-                self.set(x, y + 1, c);
-            }
-            if x == x1 && y == y1 {
-                break;
-            }
-            let e2 = 2 * err;
-            if e2 >= dy {
-                err += dy;
-                x += sx;
-            }
-            if e2 <= dx {
-                err += dx;
-                y += sy;
-            }
-        }
-    }
-
-    fn rect(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: Rgb) {
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                self.set(x, y, c);
-            }
-        }
-    }
-
-    /// Text with its top-left corner at (x, y); `vertical` draws it bottom-to-top.
-    fn text(&mut self, x: i64, y: i64, s: &str, c: Rgb, vertical: bool) {
-        for (k, ch) in s.chars().enumerate() {
-            let g = glyph(ch);
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..GLYPH_W {
-                    if bits & (1 << (GLYPH_W - 1 - col)) == 0 {
-                        continue;
-                    }
-                    for a in 0..SCALE {
-                        for b in 0..SCALE {
-                            let (fx, fy) = (
-                                (k * CHAR_ADVANCE + col * SCALE + a) as i64,
-                                (row * SCALE + b) as i64,
-                            );
-                            if vertical {
-                                self.set(x + fy, y - fx, c);
-                            } else {
-                                self.set(x + fx, y + fy, c);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-fn text_width(s: &str) -> usize {
-    s.chars().count() * CHAR_ADVANCE
-}
-
-/// Tick positions at a "nice" step (1, 2 or 5 times a power of ten) covering [lo, hi].
-fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
-    let span = (hi - lo).max(1e-12);
-    let raw = span / target.max(1) as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|m| m * mag)
-        .find(|s| span / s <= target as f64)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() * step;
-    (0..=target * 2 + 2)
-        .map(|i| first + i as f64 * step)
-        .take_while(|v| *v <= hi + 1e-9 * span)
-        .collect()
-}
-
-fn format_tick(v: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 {
-        0
+/// Registers the vendored font once per process (plotters keeps fonts in a global table).
+fn font_registered() -> Result<(), PlotError> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok {
+        Ok(())
     } else {
-        (-step.log10().floor()) as usize
-    };
-    format!("{v:.decimals$}")
+        Err(PlotError::Font)
+    }
 }
 
-/// Render the plot as PNG bytes.
-pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
-    let (w, h) = (plot.width, plot.height);
-    if w < MARGIN_LEFT + MARGIN_RIGHT + 100 || h < MARGIN_TOP + MARGIN_BOTTOM + 100 {
-        return Err(PlotError::TooSmall {
-            width: w,
-            height: h,
-        });
-    }
-    let finite = plot
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter())
-        .filter(|p| p.0.is_finite() && p.1.is_finite());
+/// The finite data's x and y ranges, x widened when flat and y padded.
+fn data_ranges(plot: &LinePlot) -> Result<(std::ops::Range<f64>, std::ops::Range<f64>), PlotError> {
     let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    for &(x, y) in finite {
+    for &(x, y) in plot
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+    {
         x_lo = x_lo.min(x);
         x_hi = x_hi.max(x);
         y_lo = y_lo.min(y);
@@ -200,146 +95,109 @@ pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
     if x_hi - x_lo < 1e-9 {
         x_hi = x_lo + 1.0;
     }
-    let pad = ((y_hi - y_lo) * 0.08).max(1e-3);
-    y_lo -= pad;
-    y_hi += pad;
-
-    let mut cv = Canvas::new(w, h);
-    let (px0, px1) = (MARGIN_LEFT as f64, (w - MARGIN_RIGHT) as f64);
-    let (py0, py1) = (MARGIN_TOP as f64, (h - MARGIN_BOTTOM) as f64);
-    let to_px = |x: f64, y: f64| -> (i64, i64) {
-        let fx = px0 + (x - x_lo) / (x_hi - x_lo) * (px1 - px0);
-        let fy = py1 - (y - y_lo) / (y_hi - y_lo) * (py1 - py0);
-        (fx.round() as i64, fy.round() as i64)
-    };
-
-    // Grid and ticks.
-    let xt = nice_ticks(x_lo, x_hi, 10);
-    let yt = nice_ticks(y_lo, y_hi, 8);
-    let x_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
-    let y_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-    for &x in &xt {
-        let (sx, _) = to_px(x, y_lo);
-        cv.line((sx, py0 as i64), (sx, py1 as i64), GRID, false);
-        let label = format_tick(x, x_step);
-        cv.text(
-            sx - text_width(&label) as i64 / 2,
-            py1 as i64 + 8,
-            &label,
-            BLACK,
-            false,
-        );
-    }
-    for &y in &yt {
-        let (_, sy) = to_px(x_lo, y);
-        cv.line((px0 as i64, sy), (px1 as i64, sy), GRID, false);
-        let label = format_tick(y, y_step);
-        cv.text(
-            px0 as i64 - 8 - text_width(&label) as i64,
-            sy - (GLYPH_H * SCALE / 2) as i64,
-            &label,
-            BLACK,
-            false,
-        );
-    }
-    // Event marks, dashed.
-    for &mx in plot
-        .marks_x
-        .iter()
-        .filter(|m| m.is_finite() && **m >= x_lo && **m <= x_hi)
-    {
-        let (sx, _) = to_px(mx, y_lo);
-        let mut y = py0 as i64;
-        while y < py1 as i64 {
-            cv.line((sx, y), (sx, (y + 5).min(py1 as i64)), MARK, false);
-            y += 10;
-        }
-    }
-    // Series.
-    for s in &plot.series {
-        let mut prev: Option<(i64, i64)> = None;
-        for &(x, y) in &s.points {
-            if !(x.is_finite() && y.is_finite()) {
-                prev = None;
-                continue;
-            }
-            let p = to_px(x, y);
-            if let Some(q) = prev {
-                cv.line(q, p, s.color, true);
-            }
-            prev = Some(p);
-        }
-    }
-    // Axes box.
-    let (bx0, by0, bx1, by1) = (px0 as i64, py0 as i64, px1 as i64, py1 as i64);
-    cv.line((bx0, by0), (bx1, by0), BLACK, false);
-    cv.line((bx0, by1), (bx1, by1), BLACK, false);
-    cv.line((bx0, by0), (bx0, by1), BLACK, false);
-    cv.line((bx1, by0), (bx1, by1), BLACK, false);
-    // Labels.
-    cv.text(
-        (w as i64 - text_width(&plot.title) as i64) / 2,
-        10,
-        &plot.title,
-        BLACK,
-        false,
-    );
-    let xl = &plot.x_label;
-    cv.text(
-        (px0 as i64 + px1 as i64 - text_width(xl) as i64) / 2,
-        h as i64 - 24,
-        xl,
-        BLACK,
-        false,
-    );
-    let yl = &plot.y_label;
-    cv.text(
-        10,
-        (py0 as i64 + py1 as i64 + text_width(yl) as i64) / 2,
-        yl,
-        BLACK,
-        true,
-    );
-    // Legend, top right inside the axes.
-    let mut entries: Vec<(String, Rgb)> = plot
-        .series
-        .iter()
-        .map(|s| (s.label.clone(), s.color))
-        .collect();
-    if !plot.marks_x.is_empty() && !plot.marks_label.is_empty() {
-        entries.push((plot.marks_label.clone(), MARK));
-    }
-    let legend_w = entries
-        .iter()
-        .map(|(l, _)| text_width(l))
-        .max()
-        .unwrap_or(0) as i64
-        + 40;
-    let line_h = (GLYPH_H * SCALE + 6) as i64;
-    let (lx, ly) = (bx1 - legend_w - 8, by0 + 8);
-    cv.rect(
-        lx,
-        ly,
-        lx + legend_w,
-        ly + line_h * entries.len() as i64 + 4,
-        WHITE,
-    );
-    for (k, (label, color)) in entries.iter().enumerate() {
-        let y = ly + 4 + k as i64 * line_h;
-        cv.line((lx + 4, y + 7), (lx + 28, y + 7), *color, true);
-        cv.text(lx + 34, y, label, BLACK, false);
-    }
-    encode(&cv)
+    let pad = ((y_hi - y_lo) * Y_PAD_FRACTION).max(1e-3);
+    Ok((x_lo..x_hi, (y_lo - pad)..(y_hi + pad)))
 }
 
-fn encode(cv: &Canvas) -> Result<Vec<u8>, PlotError> {
+/// The finite runs of a series: a non-finite point breaks the line.
+fn finite_runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    points
+        .split(|(x, y)| !(x.is_finite() && y.is_finite()))
+        .filter(|run| !run.is_empty())
+        .map(<[(f64, f64)]>::to_vec)
+        .collect()
+}
+
+fn draw_error(e: impl std::fmt::Display) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
+
+/// Render the plot as PNG bytes.
+pub fn render_png(plot: &LinePlot) -> Result<Vec<u8>, PlotError> {
+    let (w, h) = (plot.width, plot.height);
+    if w < MIN_WIDTH_PX || h < MIN_HEIGHT_PX {
+        return Err(PlotError::TooSmall {
+            width: w,
+            height: h,
+        });
+    }
+    let (x_range, y_range) = data_ranges(plot)?;
+    font_registered()?;
+    let mut rgb = vec![255u8; w * h * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w as u32, h as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&plot.title, (FONT, 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x_range.clone(), y_range.clone())
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .x_desc(&plot.x_label)
+            .y_desc(&plot.y_label)
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(draw_error)?;
+        let marks: Vec<f64> = plot
+            .marks_x
+            .iter()
+            .copied()
+            .filter(|m| m.is_finite() && x_range.contains(m))
+            .collect();
+        for (k, &mx) in marks.iter().enumerate() {
+            let series = chart
+                .draw_series(DashedLineSeries::new(
+                    [(mx, y_range.start), (mx, y_range.end)],
+                    5,
+                    5,
+                    MARK.stroke_width(1),
+                ))
+                .map_err(draw_error)?;
+            if k == 0 && !plot.marks_label.is_empty() {
+                series
+                    .label(&plot.marks_label)
+                    .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], MARK));
+            }
+        }
+        for s in &plot.series {
+            let color = RGBColor(s.color[0], s.color[1], s.color[2]);
+            for (k, run) in finite_runs(&s.points).into_iter().enumerate() {
+                let series = chart
+                    .draw_series(LineSeries::new(run, color.stroke_width(2)))
+                    .map_err(draw_error)?;
+                if k == 0 {
+                    series.label(&s.label).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_error)?;
+        root.present().map_err(draw_error)?;
+    }
+    encode(w, h, &rgb)
+}
+
+fn encode(w: usize, h: usize, rgb: &[u8]) -> Result<Vec<u8>, PlotError> {
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, cv.w as u32, cv.h as u32);
+        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header()?;
-        writer.write_image_data(&cv.px)?;
+        writer.write_image_data(rgb)?;
     }
     Ok(out)
 }
@@ -348,50 +206,72 @@ fn encode(cv: &Canvas) -> Result<Vec<u8>, PlotError> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn ticks_are_round_numbers_inside_the_range() {
-        let t = nice_ticks(0.3, 97.0, 10);
-        assert_eq!(t.first().copied(), Some(10.0));
-        assert!(t
-            .iter()
-            .all(|v| (v / 10.0).fract().abs() < 1e-9 && *v <= 97.0));
-    }
-
-    #[test]
-    fn a_plot_renders_to_a_png_of_its_size() {
-        let plot = LinePlot {
+    fn plot(series: Vec<Series>) -> LinePlot {
+        LinePlot {
             title: "test".into(),
             x_label: "time (s)".into(),
             y_label: "depth (m)".into(),
-            series: vec![Series {
-                label: "a".into(),
-                color: [200, 0, 0],
-                points: vec![(0.0, 1.0), (10.0, 2.0)],
-            }],
+            series,
             marks_x: vec![5.0],
             marks_label: "mark".into(),
             width: 400,
             height: 300,
-        };
-        let bytes = render_png(&plot).expect("renders");
-        assert_eq!(&bytes[1..4], b"PNG");
+        }
+    }
+
+    fn decode(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
         let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-        let reader = decoder.read_info().expect("decodes");
-        assert_eq!((reader.info().width, reader.info().height), (400, 300));
+        let mut reader = decoder.read_info().expect("decodes");
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).expect("a frame");
+        (info.width, info.height, buf)
     }
 
     #[test]
-    fn empty_plots_are_an_error() {
-        let plot = LinePlot {
-            title: String::new(),
-            x_label: String::new(),
-            y_label: String::new(),
-            series: vec![],
-            marks_x: vec![],
-            marks_label: String::new(),
-            width: 400,
-            height: 300,
-        };
-        assert!(matches!(render_png(&plot), Err(PlotError::NoData)));
+    fn a_plot_renders_to_a_png_of_its_size_with_its_series_in_its_colour() {
+        let red = [200, 0, 0];
+        let p = plot(vec![Series {
+            label: "a".into(),
+            color: red,
+            points: vec![(0.0, 1.0), (10.0, 2.0)],
+        }]);
+        let bytes = render_png(&p).expect("renders");
+        assert_eq!(&bytes[1..4], b"PNG");
+        let (w, h, px) = decode(&bytes);
+        assert_eq!((w, h), (400, 300));
+        let red_px = px.chunks(3).filter(|c| c == &red).count();
+        assert!(red_px > 100, "the series is drawn: {red_px} red pixels");
+        let dark_px = px.chunks(3).filter(|c| c.iter().all(|v| *v < 60)).count();
+        assert!(
+            dark_px > 500,
+            "axes and text are drawn: {dark_px} dark pixels"
+        );
+    }
+
+    #[test]
+    fn non_finite_points_break_a_line_and_do_not_fail_it() {
+        let runs = finite_runs(&[(0.0, 1.0), (1.0, f64::NAN), (2.0, 2.0), (3.0, 3.0)]);
+        assert_eq!(runs, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+        let p = plot(vec![Series {
+            label: "a".into(),
+            color: [0, 0, 200],
+            points: vec![(0.0, 1.0), (1.0, f64::INFINITY), (2.0, 2.0), (3.0, 3.0)],
+        }]);
+        assert!(render_png(&p).is_ok());
+    }
+
+    #[test]
+    fn empty_and_tiny_plots_are_errors() {
+        assert!(matches!(render_png(&plot(vec![])), Err(PlotError::NoData)));
+        let mut tiny = plot(vec![Series {
+            label: "a".into(),
+            color: [0, 0, 0],
+            points: vec![(0.0, 0.0), (1.0, 1.0)],
+        }]);
+        tiny.width = 50;
+        assert!(matches!(
+            render_png(&tiny),
+            Err(PlotError::TooSmall { width: 50, .. })
+        ));
     }
 }

@@ -3,7 +3,7 @@
 //! Functional core: readings and `t_s` in, actuator commands out; it never reads the simulator's
 //! truth, a clock or a socket.
 
-pub mod brain;
+pub mod autonomy;
 pub mod config;
 pub mod inspection;
 pub mod perceive;
@@ -13,5 +13,5 @@ pub mod survey_map;
 pub mod tree;
 pub mod watchdog;
 
-pub use brain::Autonomy;
+pub use autonomy::Autonomy;
 pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch};

@@ -6,7 +6,7 @@ use protocol::MissionState;
 
 use crate::bt::{Node, Status};
 
-use super::brain::Brain;
+use super::autonomy::Brain;
 use super::steer::Steer;
 
 /// The tree, built fresh for each brain.

@@ -80,7 +80,7 @@ impl Inspection {
             };
             return None;
         }
-        return self.emit(Steer::Surface, phase_point("gps_fix"), 0.0, false);
+        self.emit(Steer::Surface, phase_point("gps_fix"), 0.0, false)
     }
 
     /// To the farm fix's point at the survey depth.
@@ -100,7 +100,7 @@ impl Inspection {
             return None;
         }
         let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
-        return self.emit(steer, phase_point("transit"), PROGRESS_TRANSIT, false);
+        self.emit(steer, phase_point("transit"), PROGRESS_TRANSIT, false)
     }
 
     /// The fix by the farm, under way along the first leg, before the circuit.
@@ -131,7 +131,7 @@ impl Inspection {
             .los
             .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m);
         let steer = surface_under_way(los.heading_setpoint_rad, speed);
-        return self.emit(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false);
+        self.emit(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false)
     }
 
     /// The fix beyond a line's end, then the turn onto pass `next`.
@@ -156,11 +156,11 @@ impl Inspection {
             fix,
         };
         let steer = surface_under_way(heading_rad, speed);
-        return self.emit(
+        self.emit(
             steer,
             phase_point("gps_fix"),
             self.pass_progress(next),
             false,
-        );
+        )
     }
 }

@@ -18,12 +18,12 @@ impl Inspection {
             return None;
         }
         let steer = self.goto(pose, home, tu.survey_depth_m, speed, false);
-        return self.emit(
+        self.emit(
             steer,
             phase_point("return"),
             1.0 - PROGRESS_AFTER_LINES,
             false,
-        );
+        )
     }
 
     /// Up at home.
@@ -32,12 +32,12 @@ impl Inspection {
             self.phase = Phase::Done;
             return None;
         }
-        return self.emit(
+        self.emit(
             Steer::Surface,
             phase_point("surface"),
             1.0 - 0.5 * PROGRESS_AFTER_LINES,
             false,
-        );
+        )
     }
 
     /// Surfaced at home: the run is complete.

@@ -41,7 +41,7 @@ impl Inspection {
             return self.emit(steer, self.pass_point(pass), self.pass_progress(pass), true);
         }
         self.start_pass(pass, sss);
-        return None;
+        None
     }
 
     /// Along a pass: on the rope's offset path once the rope is believed, else on the expected track.
@@ -98,7 +98,7 @@ impl Inspection {
             sonar_on: true,
             turn_rate_radps: 0.0,
         };
-        return self.emit(steer, self.pass_point(pass), self.pass_progress(pass), true);
+        self.emit(steer, self.pass_point(pass), self.pass_progress(pass), true)
     }
 
     /// The 180-degree turn onto the next pass.
@@ -125,7 +125,7 @@ impl Inspection {
             turn_rate_radps: path_turn_rate_radps(&path.path, los.along_m, speed),
         };
         self.phase = Phase::Turn { pass, path };
-        return self.emit(steer, self.pass_point(pass), self.pass_progress(pass), true);
+        self.emit(steer, self.pass_point(pass), self.pass_progress(pass), true)
     }
 
     /// Back onto a pass after a pause, from before the paused metres.
@@ -151,7 +151,7 @@ impl Inspection {
             pass,
             on_rope: false,
         };
-        return None;
+        None
     }
 
     /// The believed line `i`: its own rope fit from its first side, else the previous line's rope

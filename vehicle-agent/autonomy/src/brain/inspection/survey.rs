@@ -53,7 +53,7 @@ impl Inspection {
             + (PROGRESS_BEFORE_LINES - PROGRESS_TRANSIT)
                 * (corner as f64 + (los.along_m / len).clamp(0.0, 1.0))
                 / k as f64;
-        return self.emit(steer, phase_point("survey"), p, true);
+        self.emit(steer, phase_point("survey"), p, true)
     }
 
     /// Cluster every buoy detection so far into the buoy map; false when there is nothing to map.
