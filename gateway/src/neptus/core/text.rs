@@ -1,0 +1,65 @@
+//! Text commands (TextMessage): what IMC has no message for (pause, resume, clearing an
+//! emergency) and the bridge's counters, each answered by a text message from the vehicle.
+
+use std::collections::VecDeque;
+
+use imc::TextMessage;
+use protocol::CommandKind;
+
+use super::operations::{Operation, Reply};
+use super::{Output, Peer, VehicleBridge, VehicleRequest, ENTITY_BRIDGE};
+
+impl VehicleBridge {
+    pub(super) fn handle_text(&mut self, text: &str, peer: Peer, t_s: f64, out: &mut Vec<Output>) {
+        let mut words = text.split_whitespace();
+        let verb = words.next().unwrap_or("").to_ascii_lowercase();
+        let kind = match verb.as_str() {
+            "pause" => Some(CommandKind::Pause),
+            // DUNE's form is "resume <plan_id> <man_id>"; the vehicle resumes where it paused.
+            "resume" => Some(CommandKind::Resume),
+            "clear" | "clear_emergency" => Some(CommandKind::ClearEmergency),
+            _ => None,
+        };
+        match kind {
+            Some(kind) => {
+                let reply = Reply::Text {
+                    to: peer,
+                    command: kind.name().to_string(),
+                };
+                let steps = VecDeque::from([VehicleRequest::Command(kind)]);
+                self.enqueue(
+                    Operation {
+                        reply,
+                        steps,
+                        starts: None,
+                        aborted: false,
+                    },
+                    out,
+                );
+            }
+            None if verb == "stats" || verb == "status" => {
+                let s = self.stats;
+                let text = format!(
+                    "received={} malformed={} ignored={} misaddressed={} sent={} consoles={} plans={}",
+                    s.received, s.malformed, s.ignored, s.misaddressed, s.sent,
+                    self.consoles.len(), self.plans.len()
+                );
+                self.reply_text(peer, &text, t_s, out);
+            }
+            None => {
+                self.stats.ignored += 1;
+                let text =
+                    format!("unknown command {text:?} (pause, resume, clear emergency, stats)");
+                self.reply_text(peer, &text, t_s, out);
+            }
+        }
+    }
+
+    pub(super) fn reply_text(&mut self, to: Peer, text: &str, t_s: f64, out: &mut Vec<Output>) {
+        let message = TextMessage {
+            origin: self.config.vehicle_id.clone(),
+            text: text.to_string(),
+        };
+        self.send_to_peer(out, to, ENTITY_BRIDGE, t_s, message);
+    }
+}
