@@ -2,16 +2,20 @@
 //! [`Maneuver`] enum for plan maneuvers. Nothing here knows about sockets, clocks or Kelpie.
 
 mod comms;
+mod devices;
 mod entity;
 mod maneuvers;
 mod map;
+mod params;
 mod plan;
 mod sensing;
 
 pub use comms::*;
+pub use devices::*;
 pub use entity::*;
 pub use maneuvers::*;
 pub use map::*;
+pub use params::*;
 pub use plan::*;
 pub use sensing::*;
 
@@ -104,13 +108,17 @@ message_set!(
     EntityState,
     EntityInfo,
     EntityList,
+    EntityActivationState,
     LoggingControl,
     LogBookEntry,
     Heartbeat,
     Announce,
     TextMessage,
+    LblBeacon,
+    LblConfig,
     SonarData,
     BeamConfig,
+    PowerChannelControl,
     EstimatedState,
     Goto,
     FollowPath,
@@ -131,6 +139,13 @@ message_set!(
     MapFeature,
     MapPoint,
     CcuEvent,
+    EntityParameter,
+    EntityParameters,
+    QueryEntityParameters,
+    SetEntityParameters,
+    SaveEntityParameters,
+    PushEntityParameters,
+    PopEntityParameters,
 );
 
 /// A maneuver of the subset, as carried in `PlanManeuver.data` (IMC's abstract `Maneuver` group).
