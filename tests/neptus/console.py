@@ -7,9 +7,15 @@ START (EXECUTING, EstimatedState moving toward the first Goto), pause / resume t
 STOP, malformed datagrams dropped while the bridge keeps serving, and Abort (BLOCKED).
 Scenario `station` flies Goto -> StationKeeping and checks the hold; `upload` stores a plan and
 `synced` checks, without uploading, that the bridge still has it (across a gateway restart).
+`payloads` plans as Neptus does for a LAUV (every maneuver's start actions set the payloads with
+SetEntityParameters: Sidescan on, Camera, Multibeam, LBL, Path Control), checks the plan is
+accepted and in sync, starts it, sees the vehicle fly with the Sidescan entity active, stops it,
+and checks both PlanControl replies name the plan. `progress` flies one Goto and reads plan
+progress above 0 and growing.
 
 usage: console.py --announce-base PORT --vehicles N --service-ports FIRST-LAST
-                  [--scenario full|discover|station|upload|synced] [--plan-id ID] [--hold-s S]
+                  [--scenario full|discover|station|upload|synced|payloads|progress]
+                  [--plan-id ID] [--hold-s S]
 Prints one JSON object; exits 1 with {"ok": false, "error": ...} on the first failed check.
 """
 
@@ -507,12 +513,152 @@ def check_abort(console, v):
     return {"blocked": True, "last_error": vs[-1].last_error}
 
 
+def entity_parameters(entity, params):
+    sep = imcpy.SetEntityParameters()
+    sep.name = entity
+    for name, value in params:
+        p = imcpy.EntityParameter()
+        p.name = name
+        p.value = value
+        sep.params.append(p)
+    return sep
+
+
+def lauv_payloads(sidescan):
+    """What Neptus puts in each maneuver's start actions for a LAUV with a sidescan, a camera, a
+    multibeam and LBL: one SetEntityParameters per payload, every maneuver setting of each."""
+    return [
+        entity_parameters("Sidescan", [("Active", "true" if sidescan else "false"),
+                                       ("Frequency", "770"), ("Range", "30")]),
+        entity_parameters("Camera", [("Active", "false")]),
+        entity_parameters("Multibeam", [("Active", "false"), ("Range", "20")]),
+        entity_parameters("LBL", [("Active", "false")]),
+        entity_parameters("Path Control", [("Bottom Track -- Minimum Depth", "0.0")]),
+    ]
+
+
+def payload_plan(plan_id, lat, lon):
+    """The two-Goto plan of two_goto_plan, made as Neptus makes it for a LAUV: the sidescan on
+    during the first Goto, off during the second."""
+    spec, first = two_goto_plan(plan_id, lat, lon)
+    for pm, sidescan in zip(spec.maneuvers, (True, False)):
+        for action in lauv_payloads(sidescan):
+            pm.start_actions.append(action)
+    return spec, first
+
+
+def entity_id(console, v, label):
+    since = time.time()
+    q = imcpy.EntityList()
+    q.op = 1
+    q.list = ""
+    console.send(v, q)
+    report = console.wait_for("EntityList REPORT from %s" % v.name, 5.0,
+                              lambda: [m for m in v.received("EntityList", since) if int(m.op) == 0])
+    for item in report[0].list.split(";"):
+        name, _, ent = item.partition("=")
+        if name == label:
+            return int(ent)
+    raise Failure("%s lists no %s entity: %r" % (v.name, label, report[0].list))
+
+
+def wait_moving(console, v, first_goto, since):
+    console.pump(1.0)
+    states = v.received("EstimatedState", since=since)
+    if not states:
+        raise Failure("%s: no EstimatedState after START" % v.name)
+    d0 = distance_m(states[0].lat, states[0].lon, *first_goto)
+
+    def closer():
+        for m in v.received("EstimatedState", since=since):
+            if distance_m(m.lat, m.lon, *first_goto) < d0 - 2.0:
+                return m
+        return None
+    moved = console.wait_for("%s moving toward the first Goto" % v.name, MOVE_WAIT_S, closer)
+    return d0, distance_m(moved.lat, moved.lon, *first_goto)
+
+
+def check_payloads(console, v):
+    state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
+    spec, first_goto = payload_plan("survey-" + v.name, state.lat, state.lon)
+    db = check_plan_db(console, v, spec)
+    sidescan = entity_id(console, v, "Sidescan")
+    r, since = plan_control(console, v, 0, spec.plan_id)  # START
+    if int(r.type) != 1:
+        raise Failure("%s: START failed: %s" % (v.name, r.info))
+    start_names = r.plan_id
+    console.plan_state(v, since, lambda m: int(m.state) == 3 and m.plan_id == spec.plan_id,
+                       "PlanControlState EXECUTING")
+    d0, d1 = wait_moving(console, v, first_goto, since)
+    moving = time.time()
+    console.pump(2.5)
+    active = [m for (t, m) in v.inbox if t >= moving and type(m).__name__ == "EntityActivationState"
+              and m.src_ent == sidescan]
+    if not active or int(active[-1].state) != 1:
+        raise Failure("%s: the Sidescan entity (%d) is not ACTIVE on the first Goto: %r" % (
+            v.name, sidescan, [int(m.state) for m in active]))
+    r, since = plan_control(console, v, 1, "")  # STOP, as Neptus sends it: no plan_id
+    if int(r.type) != 1:
+        raise Failure("%s: STOP failed: %s" % (v.name, r.info))
+    stop_names = r.plan_id
+    if start_names != spec.plan_id or stop_names != spec.plan_id:
+        raise Failure("%s: the replies name %r (START) and %r (STOP), not %r" % (
+            v.name, start_names, stop_names, spec.plan_id))
+    console.plan_state(v, since, lambda m: int(m.state) == 1, "PlanControlState READY after STOP")
+    return {"plan_id": spec.plan_id, "md5": db["md5"], "sidescan_entity": sidescan,
+            "sidescan_active": True, "approach_m": [round(d0, 1), round(d1, 1)],
+            "start_reply_plan": start_names, "stop_reply_plan": stop_names,
+            "console_port": console.sock.getsockname()[1]}
+
+
+def check_progress(console, v):
+    """One Goto 100 m away, flown to its end: once the vehicle makes way, PlanControlState's
+    plan_progress is above 0 and grows (never falls back) until the plan completes, and man_eta
+    shrinks."""
+    state = console.wait_for("a position from %s" % v.name, 10.0, lambda: v.received("EstimatedState"))[-1]
+    spec = imcpy.PlanSpecification()
+    spec.plan_id = "one-goto-" + v.name
+    spec.start_man_id = "1"
+    target = offset(state.lat, state.lon, 100.0, 0.0)
+    pm = imcpy.PlanManeuver()
+    pm.maneuver_id = "1"
+    pm.data = goto(target[0], target[1], 1.5)
+    spec.maneuvers.append(pm)
+    check_plan_db(console, v, spec)
+    r, since = plan_control(console, v, 0, spec.plan_id)
+    if int(r.type) != 1:
+        raise Failure("%s: START failed: %s" % (v.name, r.info))
+    wait_moving(console, v, target, since)
+    moving = time.time()
+    done = console.plan_state(v, moving, lambda m: int(m.state) != 3, "the end of the only Goto",
+                              timeout=150.0)
+    if int(done.last_outcome) != 1:
+        raise Failure("%s: the Goto ended with outcome %d, not SUCCESS" % (v.name, int(done.last_outcome)))
+    done_t = [t for (t, m) in v.inbox if m is done][0]
+    flown = [m for (t, m) in v.inbox if moving <= t < done_t and type(m).__name__ == "PlanControlState"
+             and int(m.state) == 3 and m.plan_id == spec.plan_id]
+    progress = [round(m.plan_progress, 1) for m in flown]
+    if len(flown) < 3:
+        raise Failure("%s: only %d PlanControlState while flying" % (v.name, len(flown)))
+    if any(b < a for a, b in zip(progress, progress[1:])):
+        raise Failure("%s: plan_progress fell back: %r" % (v.name, progress))
+    positive = [p for p in progress if p > 0.0]
+    if not positive or positive[-1] <= positive[0]:
+        raise Failure("%s: plan_progress not above 0 and growing on the only Goto: %r" % (v.name, progress))
+    etas = [m.man_eta for m in flown if m.man_eta >= 0]
+    if len(etas) < 2 or etas[-1] >= etas[0]:
+        raise Failure("%s: man_eta did not shrink: %r" % (v.name, etas))
+    return {"first": positive[0], "later": positive[-1], "samples": len(progress),
+            "man_eta": [etas[0], etas[-1]], "man_id": flown[-1].man_id}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--announce-base", type=int, required=True)
     ap.add_argument("--vehicles", type=int, required=True)
     ap.add_argument("--service-ports", required=True)
-    ap.add_argument("--scenario", choices=["full", "discover", "station", "upload", "synced"],
+    ap.add_argument("--scenario", choices=["full", "discover", "station", "upload", "synced",
+                                           "payloads", "progress"],
                     default="full")
     ap.add_argument("--plan-id", default="kept")
     ap.add_argument("--hold-s", type=int, default=20)
@@ -550,6 +696,13 @@ def main():
         if args.scenario == "synced":
             for v in vehicles:
                 result["vehicles"][v.name]["plan_db"] = check_synced(console, v, args.plan_id)
+        if args.scenario == "payloads":
+            for v in vehicles:
+                result["vehicles"][v.name]["payloads"] = check_payloads(console, v)
+        if args.scenario == "progress":
+            for v in vehicles:
+                result["vehicles"][v.name]["progress"] = check_progress(console, v)
+        result["console_port"] = console.sock.getsockname()[1]
         result["ignored_announces"] = console.ignored_announces
         result["ok"] = True
     except Failure as e:

@@ -1,7 +1,9 @@
 //! The Neptus bridge end to end: `gateway --sim 2` on loopback and a Neptus console emulated in
 //! Python on imcpy (`tests/neptus/console.py`), which checks discovery, connection, plan upload and
 //! sync, start / pause / resume / stop, malformed datagrams and Abort for both vehicles; a
-//! StationKeeping that holds; and a plan database that outlives a gateway restart.
+//! StationKeeping that holds; a plan database that outlives a gateway restart; a plan made as
+//! Neptus makes it for a vehicle with payloads, flown with the sidescan on and audited; progress
+//! on a single Goto.
 
 use std::net::UdpSocket;
 use std::path::Path;
@@ -44,6 +46,11 @@ struct Gateway {
 
 /// A gateway with `sim` simulated vehicles keeping its state in `data`.
 fn start_gateway(sim: usize, announce: Option<u16>, data: &Path) -> Gateway {
+    start_gateway_with(sim, announce, data, &[])
+}
+
+/// The same with `extra` gateway arguments.
+fn start_gateway_with(sim: usize, announce: Option<u16>, data: &Path, extra: &[&str]) -> Gateway {
     let http_port = free_port();
     let service_base = free_udp_range(SERVICE_PORT_SPAN);
     let mut args = vec![
@@ -64,6 +71,7 @@ fn start_gateway(sim: usize, announce: Option<u16>, data: &Path) -> Gateway {
         args.push("--neptus-announce-ports".into());
         args.push(format!("{base}-{}", base + 4));
     }
+    args.extend(extra.iter().map(|a| a.to_string()));
     let child = ChildGuard::spawn("gateway", binary("gateway"), &args);
     let up = wait_for(Duration::from_secs(30), || {
         http(http_port, "GET", "/api/vehicles", None, None).ok()
@@ -273,4 +281,99 @@ fn the_http_plan_model_takes_a_station_hold_and_names_a_bad_one() {
     let schema = http(gateway.http_port, "GET", "/api/openapi.json", None, None).expect("http");
     let hold = &schema.json()["components"]["schemas"]["Waypoint"]["properties"]["hold"];
     assert!(hold.is_object(), "the OpenAPI Waypoint documents hold");
+}
+
+/// The audit trail of `vehicle`, as `/api/events` serves it.
+fn events(gateway: &Gateway, vehicle: &str) -> Vec<Value> {
+    let path = format!("/api/events?vehicle={vehicle}&limit=1000");
+    let r = http(gateway.http_port, "GET", &path, None, None).expect("http");
+    assert_eq!(r.status, 200, "{}", r.body);
+    r.json().as_array().cloned().unwrap_or_default()
+}
+
+/// The entries of `action` whose `who` names the console at `address`.
+fn entries<'a>(events: &'a [Value], action: &str, address: &str) -> Vec<&'a Value> {
+    events
+        .iter()
+        .filter(|e| e["action"] == action && e["who"].as_str().unwrap_or("").contains(address))
+        .collect()
+}
+
+/// Twice as fast as real time: the GPS wait and the legs take half the wall time.
+const FAST: &[&str] = &["--sim-time-scale", "2"];
+
+#[test]
+fn a_plan_made_for_a_vehicle_with_payloads_is_flown_with_the_sidescan_on_and_audited() {
+    let announce = free_udp_range(5);
+    let data = TempDir::new("neptus-payloads");
+    let gateway = start_gateway(1, Some(announce), &data.0);
+    let report = run_console(announce, &gateway, 1, "payloads");
+    let p = &report["vehicles"]["sim-1"]["payloads"];
+    eprintln!("payloads: {p}");
+    let plan_id = p["plan_id"].as_str().expect("plan_id");
+    assert_eq!(p["start_reply_plan"], plan_id, "{p:#}");
+    assert_eq!(p["stop_reply_plan"], plan_id, "{p:#}");
+    assert_eq!(p["sidescan_active"], true, "{p:#}");
+
+    // The vehicle was given the plan with the sidescan on the first leg only.
+    let missions = http(
+        gateway.http_port,
+        "GET",
+        "/api/vehicles/sim-1/missions",
+        None,
+        None,
+    )
+    .expect("http")
+    .json();
+    let flown = missions
+        .as_array()
+        .and_then(|m| m.iter().rev().find(|m| m["plan_id"] == plan_id))
+        .unwrap_or_else(|| panic!("{plan_id} is a mission revision: {missions:#}"));
+    let waypoints = &flown["plan"]["waypoints"];
+    assert_eq!(
+        waypoints[0]["sensors"],
+        serde_json::json!(["sidescan"]),
+        "{flown:#}"
+    );
+    assert_eq!(waypoints[1]["sensors"], serde_json::json!([]), "{flown:#}");
+    assert!(
+        flown["issued_by"]
+            .as_str()
+            .unwrap_or("")
+            .contains("neptus:"),
+        "{flown:#}"
+    );
+
+    // Every command is in the audit trail with the console's IMC and network address.
+    let console = format!("127.0.0.1:{}", p["console_port"]);
+    let trail = events(&gateway, "sim-1");
+    for action in [
+        "neptus_plan:set",
+        "mission:put",
+        "command:start",
+        "command:stop",
+    ] {
+        let found = entries(&trail, action, &console);
+        assert!(!found.is_empty(), "no {action} by {console}: {trail:#?}");
+        let who = found[0]["who"].as_str().unwrap_or("");
+        assert!(
+            who.contains("(0x4001)") || who.contains(":0x4001@"),
+            "{who}"
+        );
+        assert_eq!(found[0]["outcome"], "accepted", "{:#}", found[0]);
+        assert_eq!(found[0]["request"]["console"]["address"], console.as_str());
+    }
+}
+
+#[test]
+fn a_single_goto_reports_plan_progress_above_zero_and_growing() {
+    let announce = free_udp_range(5);
+    let data = TempDir::new("neptus-progress");
+    let gateway = start_gateway_with(1, Some(announce), &data.0, FAST);
+    let report = run_console(announce, &gateway, 1, "progress");
+    let p = &report["vehicles"]["sim-1"]["progress"];
+    eprintln!("progress: {p}");
+    let (first, later) = (p["first"].as_f64().unwrap(), p["later"].as_f64().unwrap());
+    assert!(first > 0.0 && later > first, "{p:#}");
+    assert_eq!(p["man_id"], "1", "{p:#}");
 }

@@ -13,15 +13,15 @@ use super::features::tests::farm;
 use super::plan::tests::{goto, spec};
 use crate::fleet::VehicleView;
 
-const VEHICLE: u16 = 0x2345;
-const CONSOLE: u16 = 0x4001;
-const T0: f64 = 1.8e9;
+pub(super) const VEHICLE: u16 = 0x2345;
+pub(super) const CONSOLE: u16 = 0x4001;
+pub(super) const T0: f64 = 1.8e9;
 
-fn console_addr() -> SocketAddr {
+pub(super) fn console_addr() -> SocketAddr {
     "127.0.0.1:6001".parse().unwrap()
 }
 
-fn bridge() -> VehicleBridge {
+pub(super) fn bridge() -> VehicleBridge {
     let mut b = VehicleBridge::new(BridgeConfig {
         vehicle_id: "sim-1".into(),
         address: VEHICLE,
@@ -34,7 +34,7 @@ fn bridge() -> VehicleBridge {
     b
 }
 
-fn view(mode: VehicleMode, mission: Option<MissionStatus>) -> VehicleView {
+pub(super) fn view(mode: VehicleMode, mission: Option<MissionStatus>) -> VehicleView {
     VehicleView {
         id: "sim-1".into(),
         online: true,
@@ -54,7 +54,7 @@ fn view(mode: VehicleMode, mission: Option<MissionStatus>) -> VehicleView {
     }
 }
 
-fn running(plan_id: &str, leg: usize) -> MissionStatus {
+pub(super) fn running(plan_id: &str, leg: usize) -> MissionStatus {
     MissionStatus {
         vehicle_id: "sim-1".into(),
         time_unix_s: T0,
@@ -68,7 +68,7 @@ fn running(plan_id: &str, leg: usize) -> MissionStatus {
     }
 }
 
-fn from_console(message: impl Into<Message>) -> Vec<u8> {
+pub(super) fn from_console(message: impl Into<Message>) -> Vec<u8> {
     let header = Header {
         timestamp: T0,
         src: CONSOLE,
@@ -80,7 +80,7 @@ fn from_console(message: impl Into<Message>) -> Vec<u8> {
 }
 
 /// Decoded datagrams sent to the console.
-fn sent(out: &[Output]) -> Vec<Packet> {
+pub(super) fn sent(out: &[Output]) -> Vec<Packet> {
     out.iter()
         .filter_map(|o| match o {
             Output::Send { to, bytes } if *to == console_addr() => Some(decode(bytes).unwrap()),
@@ -89,16 +89,18 @@ fn sent(out: &[Output]) -> Vec<Packet> {
         .collect()
 }
 
-fn asks(out: &[Output]) -> Vec<(u64, VehicleRequest)> {
+pub(super) fn asks(out: &[Output]) -> Vec<(u64, VehicleRequest)> {
     out.iter()
         .filter_map(|o| match o {
-            Output::Ask { ticket, request } => Some((*ticket, request.clone())),
+            Output::Ask {
+                ticket, request, ..
+            } => Some((*ticket, request.clone())),
             _ => None,
         })
         .collect()
 }
 
-fn ack(command: CommandKind, accepted: bool, reason: &str) -> VehicleAnswer {
+pub(super) fn ack(command: CommandKind, accepted: bool, reason: &str) -> VehicleAnswer {
     VehicleAnswer::Command(CommandAck {
         vehicle_id: "sim-1".into(),
         request_id: "r".into(),
@@ -109,7 +111,7 @@ fn ack(command: CommandKind, accepted: bool, reason: &str) -> VehicleAnswer {
     })
 }
 
-fn plan_accepted(plan_id: &str) -> VehicleAnswer {
+pub(super) fn plan_accepted(plan_id: &str) -> VehicleAnswer {
     VehicleAnswer::Plan(MissionReply {
         vehicle_id: "sim-1".into(),
         request_id: "r".into(),
@@ -121,11 +123,11 @@ fn plan_accepted(plan_id: &str) -> VehicleAnswer {
     })
 }
 
-fn heartbeat(b: &mut VehicleBridge, t: f64) -> Vec<Output> {
+pub(super) fn heartbeat(b: &mut VehicleBridge, t: f64) -> Vec<Output> {
     b.handle_datagram(&from_console(Heartbeat {}), console_addr(), t)
 }
 
-fn two_gotos() -> PlanSpecification {
+pub(super) fn two_gotos() -> PlanSpecification {
     spec(
         "two-gotos",
         vec![
@@ -135,7 +137,12 @@ fn two_gotos() -> PlanSpecification {
     )
 }
 
-fn plan_db(op: PlanDbOp, request_id: u16, plan_id: &str, arg: Option<Message>) -> PlanDB {
+pub(super) fn plan_db(
+    op: PlanDbOp,
+    request_id: u16,
+    plan_id: &str,
+    arg: Option<Message>,
+) -> PlanDB {
     PlanDB {
         r#type: RequestType::REQUEST,
         op,
@@ -146,7 +153,7 @@ fn plan_db(op: PlanDbOp, request_id: u16, plan_id: &str, arg: Option<Message>) -
     }
 }
 
-fn plan_control(op: PlanControlOp, request_id: u16, plan_id: &str) -> PlanControl {
+pub(super) fn plan_control(op: PlanControlOp, request_id: u16, plan_id: &str) -> PlanControl {
     PlanControl {
         r#type: RequestType::REQUEST,
         op,
@@ -158,7 +165,7 @@ fn plan_control(op: PlanControlOp, request_id: u16, plan_id: &str) -> PlanContro
     }
 }
 
-fn only_reply<T>(out: &[Output], pick: impl Fn(Message) -> Option<T>) -> T {
+pub(super) fn only_reply<T>(out: &[Output], pick: impl Fn(Message) -> Option<T>) -> T {
     let mut replies: Vec<T> = sent(out)
         .into_iter()
         .filter_map(|p| pick(p.message))
@@ -167,14 +174,14 @@ fn only_reply<T>(out: &[Output], pick: impl Fn(Message) -> Option<T>) -> T {
     replies.remove(0)
 }
 
-fn db_reply(m: Message) -> Option<PlanDB> {
+pub(super) fn db_reply(m: Message) -> Option<PlanDB> {
     match m {
         Message::PlanDB(d) => Some(d),
         _ => None,
     }
 }
 
-fn pc_reply(m: Message) -> Option<PlanControl> {
+pub(super) fn pc_reply(m: Message) -> Option<PlanControl> {
     match m {
         Message::PlanControl(p) => Some(p),
         _ => None,
@@ -340,7 +347,7 @@ fn plan_db_set_get_info_state_delete_and_clear_echo_the_request() {
     assert!(b.plans().is_empty());
 }
 
-fn store_two_gotos(b: &mut VehicleBridge) {
+pub(super) fn store_two_gotos(b: &mut VehicleBridge) {
     b.handle_datagram(
         &from_console(plan_db(
             PlanDbOp::SET,

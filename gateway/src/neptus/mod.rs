@@ -1,24 +1,32 @@
 //! The Neptus bridge: each vehicle of the fleet appears to Neptus as its own IMC system over UDP.
 //!
-//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `plandb`, `features`
-//! and `addresses` as its plain-data parts); `shell` owns the UDP sockets, the clock and the Zenoh
-//! queries. Nothing outside `shell` and `vehicle_client` does IO.
+//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `actions`, `plandb`,
+//! `progress`, `features`, `addresses` and `vehicle_def` as its plain-data parts);
+//! `shell` owns the UDP sockets, the clock, the store and the Zenoh queries. Nothing outside
+//! `shell` and `vehicle_client` does IO.
 
+pub mod actions;
 pub mod addresses;
 pub mod core;
 pub mod features;
 pub mod plan;
 pub mod plandb;
+pub mod progress;
 pub mod shell;
 pub mod vehicle_client;
+pub mod vehicle_def;
 
+#[cfg(test)]
+mod core_plan_tests;
 #[cfg(test)]
 mod core_tests;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
 
 pub use self::core::{
-    BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest,
+    AuditRecord, BridgeConfig, BridgeStats, ConsoleRef, Output, VehicleAnswer, VehicleBridge,
+    VehicleRequest,
 };
 pub use self::shell::{start, start_with_store};
 
@@ -70,6 +78,10 @@ pub struct NeptusArgs {
     /// Address the vehicles' IMC sockets bind to.
     #[arg(long, default_value = "127.0.0.1")]
     pub neptus_bind: IpAddr,
+    /// Write a Neptus vehicle definition of every bridged vehicle into this Neptus directory
+    /// (`vehicles-defs/<id>.nvcl`, `conf/params/<id>.en_US.xml`); restart Neptus to load them.
+    #[arg(long, value_name = "NEPTUS_DIR")]
+    pub neptus_vehicle_defs: Option<PathBuf>,
     /// UDP port of the first vehicle's IMC socket; the next vehicles take the next free ports.
     /// 0 gives every vehicle an ephemeral port.
     #[arg(long, default_value_t = 6002)]

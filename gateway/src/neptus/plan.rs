@@ -1,13 +1,20 @@
-//! Neptus plans to Kelpie plans: a PlanSpecification's Goto, FollowPath and StationKeeping
-//! maneuvers, followed through their transitions from `start_man_id`, become a waypoint plan
-//! (a StationKeeping is a waypoint with a hold). Pure conversion; it never stores or sends anything.
+//! Neptus plans to Kelpie plans and back: a PlanSpecification's Goto, FollowPath and
+//! StationKeeping maneuvers, followed through their transitions from `start_man_id`, become a
+//! waypoint plan (a StationKeeping is a waypoint with a hold), their payload actions the
+//! waypoints' `sensors` (`actions`); [`to_spec`] writes a Kelpie waypoint plan as Neptus would.
+//! Pure conversion; it never stores or sends anything.
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use imc::{Maneuver, PlanSpecification, SpeedUnits, ZUnits};
+use imc::{
+    Goto, Maneuver, PlanManeuver, PlanSpecification, PlanTransition, SpeedUnits, StationKeeping,
+    ZUnits,
+};
 use protocol::geo::LocalFrame;
 use protocol::{MissionPlan, PlanBody, StationHold, Waypoint};
 use vehicle_agent::mission::VehicleLimits;
+
+use super::actions::{start_actions, ActionError, Payloads, Place};
 
 /// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
 pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
@@ -45,6 +52,8 @@ pub enum PlanError {
         radius_m: f64,
         min_m: f64,
     },
+    #[error("{0}")]
+    Action(#[from] ActionError),
 }
 
 /// A converted plan with, for each waypoint, the Neptus maneuver it came from, so the vehicle's
@@ -54,6 +63,8 @@ pub struct ConvertedPlan {
     pub plan: MissionPlan,
     /// (maneuver_id, IMC maneuver type) of each waypoint, in order.
     pub maneuver_of_waypoint: Vec<(String, u16)>,
+    /// What the plan asked that does not apply to a Kelpie vehicle (accepted, not carried out).
+    pub notes: Vec<String>,
 }
 
 impl ConvertedPlan {
@@ -62,6 +73,39 @@ impl ConvertedPlan {
         self.maneuver_of_waypoint
             .get(leg)
             .or(self.maneuver_of_waypoint.last())
+    }
+
+    /// A plan made in Kelpie (the HTTP API), named as [`to_spec`] exports it: waypoint N is
+    /// maneuver `wp-N`, a Goto, or a StationKeeping when it holds.
+    pub fn from_kelpie(plan: MissionPlan) -> Self {
+        let maneuver_of_waypoint = match &plan.body {
+            PlanBody::Waypoints(w) => w
+                .iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    let kind = if w.hold.is_some() {
+                        <StationKeeping as imc::MessageType>::ID
+                    } else {
+                        <Goto as imc::MessageType>::ID
+                    };
+                    (waypoint_maneuver_id(i), kind)
+                })
+                .collect(),
+            PlanBody::Inspection(_) => Vec::new(),
+        };
+        Self {
+            plan,
+            maneuver_of_waypoint,
+            notes: Vec::new(),
+        }
+    }
+
+    /// The Kelpie sensors on during leg `leg`.
+    pub fn sensors_of_leg(&self, leg: usize) -> &[String] {
+        match &self.plan.body {
+            PlanBody::Waypoints(w) => w.get(leg).map_or(&[], |w| w.sensors.as_slice()),
+            PlanBody::Inspection(_) => &[],
+        }
     }
 }
 
@@ -235,6 +279,8 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
     let mut waypoints = Vec::new();
     let mut maneuver_of_waypoint = Vec::new();
     let mut depth = 0.0;
+    let mut payloads = Payloads::new();
+    payloads.apply(&spec.start_actions, Place::PlanStart)?;
     loop {
         let id = current.maneuver_id.as_str();
         if !visited.insert(id) {
@@ -244,13 +290,28 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
             .data
             .as_ref()
             .ok_or_else(|| PlanError::EmptyManeuver { id: id.to_string() })?;
-        for w in waypoints_of(id, maneuver, &mut depth)? {
+        payloads.apply(&current.start_actions, |index| Place::ManeuverStart {
+            maneuver: id.to_string(),
+            index,
+        })?;
+        let sensors = payloads.sensors();
+        for mut w in waypoints_of(id, maneuver, &mut depth)? {
+            w.sensors = sensors.clone();
             waypoints.push(w);
             maneuver_of_waypoint.push((id.to_string(), maneuver.id()));
         }
+        payloads.apply(&current.end_actions, |index| Place::ManeuverEnd {
+            maneuver: id.to_string(),
+            index,
+        })?;
         let Some(next) = spec.transitions.iter().find(|t| t.source_man == id) else {
             break;
         };
+        payloads.apply(&next.actions, |index| Place::Transition {
+            from: id.to_string(),
+            to: next.dest_man.clone(),
+            index,
+        })?;
         current = *by_id
             .get(next.dest_man.as_str())
             .ok_or_else(|| PlanError::UnknownTarget {
@@ -258,12 +319,98 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
                 to: next.dest_man.clone(),
             })?;
     }
+    payloads.apply(&spec.end_actions, Place::PlanEnd)?;
     Ok(ConvertedPlan {
         plan: MissionPlan {
             plan_id: spec.plan_id.clone(),
             body: PlanBody::Waypoints(waypoints),
         },
         maneuver_of_waypoint,
+        notes: payloads.into_notes(),
+    })
+}
+
+/// Why a Kelpie plan has no IMC form.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    #[error("plan {0:?} is a farm inspection, which has no Neptus form (it is planned on board)")]
+    Inspection(String),
+}
+
+/// Neptus's timeout of an exported Goto, s (Kelpie vehicles do not time maneuvers out).
+const EXPORT_TIMEOUT_S: u16 = 1000;
+
+/// The maneuver id of waypoint `i` of a Kelpie plan, as PlanControlState names it (`wp-N`).
+pub fn waypoint_maneuver_id(i: usize) -> String {
+    format!("wp-{i}")
+}
+
+/// A Kelpie waypoint plan as Neptus would have made it: one Goto per waypoint (a StationKeeping
+/// for a held one), `wp-N` ids, each maneuver's start actions setting the sidescan and camera
+/// as its waypoint's `sensors` say. [`convert`] gives the plan back.
+pub fn to_spec(plan: &MissionPlan) -> Result<PlanSpecification, ExportError> {
+    let PlanBody::Waypoints(waypoints) = &plan.body else {
+        return Err(ExportError::Inspection(plan.plan_id.clone()));
+    };
+    let maneuvers = waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let data = match w.hold {
+                None => Maneuver::Goto(Goto {
+                    timeout: EXPORT_TIMEOUT_S,
+                    lat: w.lat.to_radians(),
+                    lon: w.lon.to_radians(),
+                    z: w.depth_m as f32,
+                    z_units: ZUnits::DEPTH,
+                    speed: w.speed_mps as f32,
+                    speed_units: SpeedUnits::METERS_PS,
+                    roll: -1.0,
+                    pitch: -1.0,
+                    yaw: -1.0,
+                    custom: String::new(),
+                }),
+                Some(hold) => Maneuver::StationKeeping(StationKeeping {
+                    lat: w.lat.to_radians(),
+                    lon: w.lon.to_radians(),
+                    z: w.depth_m as f32,
+                    z_units: ZUnits::DEPTH,
+                    radius: hold.radius_m as f32,
+                    duration: hold
+                        .duration_s
+                        .map_or(0, |d| d.round().clamp(1.0, f64::from(u16::MAX)) as u16),
+                    speed: w.speed_mps as f32,
+                    speed_units: SpeedUnits::METERS_PS,
+                    custom: String::new(),
+                }),
+            };
+            PlanManeuver {
+                maneuver_id: waypoint_maneuver_id(i),
+                data: Some(data),
+                start_actions: start_actions(&w.sensors),
+                end_actions: Vec::new(),
+            }
+        })
+        .collect();
+    let transitions = (1..waypoints.len())
+        .map(|i| PlanTransition {
+            source_man: waypoint_maneuver_id(i - 1),
+            dest_man: waypoint_maneuver_id(i),
+            conditions: "ManeuverIsDone".into(),
+            actions: Vec::new(),
+        })
+        .collect();
+    Ok(PlanSpecification {
+        plan_id: plan.plan_id.clone(),
+        description: "Kelpie waypoint plan".into(),
+        start_man_id: if waypoints.is_empty() {
+            String::new()
+        } else {
+            waypoint_maneuver_id(0)
+        },
+        maneuvers,
+        transitions,
+        ..Default::default()
     })
 }
 
@@ -489,6 +636,134 @@ pub(crate) mod tests {
                 vec![("sk", station(10.0, 20, 3.0, ZUnits::ALTITUDE))]
             )),
             Err(PlanError::ZUnits { units: 2, .. })
+        ));
+    }
+
+    /// The start actions Neptus puts in a LAUV plan's maneuvers (every payload of the vehicle
+    /// type, each with all its maneuver settings).
+    pub(crate) fn lauv_payloads(sidescan: bool) -> Vec<imc::Message> {
+        let set = |entity: &str, params: &[(&str, &str)]| {
+            imc::Message::SetEntityParameters(imc::SetEntityParameters {
+                name: entity.into(),
+                params: params
+                    .iter()
+                    .map(|(n, v)| imc::EntityParameter {
+                        name: (*n).into(),
+                        value: (*v).into(),
+                    })
+                    .collect(),
+            })
+        };
+        vec![
+            set(
+                "Sidescan",
+                &[
+                    ("Active", if sidescan { "true" } else { "false" }),
+                    ("Frequency", "770"),
+                    ("Range", "30"),
+                ],
+            ),
+            set("LBL", &[("Active", "false")]),
+            set("Camera", &[("Active", "true")]),
+        ]
+    }
+
+    #[test]
+    fn neptus_payload_start_actions_become_each_waypoint_s_sensors() {
+        let mut s = spec(
+            "survey",
+            vec![
+                ("1", goto(58.25, 11.45, 2.0)),
+                ("2", goto(58.26, 11.46, 2.0)),
+            ],
+        );
+        s.maneuvers[0].start_actions = lauv_payloads(true);
+        s.maneuvers[1].start_actions = lauv_payloads(false);
+        let c = convert(&s).expect("a LAUV plan is accepted");
+        let w = waypoints(&c);
+        assert_eq!(w[0].sensors, vec!["sidescan", "camera"]);
+        assert_eq!(w[1].sensors, vec!["camera"]);
+        assert!(
+            c.notes.iter().any(|n| n.contains("Sidescan Frequency")),
+            "{:?}",
+            c.notes
+        );
+        assert!(
+            c.notes.iter().any(|n| n.starts_with("LBL")),
+            "{:?}",
+            c.notes
+        );
+        assert!(vehicle_agent::mission::validate(&c.plan, &VehicleLimits::sam(), None).is_ok());
+        // An action that would make the plan unsafe is refused, naming where it is.
+        s.maneuvers[1].end_actions = vec![imc::Message::Abort(imc::Abort {})];
+        let err = convert(&s).unwrap_err();
+        assert!(
+            err.to_string()
+                .starts_with("maneuver \"2\" end action 0 (Abort)"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_kelpie_plan_exported_for_neptus_converts_back_to_itself() {
+        let plan = MissionPlan {
+            plan_id: "http-plan".into(),
+            body: PlanBody::Waypoints(vec![
+                Waypoint {
+                    lat: 58.25,
+                    lon: 11.45,
+                    depth_m: 2.0,
+                    speed_mps: 1.5,
+                    sensors: vec!["sidescan".into()],
+                    hold: None,
+                },
+                Waypoint {
+                    lat: 58.251,
+                    lon: 11.451,
+                    depth_m: 0.0,
+                    speed_mps: 1.0,
+                    sensors: vec![],
+                    hold: Some(StationHold {
+                        duration_s: Some(30.0),
+                        radius_m: 10.0,
+                    }),
+                },
+            ]),
+        };
+        let spec = to_spec(&plan).unwrap();
+        assert_eq!(spec.start_man_id, "wp-0");
+        assert_eq!(spec.transitions.len(), 1);
+        let back = convert(&spec).unwrap();
+        let (PlanBody::Waypoints(a), PlanBody::Waypoints(b)) = (&back.plan.body, &plan.body) else {
+            panic!("waypoints")
+        };
+        for (a, b) in a.iter().zip(b) {
+            assert!((a.lat - b.lat).abs() < 1e-12 && (a.lon - b.lon).abs() < 1e-12);
+            assert_eq!(
+                (a.depth_m, a.speed_mps, &a.sensors, a.hold),
+                (b.depth_m, b.speed_mps, &b.sensors, b.hold),
+                "same depth, speed, sensors and hold"
+            );
+        }
+        assert_eq!(a.len(), b.len());
+        assert_eq!(
+            back.maneuver_of_waypoint,
+            ConvertedPlan::from_kelpie(plan.clone()).maneuver_of_waypoint
+        );
+        assert!(imc::plan_md5(&spec).is_ok(), "encodable");
+        let inspection = MissionPlan {
+            plan_id: "farm".into(),
+            body: PlanBody::Inspection(serde_json::from_value(serde_json::json!({
+                "farm": {"center_lat": 58.25, "center_lon": 11.45, "heading_deg": 6.0, "lines": 2,
+                         "line_length_m": 28.0, "spacing_m": 10.0, "buoys_per_line": 3,
+                         "rope_depth_m": 2.0},
+                "depth_m": 1.0, "speed_mps": 1.0, "standoff_m": 3.0
+            }))
+            .unwrap()),
+        };
+        assert!(matches!(
+            to_spec(&inspection),
+            Err(ExportError::Inspection(_))
         ));
     }
 

@@ -4,6 +4,7 @@
 
 use std::collections::BTreeSet;
 use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -13,12 +14,13 @@ use tokio::task::JoinHandle;
 use zenoh::Session;
 
 use super::addresses::AddressBook;
-use super::core::{BridgeConfig, Output, VehicleAnswer, VehicleBridge};
+use super::core::{AuditRecord, BridgeConfig, ConsoleRef, Output, VehicleAnswer, VehicleBridge};
 use super::plandb::PlanDbWrite;
 use super::vehicle_client::carry_out;
+use super::vehicle_def::{self, MARKER};
 use super::NeptusArgs;
 use crate::fleet::Fleet;
-use crate::store::{Store, StoreError};
+use crate::store::{MissionRecord, NewAudit, Store, StoreError};
 
 /// How often the core is ticked (its periods are 0.25 s and longer).
 const TICK_PERIOD: Duration = Duration::from_millis(50);
@@ -88,6 +90,87 @@ pub(crate) fn persist(store: &Store, vehicle: &str, write: &PlanDbWrite) -> Resu
             .map(|_| ()),
         PlanDbWrite::Clear(change) => store.clear_neptus_plans(vehicle, change),
     }
+}
+
+/// Write one entry of the bridge to the audit trail, beside the HTTP API's.
+pub(crate) fn write_audit(
+    store: &Store,
+    gateway: &str,
+    vehicle: &str,
+    record: &AuditRecord,
+) -> Result<i64, StoreError> {
+    let who = record.console.who();
+    store.audit(&NewAudit {
+        time_unix_s: record.time_unix_s,
+        gateway,
+        who: &who,
+        vehicle_id: vehicle,
+        action: &record.action,
+        request: &record.request,
+        outcome: &record.outcome,
+        answer: record.answer.as_ref(),
+        effect: record.effect.as_deref(),
+    })
+}
+
+/// Record a plan the vehicle accepted from a console, as the HTTP API records its own.
+fn record_mission(
+    store: &Store,
+    gateway: &str,
+    vehicle: &str,
+    plan: &protocol::MissionPlan,
+    reply: &protocol::MissionReply,
+    by: &ConsoleRef,
+) -> Result<(), StoreError> {
+    store.record_mission(&MissionRecord {
+        vehicle_id: vehicle.to_string(),
+        plan_id: reply.plan_id.clone(),
+        revision: reply.revision as i64,
+        hash: reply.hash.clone().unwrap_or_default(),
+        plan: serde_json::to_value(plan).unwrap_or(serde_json::Value::Null),
+        accepted_unix_s: now_unix_s(),
+        issued_by: format!("{}@{gateway}", by.who()),
+    })
+}
+
+/// The Kelpie plan of `vehicle` with content hash `hash`, from its stored mission revisions.
+fn stored_plan(store: &Store, vehicle: &str, hash: &str) -> Option<protocol::MissionPlan> {
+    let missions = match store.missions(Some(vehicle)) {
+        Ok(m) => m,
+        Err(e) => {
+            tracing::warn!(vehicle, "looking up the running plan: {e}");
+            return None;
+        }
+    };
+    missions
+        .into_iter()
+        .rev()
+        .filter(|m| m.hash == hash)
+        .find_map(|m| serde_json::from_value(m.plan).ok())
+}
+
+/// Write `vehicle`'s Neptus definition into `neptus_dir`, replacing only files Kelpie wrote.
+fn write_vehicle_def(neptus_dir: &Path, config: &BridgeConfig) -> Result<Vec<PathBuf>, String> {
+    let id = &config.vehicle_id;
+    let def = vehicle_def::render(id, config.address, config.service).map_err(|e| e.to_string())?;
+    let (nvcl, params) = vehicle_def::paths(neptus_dir, id).map_err(|e| e.to_string())?;
+    let mut written = Vec::new();
+    for (path, text) in [(nvcl, def.nvcl), (params, def.params)] {
+        if let Ok(existing) = std::fs::read_to_string(&path) {
+            if !existing.contains(MARKER) {
+                return Err(format!(
+                    "{} exists and is not Kelpie's; left as it is",
+                    path.display()
+                ));
+            }
+        }
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 /// A vehicle's bridge with its plan database as `store` has it.
@@ -186,12 +269,22 @@ async fn supervise(
                 "Neptus: {} is IMC system 0x{address:04X} on udp {}",
                 view.id, config.service
             );
+            if let Some(dir) = &args.neptus_vehicle_defs {
+                match write_vehicle_def(dir, &config) {
+                    Ok(paths) => {
+                        tracing::info!(vehicle = %view.id, ?paths, "Neptus vehicle definition written")
+                    }
+                    Err(e) => {
+                        tracing::warn!(vehicle = %view.id, "Neptus vehicle definition not written: {e}")
+                    }
+                }
+            }
             tasks.push(tokio::spawn(serve_vehicle(
                 socket,
                 bridge_from_store(config, store.as_deref()),
                 fleet.clone(),
                 session.clone(),
-                format!("neptus@{gateway_name}"),
+                gateway_name.clone(),
                 store.clone(),
                 stop.clone(),
             )));
@@ -207,7 +300,7 @@ async fn serve_vehicle(
     mut bridge: VehicleBridge,
     fleet: Arc<Fleet>,
     session: Session,
-    issued_by: String,
+    gateway_name: String,
     store: Option<Arc<Store>>,
     mut stop: watch::Receiver<bool>,
 ) {
@@ -230,6 +323,10 @@ async fn serve_vehicle(
             }
             _ = tick.tick() => {
                 bridge.update_vehicle(fleet.view(&id), fleet.map(&id));
+                if let Some(hash) = bridge.plan_wanted() {
+                    let plan = store.as_deref().and_then(|s| stored_plan(s, &id, &hash));
+                    bridge.learn_plan(&hash, plan);
+                }
                 bridge.tick(now_unix_s())
             }
         };
@@ -247,10 +344,30 @@ async fn serve_vehicle(
                         }
                     }
                 }
-                Output::Ask { ticket, request } => {
+                Output::Audit(record) => {
+                    if let Some(store) = &store {
+                        if let Err(e) = write_audit(store, &gateway_name, &id, &record) {
+                            tracing::error!(vehicle = %id, "could not write the audit trail: {e}");
+                        }
+                    }
+                }
+                Output::RecordMission { plan, reply, by } => {
+                    if let Some(store) = &store {
+                        if let Err(e) =
+                            record_mission(store, &gateway_name, &id, &plan, &reply, &by)
+                        {
+                            tracing::error!(vehicle = %id, "could not store the mission revision: {e}");
+                        }
+                    }
+                }
+                Output::Ask {
+                    ticket,
+                    request,
+                    by,
+                } => {
                     let session = session.clone();
                     let id = id.clone();
-                    let issued_by = issued_by.clone();
+                    let issued_by = format!("{}@{gateway_name}", by.who());
                     let answers = answers_tx.clone();
                     let request_id = format!("neptus-{ticket}-{:08x}", rand::random::<u32>());
                     tokio::spawn(async move {

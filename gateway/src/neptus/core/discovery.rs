@@ -14,7 +14,8 @@ use super::{
     HEARTBEAT_PERIOD_S,
 };
 
-const ENTITY_LIST: &str = "Kelpie Bridge=1;Navigation=2;Plan Supervisor=3;Farm Map=4";
+const ENTITY_LIST: &str =
+    "Kelpie Bridge=1;Navigation=2;Plan Supervisor=3;Farm Map=4;Sidescan=5;Camera=6";
 /// IMC version this bridge speaks (the schema imc.md was written from).
 const IMC_VERSION: &str = "5.4.31";
 

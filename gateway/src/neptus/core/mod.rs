@@ -4,12 +4,15 @@
 //!
 //! This module holds the bridge's state, its inputs and outputs and the dispatch of packets; each
 //! message family has its own submodule: `discovery` (Announce, Heartbeat, EntityList, who the
-//! consoles are), `telemetry` (EstimatedState, VehicleState, PlanControlState), `map`
-//! (MapFeature events), `plan_db` (PlanDB), `plan_control` (PlanControl and Abort), `text`
-//! (TextMessage commands), `operations` (requests carried out with the vehicle one step at a
-//! time) and `undecodable` (refusing requests the codec cannot read).
+//! consoles are), `telemetry` (EstimatedState, VehicleState, PlanControlState, the payloads'
+//! states), `map` (MapFeature events), `plan_db` (PlanDB), `plan_control` (PlanControl and
+//! Abort), `text` (TextMessage commands), `operations` (requests carried out with the vehicle one
+//! step at a time), `known_plans` (which Kelpie plan the vehicle runs), `audit` (what the audit
+//! trail records) and `undecodable` (refusing requests the codec cannot read).
 
+mod audit;
 mod discovery;
+mod known_plans;
 mod map;
 mod operations;
 mod plan_control;
@@ -27,10 +30,12 @@ use imc::{
 };
 use protocol::{CommandAck, CommandKind, FarmMap, MissionPlan, MissionReply};
 
+pub use self::audit::{AuditRecord, ConsoleRef, MAX_AUDIT_TEXT};
 use self::discovery::Console;
-use self::operations::Operation;
-use super::plan::ConvertedPlan;
+use self::known_plans::{KnownPlans, SentPlan};
+use self::operations::{Operation, PendingAbort};
 use super::plandb::{PlanDb, PlanDbWrite, RestoreError};
+use super::progress::Tracker;
 use crate::fleet::VehicleView;
 use crate::store::NeptusPlanDb;
 
@@ -55,6 +60,9 @@ pub const ENTITY_BRIDGE: u8 = 1;
 pub const ENTITY_NAVIGATION: u8 = 2;
 pub const ENTITY_PLAN: u8 = 3;
 pub const ENTITY_MAP: u8 = 4;
+/// The payloads (Neptus's `Sidescan` and `Camera` entities; the waypoint sensors).
+pub const ENTITY_SIDESCAN: u8 = 5;
+pub const ENTITY_CAMERA: u8 = 6;
 
 /// What one vehicle's bridge needs to know about itself.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,14 +82,25 @@ pub struct BridgeConfig {
 pub enum Output {
     /// Send this datagram from the vehicle's socket.
     Send { to: SocketAddr, bytes: Vec<u8> },
-    /// Ask the vehicle; answer with [`VehicleBridge::handle_answer`] and the same ticket, always
-    /// (a timeout or an unreachable vehicle is [`VehicleAnswer::Failed`]).
+    /// Ask the vehicle on behalf of console `by`; answer with [`VehicleBridge::handle_answer`]
+    /// and the same ticket, always (a timeout or an unreachable vehicle is
+    /// [`VehicleAnswer::Failed`]).
     Ask {
         ticket: u64,
         request: VehicleRequest,
+        by: ConsoleRef,
     },
     /// Make this change of the plan database durable (the shell's store), in order.
     Persist(PlanDbWrite),
+    /// Write this to the audit trail.
+    Audit(AuditRecord),
+    /// The vehicle accepted `plan` from console `by`: record the mission revision, as the HTTP
+    /// API does.
+    RecordMission {
+        plan: MissionPlan,
+        reply: MissionReply,
+        by: ConsoleRef,
+    },
 }
 
 /// A request for the vehicle's queryables.
@@ -154,10 +173,15 @@ pub struct VehicleBridge {
     plans: PlanDb,
     view: Option<VehicleView>,
     map: Option<FarmMap>,
-    /// Plans started from Neptus, by plan_id: how to name their maneuvers.
-    started: BTreeMap<String, ConvertedPlan>,
+    /// Plans the vehicle accepted from Neptus, by plan_id: how to name their maneuvers.
+    started: BTreeMap<String, SentPlan>,
+    /// Plans the vehicle was given elsewhere (the HTTP API), by content hash.
+    known: KnownPlans,
+    progress: Tracker,
     operations: VecDeque<Operation>,
     in_flight: Option<u64>,
+    /// Aborts sent and not answered yet (oldest first, bounded).
+    aborts: VecDeque<PendingAbort>,
     next_ticket: u64,
     last_announce_s: Option<f64>,
     last_plan_state: Option<(f64, PlanControlState)>,
@@ -175,8 +199,11 @@ impl VehicleBridge {
             view: None,
             map: None,
             started: BTreeMap::new(),
+            known: KnownPlans::default(),
+            progress: Tracker::new(),
             operations: VecDeque::new(),
             in_flight: None,
+            aborts: VecDeque::new(),
             next_ticket: 1,
             last_announce_s: None,
             last_plan_state: None,
@@ -320,7 +347,7 @@ impl VehicleBridge {
             Message::PlanControl(pc) if pc.r#type == RequestType::REQUEST => {
                 self.handle_plan_control(pc, peer, t_s, out)
             }
-            Message::Abort(_) => self.abort(t_s, out),
+            Message::Abort(_) => self.abort(peer, t_s, out),
             Message::TextMessage(text) => self.handle_text(&text.text, peer, t_s, out),
             _ => self.stats.ignored += 1,
         }

@@ -2,8 +2,15 @@
 //! each answered to its sender with the request's op, id and plan_id.
 
 use imc::{Message, PlanDB, PlanDbOp, RequestType};
+use serde_json::json;
 
+use super::audit::bounded;
+use super::operations::Entry;
 use super::{Output, Peer, VehicleBridge, ENTITY_PLAN};
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
 
 pub(super) fn plan_db_reply(
     request: &PlanDB,
@@ -18,6 +25,16 @@ pub(super) fn plan_db_reply(
         plan_id: request.plan_id.clone(),
         arg: arg.map(Box::new),
         info: info.to_string(),
+    }
+}
+
+/// What a SET's reply says besides success: what the plan asked that a Kelpie vehicle does not
+/// do (accepted, not carried out).
+fn notes_text(notes: &[String]) -> String {
+    if notes.is_empty() {
+        String::new()
+    } else {
+        format!("accepted; not applied: {}", notes.join("; "))
     }
 }
 
@@ -39,7 +56,11 @@ impl VehicleBridge {
                     {
                         Ok(stored) => {
                             let info = stored.info.clone();
-                            plan_db_reply(&db, RequestType::SUCCESS, Some(info.into()), "")
+                            let notes = notes_text(&stored.converted.notes);
+                            if !notes.is_empty() {
+                                tracing::info!(vehicle = %self.config.vehicle_id, plan = %db.plan_id, "{notes}");
+                            }
+                            plan_db_reply(&db, RequestType::SUCCESS, Some(info.into()), &notes)
                         }
                         Err(e) => plan_db_reply(&db, RequestType::FAILURE, None, &e.to_string()),
                     }
@@ -97,6 +118,47 @@ impl VehicleBridge {
             ),
         };
         out.extend(self.plans.take_writes().into_iter().map(Output::Persist));
+        if let Some(action) = match db.op {
+            PlanDbOp::SET => Some("neptus_plan:set"),
+            PlanDbOp::DEL => Some("neptus_plan:delete"),
+            PlanDbOp::CLEAR => Some("neptus_plan:clear"),
+            _ => None,
+        } {
+            let by = self.console_ref(peer);
+            let success = reply.r#type == RequestType::SUCCESS;
+            let md5 = match reply.arg.as_deref() {
+                Some(Message::PlanDBInformation(i)) => hex(&i.md5),
+                _ => String::new(),
+            };
+            let effect = match (db.op, success) {
+                (PlanDbOp::SET, true) => format!(
+                    "plan {} stored (md5 {md5}){}",
+                    bounded(&db.plan_id),
+                    if reply.info.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; {}", reply.info)
+                    }
+                ),
+                (PlanDbOp::DEL, true) => format!("plan {} deleted", bounded(&db.plan_id)),
+                (PlanDbOp::CLEAR, true) => "plan database cleared".to_string(),
+                _ => reply.info.clone(),
+            };
+            let entry = Entry {
+                by: &by,
+                action,
+                imc: json!({
+                    "message": "PlanDB",
+                    "op": db.op.name().unwrap_or("?"),
+                    "request_id": db.request_id,
+                    "plan_id": bounded(&db.plan_id),
+                }),
+                outcome: if success { "accepted" } else { "rejected" },
+                answer: None,
+                effect: &effect,
+            };
+            self.audit(t_s, entry, out);
+        }
         self.send_to_peer(out, peer, ENTITY_PLAN, t_s, reply);
     }
 }

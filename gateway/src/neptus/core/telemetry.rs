@@ -1,23 +1,32 @@
-//! Telemetry out: EstimatedState (where the vehicle is), VehicleState (its operating mode) and
-//! PlanControlState (what plan and maneuver it runs), from the fleet registry's view of it.
+//! Telemetry out: EstimatedState (where the vehicle is), VehicleState (its operating mode),
+//! PlanControlState (what plan and maneuver it runs, how far along, how long to go) and the
+//! payloads' EntityState / EntityActivationState (the sidescan and camera, on while a leg of the
+//! plan runs them), from the fleet registry's view of the vehicle and the plan it runs.
 
 use imc::{
-    EstimatedState, OpMode, PlanControlState, PlanOutcome, PlanState, VehicleState,
+    ActivationState, EntityActivationState, EntityState, EstimatedState, HealthState, OpMode,
+    PlanControlState, PlanOutcome, PlanState, VehicleState,
 };
 use protocol::{MissionState, MissionStatus, PlanPoint, VehicleMode};
 use vehicle_agent::logbook::{plan_control_state, plan_point_label};
 
+use super::super::actions::PAYLOADS;
 use super::discovery::{due, Console};
+use super::known_plans::running_plan;
 use super::{
-    Output, Peer, VehicleBridge, ENTITY_BRIDGE, ENTITY_NAVIGATION, ENTITY_PLAN,
-    ESTIMATED_STATE_PERIOD_S, PLAN_STATE_PERIOD_S, VEHICLE_STATE_PERIOD_S,
+    Output, Peer, VehicleBridge, ENTITY_BRIDGE, ENTITY_CAMERA, ENTITY_NAVIGATION, ENTITY_PLAN,
+    ENTITY_SIDESCAN, ESTIMATED_STATE_PERIOD_S, PLAN_STATE_PERIOD_S, VEHICLE_STATE_PERIOD_S,
 };
+
+/// A position known worse than this (one sigma) does not measure progress (the fleet registry
+/// keeps such positions out of the track too).
+const TRUSTED_POSITION_STD_M: f64 = 20.0;
 
 impl VehicleBridge {
     /// The PlanControlState now, and whether every console is due one (it changed, or a period
     /// passed since the last).
     pub(super) fn plan_state_due(&mut self, t_s: f64) -> (PlanControlState, bool) {
-        let plan_state = self.plan_control_state();
+        let plan_state = self.plan_control_state(t_s);
         let plan_state_due = match &self.last_plan_state {
             None => true,
             Some((last_t, last)) => {
@@ -57,6 +66,7 @@ impl VehicleBridge {
             console.last_vehicle_state_s = Some(t_s);
             let state = self.vehicle_state(t_s);
             self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, state);
+            self.payload_states(peer, t_s, out);
         }
         if plan_state_due || !console.had_plan_state {
             console.had_plan_state = true;
@@ -93,10 +103,53 @@ impl VehicleBridge {
             .is_some_and(|v| v.mode == VehicleMode::Emergency)
     }
 
+    /// The Kelpie sensors the current leg runs (none unless a known plan is executing).
+    fn sensors_now(&self) -> Vec<String> {
+        let Some(v) = self.view.as_ref() else {
+            return Vec::new();
+        };
+        if v.mode != VehicleMode::Executing {
+            return Vec::new();
+        }
+        match (
+            v.mission.as_ref().and_then(|m| m.current.as_ref()),
+            self.running(),
+        ) {
+            (Some(PlanPoint::Waypoint { leg, .. }), Some(plan)) => {
+                plan.sensors_of_leg(*leg).to_vec()
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// Each payload's EntityState and EntityActivationState, from its own entity.
+    fn payload_states(&mut self, peer: Peer, t_s: f64, out: &mut Vec<Output>) {
+        let on = self.sensors_now();
+        for ((_, sensor), entity) in PAYLOADS.iter().zip([ENTITY_SIDESCAN, ENTITY_CAMERA]) {
+            let active = on.iter().any(|s| s == sensor);
+            let health = EntityState {
+                state: HealthState::NORMAL,
+                flags: 0,
+                description: if active { "active" } else { "idle" }.into(),
+            };
+            self.send_to_peer(out, peer, entity, t_s, health);
+            let activation = EntityActivationState {
+                state: if active {
+                    ActivationState::ACTIVE
+                } else {
+                    ActivationState::INACTIVE
+                },
+                error: String::new(),
+            };
+            self.send_to_peer(out, peer, entity, t_s, activation);
+        }
+    }
+
     /// PlanControlState from the vehicle's mode and mission: EXECUTING while any plan or line
     /// following runs (or is paused), BLOCKED in an emergency, READY otherwise; maneuver ids are
-    /// Neptus's own when the plan came from Neptus.
-    pub(super) fn plan_control_state(&mut self) -> PlanControlState {
+    /// Neptus's own when the plan came from Neptus; progress and ETAs measured by the bridge
+    /// when it knows the plan (`progress`), else the vehicle's.
+    pub(super) fn plan_control_state(&mut self, t_s: f64) -> PlanControlState {
         let status = self
             .view
             .as_ref()
@@ -124,16 +177,25 @@ impl VehicleBridge {
             state.state = PlanState::BLOCKED;
             state.last_outcome = PlanOutcome::FAILURE;
         }
+        let plan = running_plan(&self.started, &self.plans, &self.known, &status);
+        // Only a position the vehicle trusts (before its first fix it guesses the farm origin).
+        let position = self
+            .view
+            .as_ref()
+            .filter(|v| {
+                v.position_std_m
+                    .is_some_and(|s| s <= TRUSTED_POSITION_STD_M)
+            })
+            .and_then(|v| Some((v.lat?, v.lon?)));
+        let progress = self.progress.update(plan, &status, position, t_s);
         if state.state == PlanState::EXECUTING {
+            if let Some(p) = progress {
+                state.plan_progress = p.plan_percent;
+                state.plan_eta = p.plan_eta_s;
+                state.man_eta = p.maneuver_eta_s;
+            }
             let point = status.current.as_ref().or(status.paused_at.as_ref());
-            // A plan started before a gateway restart is named from the stored plan it matches.
-            let neptus = self.started.get(&state.plan_id).or_else(|| {
-                self.plans
-                    .get(&state.plan_id)
-                    .map(|p| &p.converted)
-                    .filter(|c| status.hash.as_deref() == Some(c.plan.content_hash().as_str()))
-            });
-            match (point, neptus) {
+            match (point, plan) {
                 (Some(PlanPoint::Waypoint { leg, .. }), Some(plan)) => {
                     if let Some((id, kind)) = plan.maneuver_of_leg(*leg) {
                         state.man_id = id.clone();
@@ -149,7 +211,7 @@ impl VehicleBridge {
     }
 
     fn vehicle_state(&mut self, t_s: f64) -> VehicleState {
-        let plan = self.plan_control_state();
+        let plan = self.plan_control_state(t_s);
         let emergency = self.emergency();
         let op_mode = if emergency {
             OpMode::ERROR
@@ -176,7 +238,10 @@ impl VehicleBridge {
             } else {
                 -1.0
             },
-            maneuver_eta: VehicleState::ETA_UNKNOWN,
+            maneuver_eta: match u16::try_from(plan.man_eta) {
+                Ok(eta) if op_mode == OpMode::MANEUVER && eta < VehicleState::ETA_UNKNOWN => eta,
+                _ => VehicleState::ETA_UNKNOWN,
+            },
             control_loops: 0,
             flags: 0,
             last_error: if emergency {

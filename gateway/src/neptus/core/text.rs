@@ -5,37 +5,51 @@ use std::collections::VecDeque;
 
 use imc::TextMessage;
 use protocol::CommandKind;
+use serde_json::json;
 
+use super::audit::bounded;
 use super::operations::{Operation, Reply};
 use super::{Output, Peer, VehicleBridge, VehicleRequest, ENTITY_BRIDGE};
 
+/// The command a text message asks for, if it is one.
+pub(super) fn text_command(text: &str) -> Option<CommandKind> {
+    let verb = text
+        .split_whitespace()
+        .next()
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match verb.as_str() {
+        "pause" => Some(CommandKind::Pause),
+        // DUNE's form is "resume <plan_id> <man_id>"; the vehicle resumes where it paused.
+        "resume" => Some(CommandKind::Resume),
+        "clear" | "clear_emergency" => Some(CommandKind::ClearEmergency),
+        _ => None,
+    }
+}
+
 impl VehicleBridge {
     pub(super) fn handle_text(&mut self, text: &str, peer: Peer, t_s: f64, out: &mut Vec<Output>) {
-        let mut words = text.split_whitespace();
-        let verb = words.next().unwrap_or("").to_ascii_lowercase();
-        let kind = match verb.as_str() {
-            "pause" => Some(CommandKind::Pause),
-            // DUNE's form is "resume <plan_id> <man_id>"; the vehicle resumes where it paused.
-            "resume" => Some(CommandKind::Resume),
-            "clear" | "clear_emergency" => Some(CommandKind::ClearEmergency),
-            _ => None,
-        };
-        match kind {
+        let verb = text
+            .split_whitespace()
+            .next()
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match text_command(text) {
             Some(kind) => {
                 let reply = Reply::Text {
                     to: peer,
                     command: kind.name().to_string(),
                 };
                 let steps = VecDeque::from([VehicleRequest::Command(kind)]);
-                self.enqueue(
-                    Operation {
-                        reply,
-                        steps,
-                        starts: None,
-                        aborted: false,
-                    },
-                    out,
-                );
+                let op = Operation {
+                    reply,
+                    steps,
+                    starts: None,
+                    aborted: false,
+                    by: self.console_ref(peer),
+                    imc: json!({"message": "TextMessage", "text": bounded(text)}),
+                };
+                self.enqueue(op, t_s, out);
             }
             None if verb == "stats" || verb == "status" => {
                 let s = self.stats;
@@ -48,8 +62,10 @@ impl VehicleBridge {
             }
             None => {
                 self.stats.ignored += 1;
-                let text =
-                    format!("unknown command {text:?} (pause, resume, clear emergency, stats)");
+                let text = format!(
+                    "unknown command {:?} (pause, resume, clear emergency, stats)",
+                    bounded(text)
+                );
                 self.reply_text(peer, &text, t_s, out);
             }
         }
