@@ -11,10 +11,11 @@ Scenario `station` flies Goto -> StationKeeping and checks the hold; `upload` st
 SetEntityParameters: Sidescan on, Camera, Multibeam, LBL, Path Control), checks the plan is
 accepted and in sync, starts it, sees the vehicle fly with the Sidescan entity active, stops it,
 and checks both PlanControl replies name the plan. `progress` flies one Goto and reads plan
-progress above 0 and growing.
+progress above 0 and growing. `trust` runs a second console from 127.0.0.2 (off the gateway's
+allow-list) that cannot store or start a plan while the first one can.
 
 usage: console.py --announce-base PORT --vehicles N --service-ports FIRST-LAST
-                  [--scenario full|discover|station|upload|synced|payloads|progress]
+                  [--scenario full|discover|station|upload|synced|payloads|progress|trust]
                   [--plan-id ID] [--hold-s S]
 Prints one JSON object; exits 1 with {"ok": false, "error": ...} on the first failed check.
 """
@@ -61,7 +62,7 @@ class Vehicle:
 
 
 class Console:
-    def __init__(self, announce_base, service_ports):
+    def __init__(self, announce_base, service_ports, bind_ip="127.0.0.1"):
         self.announce = []
         deadline = time.time() + BIND_WAIT_S
         for port in range(announce_base, announce_base + 5):
@@ -77,7 +78,8 @@ class Console:
                     time.sleep(0.2)
             self.announce.append(s)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
+        self.sock.bind((bind_ip, 0))
+        self.others = []  # further consoles (Stranger) pumped with this one
         self.service_ports = service_ports
         self.vehicles = {}
         self.last_heartbeat = 0.0
@@ -122,10 +124,16 @@ class Console:
                     self.send(v, hb)
             if now >= deadline:
                 return
-            ready, _, _ = select.select(self.announce + [self.sock], [], [], min(0.05, deadline - now))
+            for other in self.others:
+                other.heartbeat(now)
+            socks = self.announce + [self.sock] + [o.sock for o in self.others]
+            ready, _, _ = select.select(socks, [], [], min(0.05, deadline - now))
             for s in ready:
                 data, _ = s.recvfrom(65536)
-                if s is self.sock:
+                other = next((o for o in self.others if o.sock is s), None)
+                if other is not None:
+                    other.on_datagram(data)
+                elif s is self.sock:
                     try:
                         msg = imcpy.Packet.deserialize(data)
                     except Exception as e:
@@ -513,6 +521,41 @@ def check_abort(console, v):
     return {"blocked": True, "last_error": vs[-1].last_error}
 
 
+class Stranger:
+    """A second console on its own address (127.0.0.2), pumped by the first console's loop."""
+
+    def __init__(self, bind_ip, address):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((bind_ip, 0))
+        self.address = address
+        self.inbox = []
+        self.targets = []
+        self.last_heartbeat = 0.0
+
+    def send(self, vehicle, msg):
+        msg.src = self.address
+        msg.src_ent = 0xFF
+        msg.dst = vehicle.address
+        msg.dst_ent = 0xFF
+        msg.set_timestamp_now()
+        self.sock.sendto(bytes(imcpy.Packet.serialize(msg)), vehicle.target)
+
+    def heartbeat(self, now):
+        if now - self.last_heartbeat >= 1.0:
+            self.last_heartbeat = now
+            for v in self.targets:
+                self.send(v, imcpy.Heartbeat())
+
+    def on_datagram(self, data):
+        try:
+            self.inbox.append((time.time(), imcpy.Packet.deserialize(data)))
+        except Exception as e:
+            raise Failure("imcpy cannot parse a datagram to the second console: %s" % e)
+
+    def received(self, kind, since=0.0):
+        return [m for (t, m) in self.inbox if t >= since and type(m).__name__ == kind]
+
+
 def entity_parameters(entity, params):
     sep = imcpy.SetEntityParameters()
     sep.name = entity
@@ -652,13 +695,64 @@ def check_progress(console, v):
             "man_eta": [etas[0], etas[-1]], "man_id": flown[-1].man_id}
 
 
+def check_trust(console, v, stranger):
+    """The stranger (127.0.0.2, off the allow-list) watches but cannot store or start a plan; the
+    allowed console then stores and starts the same plan."""
+    stranger.targets.append(v)
+    console.pump(3.0)
+    if not stranger.received("EstimatedState"):
+        raise Failure("%s: the second console gets no telemetry (watching needs no allow-list)" % v.name)
+    state = v.received("EstimatedState")[-1]
+    spec, _ = two_goto_plan("trusted-" + v.name, state.lat, state.lon)
+    since = time.time()
+    db = imcpy.PlanDB()
+    db.type = 0
+    db.op = 0  # SET
+    db.request_id = 901
+    db.plan_id = spec.plan_id
+    db.arg = spec
+    stranger.send(v, db)
+    pc = imcpy.PlanControl()
+    pc.type = 0
+    pc.op = 0  # START
+    pc.request_id = 902
+    pc.plan_id = spec.plan_id
+    stranger.send(v, pc)
+
+    def refused():
+        dbs = [m for m in stranger.received("PlanDB", since) if m.request_id == 901]
+        pcs = [m for m in stranger.received("PlanControl", since) if m.request_id == 902]
+        return (dbs[0], pcs[0]) if dbs and pcs else None
+    db_r, pc_r = console.wait_for("the refusals to the second console", 10.0, refused)
+    if int(db_r.type) != 2 or int(pc_r.type) != 2:
+        raise Failure("%s: the second console's SET/START were answered %d/%d, not FAILURE" % (
+            v.name, int(db_r.type), int(pc_r.type)))
+    listed = check_synced_plans(console, v)
+    if spec.plan_id in listed:
+        raise Failure("%s: a refused SET stored %s" % (v.name, spec.plan_id))
+    check_plan_db(console, v, spec)
+    r, since = plan_control(console, v, 0, spec.plan_id)
+    if int(r.type) != 1:
+        raise Failure("%s: the allowed console's START failed: %s" % (v.name, r.info))
+    console.plan_state(v, since, lambda m: int(m.state) == 3 and m.plan_id == spec.plan_id,
+                       "EXECUTING for the allowed console")
+    plan_control(console, v, 1, "")
+    return {"refused_info": pc_r.info, "stranger_port": stranger.sock.getsockname()[1],
+            "console_port": console.sock.getsockname()[1], "plan_id": spec.plan_id}
+
+
+def check_synced_plans(console, v):
+    state = plan_db_request(console, v, 5, "")  # GET_STATE
+    return [p.plan_id for p in state.arg.plans_info]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--announce-base", type=int, required=True)
     ap.add_argument("--vehicles", type=int, required=True)
     ap.add_argument("--service-ports", required=True)
     ap.add_argument("--scenario", choices=["full", "discover", "station", "upload", "synced",
-                                           "payloads", "progress"],
+                                           "payloads", "progress", "trust"],
                     default="full")
     ap.add_argument("--plan-id", default="kept")
     ap.add_argument("--hold-s", type=int, default=20)
@@ -702,6 +796,11 @@ def main():
         if args.scenario == "progress":
             for v in vehicles:
                 result["vehicles"][v.name]["progress"] = check_progress(console, v)
+        if args.scenario == "trust":
+            stranger = Stranger("127.0.0.2", CONSOLE_ADDRESS + 1)
+            console.others.append(stranger)
+            for v in vehicles:
+                result["vehicles"][v.name]["trust"] = check_trust(console, v, stranger)
         result["console_port"] = console.sock.getsockname()[1]
         result["ignored_announces"] = console.ignored_announces
         result["ok"] = True

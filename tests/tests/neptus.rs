@@ -3,7 +3,7 @@
 //! sync, start / pause / resume / stop, malformed datagrams and Abort for both vehicles; a
 //! StationKeeping that holds; a plan database that outlives a gateway restart; a plan made as
 //! Neptus makes it for a vehicle with payloads, flown with the sidescan on and audited; progress
-//! on a single Goto.
+//! on a single Goto; and a console off the allow-list that cannot command.
 
 use std::net::UdpSocket;
 use std::path::Path;
@@ -376,4 +376,36 @@ fn a_single_goto_reports_plan_progress_above_zero_and_growing() {
     let (first, later) = (p["first"].as_f64().unwrap(), p["later"].as_f64().unwrap());
     assert!(first > 0.0 && later > first, "{p:#}");
     assert_eq!(p["man_id"], "1", "{p:#}");
+}
+
+#[test]
+fn a_console_off_the_allow_list_cannot_start_a_plan_while_an_allowed_one_can() {
+    let announce = free_udp_range(5);
+    let data = TempDir::new("neptus-trust");
+    let gateway = start_gateway_with(1, Some(announce), &data.0, &["--neptus-allow", "127.0.0.1"]);
+    let report = run_console(announce, &gateway, 1, "trust");
+    let t = &report["vehicles"]["sim-1"]["trust"];
+    eprintln!("trust: {t}");
+    assert!(
+        t["refused_info"]
+            .as_str()
+            .unwrap_or("")
+            .contains("may not command sim-1"),
+        "{t:#}"
+    );
+    let trail = events(&gateway, "sim-1");
+    let stranger = format!("127.0.0.2:{}", t["stranger_port"]);
+    let refused: Vec<&Value> = trail
+        .iter()
+        .filter(|e| e["who"].as_str().unwrap_or("").contains(&stranger))
+        .collect();
+    assert!(!refused.is_empty(), "the refusal is audited: {trail:#?}");
+    assert!(
+        refused.iter().all(|e| e["outcome"] == "unauthorized"),
+        "{refused:#?}"
+    );
+    let console = format!("127.0.0.1:{}", t["console_port"]);
+    let started = entries(&trail, "command:start", &console);
+    assert_eq!(started.len(), 1, "{trail:#?}");
+    assert_eq!(started[0]["outcome"], "accepted");
 }

@@ -8,6 +8,7 @@ use protocol::{
     CommandAck, CommandKind, MissionReply, MissionState, MissionStatus, PlanPoint, VehicleMode,
 };
 
+use super::allow::AllowList;
 use super::core::*;
 use super::features::tests::farm;
 use super::plan::tests::{goto, spec};
@@ -29,6 +30,7 @@ pub(super) fn bridge() -> VehicleBridge {
         announce_to: (30100..=30104)
             .map(|p| SocketAddr::from(([127, 0, 0, 1], p)))
             .collect(),
+        allow: AllowList::loopback(),
     });
     b.update_vehicle(Some(view(VehicleMode::Idle, None)), None);
     b

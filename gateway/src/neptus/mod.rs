@@ -1,12 +1,13 @@
 //! The Neptus bridge: each vehicle of the fleet appears to Neptus as its own IMC system over UDP.
 //!
 //! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `actions`, `plandb`,
-//! `progress`, `features`, `addresses` and `vehicle_def` as its plain-data parts);
+//! `progress`, `features`, `addresses`, `allow` and `vehicle_def` as its plain-data parts);
 //! `shell` owns the UDP sockets, the clock, the store and the Zenoh queries. Nothing outside
 //! `shell` and `vehicle_client` does IO.
 
 pub mod actions;
 pub mod addresses;
+pub mod allow;
 pub mod core;
 pub mod features;
 pub mod plan;
@@ -20,10 +21,13 @@ pub mod vehicle_def;
 mod core_plan_tests;
 #[cfg(test)]
 mod core_tests;
+#[cfg(test)]
+mod core_trust_tests;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 
+pub use self::allow::{AllowList, AllowedNet};
 pub use self::core::{
     AuditRecord, BridgeConfig, BridgeStats, ConsoleRef, Output, VehicleAnswer, VehicleBridge,
     VehicleRequest,
@@ -75,9 +79,14 @@ pub struct NeptusArgs {
     /// Do not start the Neptus (IMC over UDP) bridge.
     #[arg(long)]
     pub no_neptus: bool,
-    /// Address the vehicles' IMC sockets bind to.
+    /// Address the vehicles' IMC sockets bind to (loopback: consoles on this machine only).
     #[arg(long, default_value = "127.0.0.1")]
     pub neptus_bind: IpAddr,
+    /// A console address (IP or IP/PREFIX) allowed to command the vehicles: plans, start, stop,
+    /// abort, text commands (repeat for several; default: this machine only). Anyone who can
+    /// reach the sockets may watch.
+    #[arg(long = "neptus-allow", value_name = "IP[/PREFIX]")]
+    pub neptus_allow: Vec<AllowedNet>,
     /// Write a Neptus vehicle definition of every bridged vehicle into this Neptus directory
     /// (`vehicles-defs/<id>.nvcl`, `conf/params/<id>.en_US.xml`); restart Neptus to load them.
     #[arg(long, value_name = "NEPTUS_DIR")]
@@ -102,6 +111,11 @@ pub struct NeptusArgs {
 }
 
 impl NeptusArgs {
+    /// The consoles allowed to command.
+    pub fn allow_list(&self) -> AllowList {
+        AllowList::new(self.neptus_allow.clone())
+    }
+
     /// Where Announce goes: every announce port of 127.0.0.1 and of each console (and of the
     /// multicast group when enabled), without duplicates.
     pub fn announce_targets(&self) -> Vec<SocketAddr> {
@@ -174,5 +188,27 @@ mod tests {
             cli.neptus.advertised("0.0.0.0:6002".parse().unwrap()),
             "127.0.0.1:6002".parse().unwrap()
         );
+    }
+
+    #[test]
+    fn only_loopback_consoles_command_unless_others_are_allowed() {
+        let cli = Cli::parse_from(["x"]);
+        assert!(cli.neptus.neptus_bind.is_loopback());
+        let allow = cli.neptus.allow_list();
+        assert!(allow.allows("127.0.0.1".parse().unwrap()));
+        assert!(!allow.allows("192.168.1.20".parse().unwrap()));
+        let cli = Cli::parse_from([
+            "x",
+            "--neptus-allow",
+            "192.168.1.20",
+            "--neptus-allow",
+            "10.1.0.0/16",
+        ]);
+        let allow = cli.neptus.allow_list();
+        assert!(allow.allows("192.168.1.20".parse().unwrap()));
+        assert!(allow.allows("10.1.2.3".parse().unwrap()));
+        assert!(!allow.allows("127.0.0.1".parse().unwrap()));
+        let err = Cli::try_parse_from(["x", "--neptus-allow", "10.0.0.0/40"]).unwrap_err();
+        assert!(err.to_string().contains("--neptus-allow"), "{err}");
     }
 }

@@ -13,6 +13,11 @@ use imc::{
 use super::plan::{convert, ConvertedPlan, PlanError};
 use crate::store::{NeptusPlanDb, NeptusPlanRecord, PlanDbChange};
 
+/// Most plans one vehicle's database holds.
+pub const MAX_PLANS: usize = 64;
+/// Most bytes of PlanSpecification one vehicle's database holds (their payloads together).
+pub const MAX_PLAN_BYTES: usize = 1 << 20;
+
 /// Why a plan cannot be stored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StoreError {
@@ -22,6 +27,10 @@ pub enum StoreError {
     IdMismatch { request: String, spec: String },
     #[error("plan too large for IMC: {0}")]
     TooLarge(String),
+    #[error("the plan database already holds {max} plans (its bound); delete one first")]
+    TooManyPlans { max: usize },
+    #[error("the plan database would hold {needed} bytes of plans, over its bound of {max} bytes; delete plans first")]
+    Full { needed: usize, max: usize },
     #[error("{0}")]
     NotConvertible(#[from] PlanError),
 }
@@ -59,6 +68,8 @@ pub struct StoredPlan {
     pub spec: PlanSpecification,
     pub info: PlanDBInformation,
     pub converted: ConvertedPlan,
+    /// Bytes of the PlanSpecification's payload.
+    pub size: usize,
 }
 
 /// The plans of one vehicle.
@@ -97,6 +108,18 @@ impl PlanDb {
             plan_info(&spec, t_s, sid, sname).map_err(|e| StoreError::TooLarge(e.to_string()))?;
         let bytes = payload_bytes(&Message::PlanSpecification(spec.clone()))
             .map_err(|e| StoreError::TooLarge(e.to_string()))?;
+        let replaced = self.plans.get(plan_id).map(|p| p.size);
+        if replaced.is_none() && self.plans.len() >= MAX_PLANS {
+            return Err(StoreError::TooManyPlans { max: MAX_PLANS });
+        }
+        let needed = self.bytes() - replaced.unwrap_or(0) + bytes.len();
+        if needed > MAX_PLAN_BYTES {
+            return Err(StoreError::Full {
+                needed,
+                max: MAX_PLAN_BYTES,
+            });
+        }
+        let size = bytes.len();
         self.touch(t_s, sid, sname);
         self.writes.push(PlanDbWrite::Set(NeptusPlanRecord {
             plan_id: plan_id.to_string(),
@@ -108,6 +131,7 @@ impl PlanDb {
             spec,
             info,
             converted,
+            size,
         };
         Ok(match self.plans.entry(plan_id.to_string()) {
             Entry::Occupied(mut slot) => {
@@ -186,6 +210,11 @@ impl PlanDb {
         self.writes.push(PlanDbWrite::Clear(self.change()));
     }
 
+    /// Bytes of all plans' PlanSpecification payloads.
+    pub fn bytes(&self) -> usize {
+        self.plans.values().map(|p| p.size).sum()
+    }
+
     /// Number of plans.
     pub fn len(&self) -> usize {
         self.plans.len()
@@ -249,6 +278,7 @@ fn restore_plan(record: &NeptusPlanRecord) -> Result<StoredPlan, RestoreError> {
         spec,
         info,
         converted,
+        size: record.spec.len(),
     })
 }
 

@@ -65,11 +65,19 @@ pub async fn start_with_store(
 ) -> anyhow::Result<JoinHandle<()>> {
     let targets = args.announce_targets();
     tracing::info!(
-        "Neptus bridge: announcing to {} address(es), ports {}-{}",
+        "Neptus bridge: announcing to {} address(es), ports {}-{}; commands from {}",
         targets.len(),
         args.neptus_announce_ports.first,
-        args.neptus_announce_ports.last
+        args.neptus_announce_ports.last,
+        args.allow_list()
     );
+    if !args.neptus_bind.is_loopback() {
+        tracing::warn!(
+            "Neptus bridge bound to {}: anyone who can reach it sees the fleet; only {} may command it",
+            args.neptus_bind,
+            args.allow_list()
+        );
+    }
     Ok(tokio::spawn(supervise(
         args,
         targets,
@@ -264,6 +272,7 @@ async fn supervise(
                 address,
                 service: args.advertised(local),
                 announce_to: targets.clone(),
+                allow: args.allow_list(),
             };
             println!(
                 "Neptus: {} is IMC system 0x{address:04X} on udp {}",

@@ -7,8 +7,9 @@
 //! consoles are), `telemetry` (EstimatedState, VehicleState, PlanControlState, the payloads'
 //! states), `map` (MapFeature events), `plan_db` (PlanDB), `plan_control` (PlanControl and
 //! Abort), `text` (TextMessage commands), `operations` (requests carried out with the vehicle one
-//! step at a time), `known_plans` (which Kelpie plan the vehicle runs), `audit` (what the audit
-//! trail records) and `undecodable` (refusing requests the codec cannot read).
+//! step at a time), `known_plans` (which Kelpie plan the vehicle runs), `trust` (commands from
+//! consoles off the allow-list), `audit` (what the audit trail records) and `undecodable`
+//! (refusing requests the codec cannot read).
 
 mod audit;
 mod discovery;
@@ -19,6 +20,7 @@ mod plan_control;
 mod plan_db;
 mod telemetry;
 mod text;
+mod trust;
 mod undecodable;
 
 use std::collections::{BTreeMap, VecDeque};
@@ -34,6 +36,8 @@ pub use self::audit::{AuditRecord, ConsoleRef, MAX_AUDIT_TEXT};
 use self::discovery::Console;
 use self::known_plans::{KnownPlans, SentPlan};
 use self::operations::{Operation, PendingAbort};
+use self::trust::RefusalLimiter;
+use super::allow::AllowList;
 use super::plandb::{PlanDb, PlanDbWrite, RestoreError};
 use super::progress::Tracker;
 use crate::fleet::VehicleView;
@@ -55,6 +59,13 @@ pub const MAP_RESEND_PERIOD_S: f64 = 30.0;
 /// and turns a silent vehicle inactive after 10 s).
 pub const CONSOLE_TIMEOUT_S: f64 = 60.0;
 
+/// Most consoles one vehicle's bridge keeps (and sends telemetry to); packets from more are
+/// dropped until one falls silent.
+pub const MAX_CONSOLES: usize = 32;
+/// Most operator requests waiting for one vehicle (the one being carried out included); more are
+/// refused, naming the bound.
+pub const MAX_OPERATIONS: usize = 16;
+
 /// Entities of the bridge's IMC system, as listed in EntityList REPORT.
 pub const ENTITY_BRIDGE: u8 = 1;
 pub const ENTITY_NAVIGATION: u8 = 2;
@@ -75,6 +86,8 @@ pub struct BridgeConfig {
     /// Where Announce goes: every announce port of 127.0.0.1, of each configured console, and of
     /// the multicast group when enabled.
     pub announce_to: Vec<SocketAddr>,
+    /// Consoles allowed to command the vehicle (anyone may watch it).
+    pub allow: AllowList,
 }
 
 /// Something the shell must do.
@@ -153,6 +166,8 @@ pub struct BridgeStats {
     pub ignored: u64,
     /// Valid packets addressed to another system.
     pub misaddressed: u64,
+    /// Commands refused: from a console off the allow-list, or past a bound.
+    pub refused: u64,
     /// Datagrams sent.
     pub sent: u64,
 }
@@ -182,6 +197,7 @@ pub struct VehicleBridge {
     in_flight: Option<u64>,
     /// Aborts sent and not answered yet (oldest first, bounded).
     aborts: VecDeque<PendingAbort>,
+    refusals: RefusalLimiter,
     next_ticket: u64,
     last_announce_s: Option<f64>,
     last_plan_state: Option<(f64, PlanControlState)>,
@@ -204,6 +220,7 @@ impl VehicleBridge {
             operations: VecDeque::new(),
             in_flight: None,
             aborts: VecDeque::new(),
+            refusals: RefusalLimiter::default(),
             next_ticket: 1,
             last_announce_s: None,
             last_plan_state: None,
@@ -336,7 +353,17 @@ impl VehicleBridge {
             address: h.src,
             entity: h.src_ent,
         };
+        if !self.consoles.contains_key(&from) && self.consoles.len() >= MAX_CONSOLES {
+            // Bounded: telemetry goes to every console, so a flood of senders is not followed.
+            self.stats.ignored += 1;
+            return;
+        }
         self.heard_from(peer, t_s);
+        if let Some(command) = trust::command_of(&packet.message) {
+            if !self.config.allow.allows(from.ip()) {
+                return self.refuse_untrusted(&packet.message, &command, peer, t_s, out);
+            }
+        }
         match packet.message {
             Message::Heartbeat(_) => {}
             Message::Announce(a) => self.named(from, a.sys_name),

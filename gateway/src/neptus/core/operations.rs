@@ -1,5 +1,6 @@
 //! Operator requests carried out with the vehicle one step at a time (a START is "put the plan,
-//! then start it"), one request waiting for the vehicle at a time, each answered to the console that asked in its own terms (PlanControl or text) and
+//! then start it"), one request waiting for the vehicle at a time, at most [`MAX_OPERATIONS`]
+//! queued, each answered to the console that asked in its own terms (PlanControl or text) and
 //! each step written to the audit trail with the console's addresses.
 
 use std::collections::VecDeque;
@@ -9,7 +10,9 @@ use serde_json::{json, Value};
 
 use super::super::plan::ConvertedPlan;
 use super::audit::{request_json, AuditRecord, ConsoleRef};
-use super::{Output, Peer, VehicleAnswer, VehicleBridge, VehicleRequest, ENTITY_PLAN};
+use super::{
+    Output, Peer, VehicleAnswer, VehicleBridge, VehicleRequest, ENTITY_PLAN, MAX_OPERATIONS,
+};
 
 /// Most Aborts remembered while their answers are awaited (for the audit trail).
 const MAX_PENDING_ABORTS: usize = 16;
@@ -93,8 +96,18 @@ impl VehicleBridge {
         t
     }
 
-    /// Queue `op`.
-    pub(super) fn enqueue(&mut self, op: Operation, _t_s: f64, out: &mut Vec<Output>) {
+    /// Queue `op`, or refuse it when [`MAX_OPERATIONS`] are waiting already.
+    pub(super) fn enqueue(&mut self, op: Operation, t_s: f64, out: &mut Vec<Output>) {
+        if self.operations.len() >= MAX_OPERATIONS {
+            self.stats.refused += 1;
+            let why = format!(
+                "{MAX_OPERATIONS} requests are already waiting for {} (the bridge's bound); send \
+                 it again once they are answered",
+                self.config.vehicle_id
+            );
+            self.refuse_operation(op, &why, "rejected", t_s, out);
+            return;
+        }
         self.operations.push_back(op);
         self.pump(out);
     }

@@ -11,7 +11,7 @@ use super::audit::bounded;
 use super::operations::{Operation, Reply};
 use super::{Output, Peer, VehicleBridge, VehicleRequest, ENTITY_BRIDGE};
 
-/// The command a text message asks for, if it is one.
+/// The command a text message asks for, if it is one (`stats` only reads).
 pub(super) fn text_command(text: &str) -> Option<CommandKind> {
     let verb = text
         .split_whitespace()
@@ -54,8 +54,8 @@ impl VehicleBridge {
             None if verb == "stats" || verb == "status" => {
                 let s = self.stats;
                 let text = format!(
-                    "received={} malformed={} ignored={} misaddressed={} sent={} consoles={} plans={}",
-                    s.received, s.malformed, s.ignored, s.misaddressed, s.sent,
+                    "received={} malformed={} ignored={} misaddressed={} refused={} sent={} consoles={} plans={}",
+                    s.received, s.malformed, s.ignored, s.misaddressed, s.refused, s.sent,
                     self.consoles.len(), self.plans.len()
                 );
                 self.reply_text(peer, &text, t_s, out);
