@@ -1,14 +1,15 @@
 //! The Neptus bridge: each vehicle of the fleet appears to Neptus as its own IMC system over UDP.
 //!
-//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `actions`, `plandb`,
-//! `progress`, `features`, `addresses`, `allow` and `vehicle_def` as its plain-data parts);
-//! `shell` owns the UDP sockets, the clock, the store and the Zenoh queries. Nothing outside
-//! `shell` and `vehicle_client` does IO.
+//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `export`, `actions`,
+//! `plandb`, `progress`, `features`, `addresses`, `allow` and `vehicle_def` as its plain-data
+//! parts); `shell` owns the UDP sockets, the clock, the store, the Neptus directory and the Zenoh
+//! queries. Nothing outside `shell` and `vehicle_client` does IO.
 
 pub mod actions;
 pub mod addresses;
 pub mod allow;
 pub mod core;
+pub mod export;
 pub mod features;
 pub mod plan;
 pub mod plandb;

@@ -9,7 +9,8 @@ use imc::{Message, PlanControl, PlanControlOp, RequestType};
 use protocol::CommandKind;
 use serde_json::{json, Value};
 
-use super::super::plan::{convert, single_maneuver_plan, to_spec, ConvertedPlan};
+use super::super::export::to_spec;
+use super::super::plan::{convert, single_maneuver_plan, ConvertedPlan};
 use super::audit::bounded;
 use super::operations::{Entry, Operation, Reply};
 use super::{Output, Peer, VehicleBridge, VehicleRequest, ENTITY_PLAN};

@@ -1,10 +1,10 @@
 //! The bridge's imperative shell: one UDP socket and one task per vehicle, the clock, the Zenoh
-//! queries the core asks for, and the store its plan database is kept in. All decisions are the
+//! queries the core asks for, and the store (`records`: plan databases, audit trail, mission
+//! revisions) and the Neptus directory (`vehicle_defs`) it writes to. All decisions are the
 //! core's (`core::VehicleBridge`).
 
 use std::collections::BTreeSet;
 use std::net::SocketAddr;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -13,14 +13,19 @@ use tokio::sync::{mpsc, watch};
 use tokio::task::JoinHandle;
 use zenoh::Session;
 
+mod records;
+mod vehicle_defs;
+
 use super::addresses::AddressBook;
-use super::core::{AuditRecord, BridgeConfig, ConsoleRef, Output, VehicleAnswer, VehicleBridge};
-use super::plandb::PlanDbWrite;
+use super::core::{BridgeConfig, Output, VehicleAnswer, VehicleBridge};
 use super::vehicle_client::carry_out;
-use super::vehicle_def::{self, MARKER};
 use super::NeptusArgs;
 use crate::fleet::Fleet;
-use crate::store::{MissionRecord, NewAudit, Store, StoreError};
+use crate::store::Store;
+
+pub(crate) use self::records::{bridge_from_store, persist};
+use self::records::{record_mission, stored_plan, write_audit};
+use self::vehicle_defs::write_vehicle_def;
 
 /// How often the core is ticked (its periods are 0.25 s and longer).
 const TICK_PERIOD: Duration = Duration::from_millis(50);
@@ -87,119 +92,6 @@ pub async fn start_with_store(
         store,
         stop,
     )))
-}
-
-/// Write one change of `vehicle`'s plan database to the store.
-pub(crate) fn persist(store: &Store, vehicle: &str, write: &PlanDbWrite) -> Result<(), StoreError> {
-    match write {
-        PlanDbWrite::Set(record) => store.put_neptus_plan(vehicle, record),
-        PlanDbWrite::Delete { plan_id, change } => store
-            .delete_neptus_plan(vehicle, plan_id, change)
-            .map(|_| ()),
-        PlanDbWrite::Clear(change) => store.clear_neptus_plans(vehicle, change),
-    }
-}
-
-/// Write one entry of the bridge to the audit trail, beside the HTTP API's.
-pub(crate) fn write_audit(
-    store: &Store,
-    gateway: &str,
-    vehicle: &str,
-    record: &AuditRecord,
-) -> Result<i64, StoreError> {
-    let who = record.console.who();
-    store.audit(&NewAudit {
-        time_unix_s: record.time_unix_s,
-        gateway,
-        who: &who,
-        vehicle_id: vehicle,
-        action: &record.action,
-        request: &record.request,
-        outcome: &record.outcome,
-        answer: record.answer.as_ref(),
-        effect: record.effect.as_deref(),
-    })
-}
-
-/// Record a plan the vehicle accepted from a console, as the HTTP API records its own.
-fn record_mission(
-    store: &Store,
-    gateway: &str,
-    vehicle: &str,
-    plan: &protocol::MissionPlan,
-    reply: &protocol::MissionReply,
-    by: &ConsoleRef,
-) -> Result<(), StoreError> {
-    store.record_mission(&MissionRecord {
-        vehicle_id: vehicle.to_string(),
-        plan_id: reply.plan_id.clone(),
-        revision: reply.revision as i64,
-        hash: reply.hash.clone().unwrap_or_default(),
-        plan: serde_json::to_value(plan).unwrap_or(serde_json::Value::Null),
-        accepted_unix_s: now_unix_s(),
-        issued_by: format!("{}@{gateway}", by.who()),
-    })
-}
-
-/// The Kelpie plan of `vehicle` with content hash `hash`, from its stored mission revisions.
-fn stored_plan(store: &Store, vehicle: &str, hash: &str) -> Option<protocol::MissionPlan> {
-    let missions = match store.missions(Some(vehicle)) {
-        Ok(m) => m,
-        Err(e) => {
-            tracing::warn!(vehicle, "looking up the running plan: {e}");
-            return None;
-        }
-    };
-    missions
-        .into_iter()
-        .rev()
-        .filter(|m| m.hash == hash)
-        .find_map(|m| serde_json::from_value(m.plan).ok())
-}
-
-/// Write `vehicle`'s Neptus definition into `neptus_dir`, replacing only files Kelpie wrote.
-fn write_vehicle_def(neptus_dir: &Path, config: &BridgeConfig) -> Result<Vec<PathBuf>, String> {
-    let id = &config.vehicle_id;
-    let def = vehicle_def::render(id, config.address, config.service).map_err(|e| e.to_string())?;
-    let (nvcl, params) = vehicle_def::paths(neptus_dir, id).map_err(|e| e.to_string())?;
-    let mut written = Vec::new();
-    for (path, text) in [(nvcl, def.nvcl), (params, def.params)] {
-        if let Ok(existing) = std::fs::read_to_string(&path) {
-            if !existing.contains(MARKER) {
-                return Err(format!(
-                    "{} exists and is not Kelpie's; left as it is",
-                    path.display()
-                ));
-            }
-        }
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        }
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-        written.push(path);
-    }
-    Ok(written)
-}
-
-/// A vehicle's bridge with its plan database as `store` has it.
-pub(crate) fn bridge_from_store(config: BridgeConfig, store: Option<&Store>) -> VehicleBridge {
-    let mut bridge = VehicleBridge::new(config);
-    let Some(store) = store else {
-        return bridge;
-    };
-    let id = bridge.config().vehicle_id.clone();
-    match store.neptus_plans(&id) {
-        Ok(stored) => {
-            for e in bridge.restore_plans(&stored) {
-                tracing::warn!(vehicle = %id, "Neptus plan database: {e}");
-            }
-            if !bridge.plans().is_empty() {
-                tracing::info!(vehicle = %id, plans = bridge.plans().len(), "Neptus plan database restored");
-            }
-        }
-        Err(e) => tracing::error!(vehicle = %id, "loading the Neptus plan database: {e}"),
-    }
-    bridge
 }
 
 async fn bind(args: &NeptusArgs, taken: &BTreeSet<u16>) -> std::io::Result<UdpSocket> {
