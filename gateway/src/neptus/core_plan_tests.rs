@@ -277,6 +277,16 @@ fn after_an_abort_start_is_refused_naming_stop_plan_which_clears_the_emergency()
     );
     assert!(reply.info.contains("cleared"), "{}", reply.info);
     assert_eq!(audits(&out)[0].action, "command:clear_emergency");
+    // Cleared: the aborted plan shows as READY with its FAILURE, no longer BLOCKED.
+    let mut aborted = running("two-gotos", 0);
+    aborted.state = MissionState::Aborted;
+    b.update_vehicle(Some(view(VehicleMode::Idle, Some(aborted))), None);
+    heartbeat(&mut b, T0 + 1.0);
+    let state = plan_state(&b.tick(T0 + 1.0)).unwrap();
+    assert_eq!(
+        (state.state, state.last_outcome),
+        (PlanState::READY, PlanOutcome::FAILURE)
+    );
 }
 
 #[test]

@@ -146,7 +146,8 @@ impl VehicleBridge {
     }
 
     /// PlanControlState from the vehicle's mode and mission: EXECUTING while any plan or line
-    /// following runs (or is paused), BLOCKED in an emergency, READY otherwise; maneuver ids are
+    /// following runs (or is paused), BLOCKED in an emergency (and only then), READY otherwise
+    /// (FAILURE after an aborted plan); maneuver ids are
     /// Neptus's own when the plan came from Neptus; progress and ETAs measured by the bridge
     /// when it knows the plan (`progress`), else the vehicle's.
     pub(super) fn plan_control_state(&mut self, t_s: f64) -> PlanControlState {
@@ -176,6 +177,9 @@ impl VehicleBridge {
         if self.emergency() {
             state.state = PlanState::BLOCKED;
             state.last_outcome = PlanOutcome::FAILURE;
+        } else if state.state == PlanState::BLOCKED {
+            // An aborted plan whose emergency was cleared: the vehicle takes plans again.
+            state.state = PlanState::READY;
         }
         let plan = running_plan(&self.started, &self.plans, &self.known, &status);
         // Only a position the vehicle trusts (before its first fix it guesses the farm origin).
