@@ -114,6 +114,8 @@ fn a_console_off_the_allow_list_watches_but_cannot_command_and_is_told_why() {
     assert!(telemetry
         .iter()
         .any(|p| matches!(p.message, Message::EstimatedState(_))));
+    // A watcher that falls silent gets nothing after WATCHER_TIMEOUT_S (an allowed console would).
+    assert!(replies_to(&b.tick(T0 + 2.0 + WATCHER_TIMEOUT_S + 0.5), stranger()).is_empty());
 
     // The next window's entry reports what was not audited.
     let out = b.handle_datagram(&from_console(Abort {}), stranger(), T0 + 20.0);

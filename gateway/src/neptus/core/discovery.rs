@@ -11,7 +11,7 @@ use imc::{
 
 use super::{
     Output, Peer, VehicleBridge, ANNOUNCE_PERIOD_S, CONSOLE_TIMEOUT_S, ENTITY_BRIDGE,
-    HEARTBEAT_PERIOD_S,
+    HEARTBEAT_PERIOD_S, WATCHER_TIMEOUT_S,
 };
 
 const ENTITY_LIST: &str =
@@ -78,8 +78,15 @@ impl VehicleBridge {
     }
 
     pub(super) fn forget_silent_consoles(&mut self, t_s: f64) {
-        self.consoles
-            .retain(|_, c| t_s - c.last_seen_s <= CONSOLE_TIMEOUT_S);
+        let allow = &self.config.allow;
+        self.consoles.retain(|socket, c| {
+            let timeout = if allow.allows(socket.ip()) {
+                CONSOLE_TIMEOUT_S
+            } else {
+                WATCHER_TIMEOUT_S
+            };
+            t_s - c.last_seen_s <= timeout
+        });
     }
 
     pub(super) fn announce_if_due(&mut self, t_s: f64, out: &mut Vec<Output>) {

@@ -58,6 +58,10 @@ pub const MAP_RESEND_PERIOD_S: f64 = 30.0;
 /// A console that has sent nothing for this long gets no more traffic (Neptus heartbeats at 1 Hz
 /// and turns a silent vehicle inactive after 10 s).
 pub const CONSOLE_TIMEOUT_S: f64 = 60.0;
+/// The same for a console off the allow-list: a watcher keeps getting traffic while it
+/// heartbeats, but one datagram with a forged source cannot start a minute of telemetry to
+/// someone else.
+pub const WATCHER_TIMEOUT_S: f64 = 5.0;
 
 /// Most consoles one vehicle's bridge keeps (and sends telemetry to); packets from more are
 /// dropped until one falls silent.
