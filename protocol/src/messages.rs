@@ -8,6 +8,7 @@ use crate::codec::Message;
 
 /// What the vehicle is doing, as the operator sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum VehicleMode {
     /// No plan running; holding or drifting at the surface.
@@ -23,6 +24,7 @@ pub enum VehicleMode {
 
 /// `kelpie/v/{id}/telemetry`: pose, velocities, mode and health at 10 Hz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Telemetry {
     pub vehicle_id: String,
     /// Vehicle clock, seconds since the Unix epoch (simulated time in simulation).
@@ -53,6 +55,7 @@ impl Message for Telemetry {
 
 /// Lifecycle of the vehicle's current plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum MissionState {
     /// No plan loaded.
@@ -71,6 +74,7 @@ pub enum MissionState {
 
 /// A point in a plan: which leg or line, and how far along it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum PlanPoint {
     /// Leg `leg` of a waypoint plan (from waypoint `leg` to `leg + 1`; 0 is the transit to the first).
@@ -87,6 +91,7 @@ pub enum PlanPoint {
 
 /// Side of a rope or of the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Side {
     Port,
@@ -95,6 +100,7 @@ pub enum Side {
 
 /// `kelpie/v/{id}/mission/status`: published on change and at 1 Hz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MissionStatus {
     pub vehicle_id: String,
     pub time_unix_s: f64,
@@ -117,6 +123,7 @@ impl Message for MissionStatus {
 
 /// A buoy as the vehicle has mapped it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BuoyEstimate {
     pub id: usize,
     pub lat: f64,
@@ -131,6 +138,7 @@ pub struct BuoyEstimate {
 
 /// An end of a mapped line.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MapPoint {
     pub lat: f64,
     pub lon: f64,
@@ -140,6 +148,7 @@ pub struct MapPoint {
 
 /// A farm line (rope between buoys) as mapped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct LineEstimate {
     pub id: usize,
     pub start: MapPoint,
@@ -152,6 +161,7 @@ pub struct LineEstimate {
 
 /// The current RANSAC fit of the rope being followed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RopeFit {
     pub start: MapPoint,
     pub end: MapPoint,
@@ -161,6 +171,7 @@ pub struct RopeFit {
 
 /// `kelpie/v/{id}/map`: the farm as the vehicle has mapped it, at 1 Hz.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct FarmMap {
     pub vehicle_id: String,
     pub time_unix_s: f64,
@@ -175,6 +186,7 @@ impl Message for FarmMap {
 
 /// How much an event matters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Severity {
     Info,
@@ -185,6 +197,7 @@ pub enum Severity {
 
 /// `kelpie/v/{id}/events`: emergencies, faults, transitions and command outcomes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct VehicleEvent {
     pub vehicle_id: String,
     pub time_unix_s: f64,
@@ -200,6 +213,7 @@ impl Message for VehicleEvent {
 
 /// Status of one behaviour-tree node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum NodeStatus {
     Idle,
@@ -210,6 +224,7 @@ pub enum NodeStatus {
 
 /// One node of a behaviour-tree snapshot, in depth-first order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BtNode {
     pub name: String,
     pub depth: usize,
@@ -218,6 +233,7 @@ pub struct BtNode {
 
 /// `kelpie/v/{id}/bt`: the behaviour tree after a tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BtSnapshot {
     pub vehicle_id: String,
     pub time_unix_s: f64,
@@ -230,6 +246,7 @@ impl Message for BtSnapshot {
 
 /// Operator commands answered on `kelpie/v/{id}/cmd`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum CommandKind {
     Start,
@@ -263,6 +280,7 @@ impl CommandKind {
 
 /// A command query sent to `kelpie/v/{id}/cmd`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Command {
     pub command: CommandKind,
     /// Who issued it (operator and shore station), for the audit trail.
@@ -277,6 +295,7 @@ impl Message for Command {
 
 /// The vehicle's reply to a [`Command`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct CommandAck {
     pub vehicle_id: String,
     pub request_id: String,
@@ -294,6 +313,7 @@ impl Message for CommandAck {
 
 /// One waypoint of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Waypoint {
     pub lat: f64,
     pub lon: f64,
@@ -311,6 +331,7 @@ pub struct Waypoint {
 /// Hold station at a waypoint: once the vehicle has reached it, stay within `radius_m` of it
 /// for `duration_s`, going back whenever it drifts farther out.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct StationHold {
     /// How long to hold, counted from arrival while the plan runs; absent holds until the
     /// operator stops or replaces the plan (Neptus's duration 0).
@@ -322,6 +343,7 @@ pub struct StationHold {
 
 /// The operator's belief about a farm, the subject of an inspection.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct FarmPrior {
     /// Centre of the farm.
     pub center_lat: f64,
@@ -337,6 +359,7 @@ pub struct FarmPrior {
 
 /// An inspection of a farm: find it from the prior, map it, follow every line on both sides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct InspectionPlan {
     pub farm: FarmPrior,
     /// Depth to run at while following lines.
@@ -348,6 +371,7 @@ pub struct InspectionPlan {
 
 /// What a plan asks the vehicle to do.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum PlanBody {
     Waypoints(Vec<Waypoint>),
@@ -356,6 +380,7 @@ pub enum PlanBody {
 
 /// A mission plan as the operator uploads it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MissionPlan {
     pub plan_id: String,
     #[serde(flatten)]
@@ -374,6 +399,7 @@ impl MissionPlan {
 
 /// A plan query sent to `kelpie/v/{id}/mission`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MissionPut {
     pub plan: MissionPlan,
     pub issued_by: String,
@@ -386,6 +412,7 @@ impl Message for MissionPut {
 
 /// The vehicle's answer to a [`MissionPut`]: accepted whole, or rejected with the old plan kept.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MissionReply {
     pub vehicle_id: String,
     pub request_id: String,
