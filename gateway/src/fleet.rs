@@ -5,6 +5,7 @@
 //! changes out to WebSocket clients.
 
 use std::collections::{BTreeMap, VecDeque};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -45,7 +46,7 @@ pub struct VehicleRecord {
 }
 
 /// A vehicle as the HTTP API shows it.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq, utoipa::ToSchema)]
 pub struct VehicleView {
     pub id: String,
     pub online: bool,
@@ -66,7 +67,7 @@ pub struct VehicleView {
 }
 
 /// A change pushed to WebSocket clients, as JSON text.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FleetUpdate {
     Vehicle { vehicle: Box<VehicleView> },
@@ -78,6 +79,19 @@ pub enum FleetUpdate {
 pub struct Fleet {
     vehicles: Mutex<BTreeMap<String, VehicleRecord>>,
     updates: broadcast::Sender<Arc<str>>,
+    /// Messages dropped because the vehicle id inside differed from the key's.
+    mismatched: AtomicU64,
+}
+
+/// Why a vehicle's message was not applied.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ApplyError {
+    #[error(transparent)]
+    Decode(#[from] protocol::DecodeError),
+    /// A vehicle may only speak for itself: a message naming another vehicle than its key does
+    /// is dropped.
+    #[error("the message names vehicle {inside:?}, its key vehicle {key:?}")]
+    WrongVehicle { key: String, inside: String },
 }
 
 impl Default for Fleet {
@@ -92,7 +106,13 @@ impl Fleet {
         Self {
             vehicles: Mutex::new(BTreeMap::new()),
             updates: broadcast::channel(FANOUT_CAPACITY).0,
+            mismatched: AtomicU64::new(0),
         }
+    }
+
+    /// Messages dropped so far because their vehicle id differed from their key's.
+    pub fn mismatched_messages(&self) -> u64 {
+        self.mismatched.load(Ordering::Relaxed)
     }
 
     fn lock(&self) -> MutexGuard<'_, BTreeMap<String, VehicleRecord>> {
@@ -308,7 +328,13 @@ pub async fn watch(
                     let Some((id, topic)) = parse_vehicle_key(sample.key_expr().as_str()) else { continue };
                     let bytes = sample.payload().to_bytes();
                     if let Err(e) = apply(&fleet, id, topic, &bytes) {
-                        tracing::warn!(vehicle = id, "dropped a message on {}: {e}", topic.suffix());
+                        let count = matches!(e, ApplyError::WrongVehicle { .. })
+                            .then(|| fleet.mismatched_messages());
+                        // A vehicle that keeps naming another is logged at its 1st, 100th, ...
+                        if count.is_none_or(|n| n == 1 || n % 100 == 0) {
+                            tracing::warn!(vehicle = id, "dropped a message on {}: {e}{}", topic.suffix(),
+                                count.map(|n| format!(" ({n} such messages so far)")).unwrap_or_default());
+                        }
                     } else if let Some(store) = &store {
                         if let Err(e) = record(&fleet, store, id, topic, &bytes) {
                             tracing::warn!(vehicle = id, "could not store a message: {e}");
@@ -320,17 +346,41 @@ pub async fn watch(
     }))
 }
 
-fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), protocol::DecodeError> {
+/// Decode and merge one message of vehicle `id` (from its key); a message naming another
+/// vehicle is dropped and counted.
+fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), ApplyError> {
+    let check = |inside: &str| {
+        if inside == id {
+            Ok(())
+        } else {
+            fleet.mismatched.fetch_add(1, Ordering::Relaxed);
+            Err(ApplyError::WrongVehicle {
+                key: id.to_string(),
+                inside: inside.chars().take(64).collect(),
+            })
+        }
+    };
     match topic {
         Topic::Telemetry => {
             let t: Telemetry = decode(bytes)?;
-            if t.vehicle_id == id {
-                fleet.apply_telemetry(id, t);
-            }
+            check(&t.vehicle_id)?;
+            fleet.apply_telemetry(id, t);
         }
-        Topic::MissionStatus => fleet.apply_mission(id, decode(bytes)?),
-        Topic::Map => fleet.apply_map(id, decode(bytes)?),
-        Topic::Events => fleet.apply_event(decode(bytes)?),
+        Topic::MissionStatus => {
+            let status: MissionStatus = decode(bytes)?;
+            check(&status.vehicle_id)?;
+            fleet.apply_mission(id, status);
+        }
+        Topic::Map => {
+            let map: FarmMap = decode(bytes)?;
+            check(&map.vehicle_id)?;
+            fleet.apply_map(id, map);
+        }
+        Topic::Events => {
+            let event: VehicleEvent = decode(bytes)?;
+            check(&event.vehicle_id)?;
+            fleet.apply_event(event);
+        }
         _ => {}
     }
     Ok(())
@@ -433,6 +483,60 @@ mod tests {
         assert!(fleet.tracks()["a"].is_empty());
         fleet.apply_telemetry("a", telemetry("a", 58.001));
         assert_eq!(fleet.tracks()["a"], vec![[58.001, 11.0]]);
+    }
+
+    #[test]
+    fn a_message_naming_another_vehicle_than_its_key_is_dropped_and_counted() {
+        let fleet = Fleet::new();
+        fleet.set_online("a", true);
+        let mut updates = fleet.subscribe();
+        let status = MissionStatus {
+            vehicle_id: "b".into(),
+            time_unix_s: 1.0,
+            plan_id: Some("p".into()),
+            revision: 1,
+            hash: None,
+            state: protocol::MissionState::Running,
+            progress: 0.5,
+            current: None,
+            paused_at: None,
+        };
+        let map = FarmMap {
+            vehicle_id: "b".into(),
+            ..Default::default()
+        };
+        let event = VehicleEvent {
+            vehicle_id: "b".into(),
+            time_unix_s: 1.0,
+            severity: protocol::Severity::Critical,
+            category: "emergency".into(),
+            text: "leak".into(),
+        };
+        let messages = [
+            (Topic::Telemetry, protocol::encode(&telemetry("b", 58.0))),
+            (Topic::MissionStatus, protocol::encode(&status)),
+            (Topic::Map, protocol::encode(&map)),
+            (Topic::Events, protocol::encode(&event)),
+        ];
+        for (topic, bytes) in &messages {
+            let err = apply(&fleet, "a", *topic, bytes).expect_err("another vehicle's id");
+            assert!(
+                matches!(err, ApplyError::WrongVehicle { .. }),
+                "{topic:?}: {err}"
+            );
+        }
+        assert_eq!(fleet.mismatched_messages(), 4);
+        let a = fleet.view("a").expect("a");
+        assert_eq!((a.lat, a.mission), (None, None));
+        assert!(fleet.map("a").is_none());
+        assert!(!fleet.knows("b"));
+        assert!(updates.try_recv().is_err(), "nothing was fanned out");
+        let own = MissionStatus {
+            vehicle_id: "a".into(),
+            ..status
+        };
+        apply(&fleet, "a", Topic::MissionStatus, &protocol::encode(&own)).expect("its own");
+        assert_eq!(fleet.view("a").and_then(|v| v.mission), Some(own));
     }
 
     #[test]

@@ -61,6 +61,10 @@ pub struct Args {
     /// Name of this gateway in the audit trail.
     #[arg(long, default_value = "shore")]
     pub name: String,
+    /// A web origin (`https://ops.example:8443`) whose pages may open the WebSocket, besides the
+    /// gateway's own address; repeat for more.
+    #[arg(long = "allow-origin", value_name = "ORIGIN")]
+    pub allow_origin: Vec<String>,
     #[command(flatten)]
     pub neptus: neptus::NeptusArgs,
 }
@@ -107,18 +111,20 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         )
     };
 
+    let listener = tokio::net::TcpListener::bind(args.http)
+        .await
+        .with_context(|| format!("binding the HTTP server to {}", args.http))?;
+    let local = listener.local_addr()?;
     let state = http::AppState {
         fleet: fleet.clone(),
         store: store.clone(),
         session: session.clone(),
         token: Arc::new(token.value.clone()),
         gateway_name: Arc::new(args.name.clone()),
+        origins: Arc::new(http::origin::AllowedOrigins::new(local, &args.allow_origin)),
+        unauthorized: Arc::new(http::UnauthorizedLog::default()),
     };
     let app = http::router(state, &args.web_dir);
-    let listener = tokio::net::TcpListener::bind(args.http)
-        .await
-        .with_context(|| format!("binding the HTTP server to {}", args.http))?;
-    let local = listener.local_addr()?;
     println!("Kelpie shore station: open http://{local}/ in a browser");
     if token.generated {
         println!(

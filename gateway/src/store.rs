@@ -7,8 +7,10 @@
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
 
+use protocol::keys::validate_vehicle_id;
 use rusqlite::{params, Connection, OptionalExtension};
 use serde::Serialize;
+use serde_json::Value;
 
 /// File name of the database in the data directory.
 pub const DB_FILE: &str = "kelpie.sqlite";
@@ -75,6 +77,16 @@ const MIGRATIONS: &[&str] = &[
         change_sid INTEGER NOT NULL,
         change_sname TEXT NOT NULL
      );",
+    // 3: the client-chosen idempotency keys of commands and plans: which request a key was first
+    // used for (its fingerprint), its audit entry, and the answer given (NULL while in flight).
+    "CREATE TABLE idempotency (
+        key TEXT PRIMARY KEY,
+        fingerprint TEXT NOT NULL,
+        audit_id INTEGER NOT NULL,
+        status INTEGER,
+        response TEXT,
+        created_unix_s REAL NOT NULL
+     );",
 ];
 
 /// Why the store failed.
@@ -87,7 +99,7 @@ pub enum StoreError {
 }
 
 /// One entry of the audit trail.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq, utoipa::ToSchema)]
 pub struct AuditEntry {
     pub id: i64,
     pub time_unix_s: f64,
@@ -98,10 +110,14 @@ pub struct AuditEntry {
     /// `command:pause`, `mission:put`, ...
     pub action: String,
     /// The request as sent (JSON).
+    #[schema(value_type = Object)]
     pub request: serde_json::Value,
-    /// `accepted`, `rejected`, `invalid`, `unauthorized`, `timeout`, `offline`, `unknown_vehicle`.
+    /// `accepted`, `rejected`, `invalid`, `unauthorized`, `timeout`, `offline`,
+    /// `unknown_vehicle`, `link_error`, `bad_answer`, `repeat`, or `sent` (sent to the vehicle,
+    /// its answer not recorded: the gateway stopped or its store failed before it came).
     pub outcome: String,
     /// The vehicle's answer (JSON), when it answered.
+    #[schema(value_type = Option<Object>)]
     pub answer: Option<serde_json::Value>,
     /// What changed as a result, in words.
     pub effect: Option<String>,
@@ -122,12 +138,14 @@ pub struct NewAudit<'a> {
 }
 
 /// An accepted mission revision.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq, utoipa::ToSchema)]
 pub struct MissionRecord {
     pub vehicle_id: String,
     pub plan_id: String,
     pub revision: i64,
     pub hash: String,
+    /// The plan as the vehicle accepted it.
+    #[schema(value_type = protocol::MissionPlan)]
     pub plan: serde_json::Value,
     pub accepted_unix_s: f64,
     pub issued_by: String,
@@ -140,6 +158,51 @@ pub struct FarmMapVisit {
     pub revision: Option<i64>,
     pub time_unix_s: f64,
     pub map: serde_json::Value,
+}
+
+/// A client-chosen idempotency key and the fingerprint of the request it came with.
+#[derive(Debug, Clone, Copy)]
+pub struct KeyUse<'a> {
+    pub key: &'a str,
+    /// Digest of what the request asks (action, vehicle, body): a key reused for another
+    /// request is refused rather than answered with the first one's answer.
+    pub fingerprint: &'a str,
+}
+
+/// The answer given to the first request of an idempotency key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredAnswer {
+    pub status: u16,
+    pub body: Value,
+    /// The first request's audit entry.
+    pub audit_id: i64,
+}
+
+/// What the store knows of an idempotency key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum KeyState {
+    /// Never used.
+    Unused,
+    /// First used for this request, which was answered so.
+    Answered(StoredAnswer),
+    /// First used for this request, which was sent and has no recorded answer (it is in flight,
+    /// or the gateway stopped before it was answered).
+    InFlight { audit_id: i64 },
+    /// First used for a different request.
+    OtherRequest { audit_id: i64 },
+}
+
+/// How a command's audit entry ends, with what goes into the same transaction.
+#[derive(Debug, Clone)]
+pub struct Finish<'a> {
+    pub audit_id: i64,
+    pub outcome: &'a str,
+    pub answer: Option<&'a Value>,
+    pub effect: Option<&'a str>,
+    /// The mission revision the vehicle accepted, if any.
+    pub mission: Option<&'a MissionRecord>,
+    /// The HTTP answer to keep for the request's idempotency key, if it had one.
+    pub keep_answer: Option<(&'a str, u16, &'a Value)>,
 }
 
 /// Who changed a vehicle's Neptus PlanDB, and when (IMC's change_time, change_sid, change_sname).
@@ -199,25 +262,87 @@ impl Store {
         self.conn.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Cap the database at `pages` pages (SQLite's `max_page_count`; SQLite keeps it at least
+    /// the current size): a write that needs more fails as on a full disk. Returns the cap in
+    /// force.
+    pub fn limit_pages(&self, pages: u64) -> Result<u64, StoreError> {
+        let conn = self.lock();
+        Ok(
+            conn.query_row(&format!("PRAGMA max_page_count = {pages}"), [], |r| {
+                r.get(0)
+            })?,
+        )
+    }
+
+    /// The database's size in pages.
+    pub fn page_count(&self) -> Result<u64, StoreError> {
+        Ok(self
+            .lock()
+            .query_row("PRAGMA page_count", [], |r| r.get(0))?)
+    }
+
     /// Append to the audit trail; returns the entry's id.
     pub fn audit(&self, entry: &NewAudit<'_>) -> Result<i64, StoreError> {
+        insert_audit(&self.lock(), entry)
+    }
+
+    /// What is known of idempotency key `key` for the request of `fingerprint`.
+    pub fn key_state(&self, key: KeyUse<'_>) -> Result<KeyState, StoreError> {
+        key_state(&self.lock(), key)
+    }
+
+    /// Before a command or plan goes to a vehicle: write its audit entry (outcome `sent`) and,
+    /// with a key, claim the key for it, in one transaction. When the key is already used, nothing
+    /// is written and its state is returned instead of the new entry's id.
+    pub fn begin_command(
+        &self,
+        entry: &NewAudit<'_>,
+        key: Option<KeyUse<'_>>,
+    ) -> Result<Result<i64, KeyState>, StoreError> {
         let conn = self.lock();
-        conn.execute(
-            "INSERT INTO audit (time_unix_s, gateway, who, vehicle_id, action, request, outcome, answer, effect)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+        let tx = conn.unchecked_transaction()?;
+        if let Some(key) = key {
+            let state = key_state(&tx, key)?;
+            if state != KeyState::Unused {
+                return Ok(Err(state));
+            }
+        }
+        let audit_id = insert_audit(&tx, entry)?;
+        if let Some(key) = key {
+            tx.execute(
+                "INSERT INTO idempotency (key, fingerprint, audit_id, created_unix_s) VALUES (?1, ?2, ?3, ?4)",
+                params![key.key, key.fingerprint, audit_id, entry.time_unix_s],
+            )?;
+        }
+        tx.commit()?;
+        Ok(Ok(audit_id))
+    }
+
+    /// After the vehicle answered (or did not): complete the command's audit entry, record the
+    /// mission revision it accepted and keep the answer for its key, all or nothing.
+    pub fn finish_command(&self, finish: &Finish<'_>) -> Result<(), StoreError> {
+        let conn = self.lock();
+        let tx = conn.unchecked_transaction()?;
+        tx.execute(
+            "UPDATE audit SET outcome = ?2, answer = ?3, effect = ?4 WHERE id = ?1",
             params![
-                entry.time_unix_s,
-                entry.gateway,
-                entry.who,
-                entry.vehicle_id,
-                entry.action,
-                entry.request.to_string(),
-                entry.outcome,
-                entry.answer.map(|a| a.to_string()),
-                entry.effect,
+                finish.audit_id,
+                finish.outcome,
+                finish.answer.map(Value::to_string),
+                finish.effect
             ],
         )?;
-        Ok(conn.last_insert_rowid())
+        if let Some(m) = finish.mission {
+            insert_mission(&tx, m)?;
+        }
+        if let Some((key, status, body)) = finish.keep_answer {
+            tx.execute(
+                "UPDATE idempotency SET status = ?2, response = ?3 WHERE key = ?1",
+                params![key, status, body.to_string()],
+            )?;
+        }
+        tx.commit()?;
+        Ok(())
     }
 
     /// The audit trail, oldest first, optionally of one vehicle, after id `after`, at most `limit`.
@@ -255,12 +380,7 @@ impl Store {
 
     /// Record an accepted mission revision.
     pub fn record_mission(&self, m: &MissionRecord) -> Result<(), StoreError> {
-        self.lock().execute(
-            "INSERT INTO missions (vehicle_id, plan_id, revision, hash, plan, accepted_unix_s, issued_by)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
-            params![m.vehicle_id, m.plan_id, m.revision, m.hash, m.plan.to_string(), m.accepted_unix_s, m.issued_by],
-        )?;
-        Ok(())
+        insert_mission(&self.lock(), m)
     }
 
     /// Every accepted mission revision of `vehicle` (all vehicles when `None`), oldest first.
@@ -444,16 +564,81 @@ impl Store {
         Ok(NeptusPlanDb { plans, change })
     }
 
-    /// Ids of every vehicle the store has heard of.
+    /// Ids of every vehicle that has shown itself: it sent a track or a map, accepted a plan or
+    /// answered a request. A request the gateway refused, or one the vehicle never answered,
+    /// makes no vehicle known, whatever id it named; ids outside the grammar are left out.
     pub fn known_vehicles(&self) -> Result<Vec<String>, StoreError> {
         let conn = self.lock();
         let mut stmt = conn.prepare(
-            "SELECT vehicle_id FROM missions UNION SELECT vehicle_id FROM tracks UNION SELECT vehicle_id FROM audit
+            "SELECT vehicle_id FROM missions UNION SELECT vehicle_id FROM tracks
+             UNION SELECT vehicle_id FROM farm_maps
+             UNION SELECT vehicle_id FROM audit WHERE answer IS NOT NULL
              ORDER BY 1",
         )?;
-        let rows = stmt.query_map([], |r| r.get(0))?;
-        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+        let rows = stmt.query_map([], |r| r.get::<_, String>(0))?;
+        let ids = rows.collect::<Result<Vec<_>, _>>()?;
+        Ok(ids
+            .into_iter()
+            .filter(|id| validate_vehicle_id(id).is_ok())
+            .collect())
     }
+}
+
+fn insert_audit(conn: &Connection, entry: &NewAudit<'_>) -> Result<i64, StoreError> {
+    conn.execute(
+        "INSERT INTO audit (time_unix_s, gateway, who, vehicle_id, action, request, outcome, answer, effect)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+        params![
+            entry.time_unix_s,
+            entry.gateway,
+            entry.who,
+            entry.vehicle_id,
+            entry.action,
+            entry.request.to_string(),
+            entry.outcome,
+            entry.answer.map(|a| a.to_string()),
+            entry.effect,
+        ],
+    )?;
+    Ok(conn.last_insert_rowid())
+}
+
+fn insert_mission(conn: &Connection, m: &MissionRecord) -> Result<(), StoreError> {
+    conn.execute(
+        "INSERT INTO missions (vehicle_id, plan_id, revision, hash, plan, accepted_unix_s, issued_by)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+        params![m.vehicle_id, m.plan_id, m.revision, m.hash, m.plan.to_string(), m.accepted_unix_s, m.issued_by],
+    )?;
+    Ok(())
+}
+
+fn key_state(conn: &Connection, key: KeyUse<'_>) -> Result<KeyState, StoreError> {
+    let row = conn
+        .query_row(
+            "SELECT fingerprint, audit_id, status, response FROM idempotency WHERE key = ?1",
+            params![key.key],
+            |r| {
+                Ok((
+                    r.get::<_, String>(0)?,
+                    r.get::<_, i64>(1)?,
+                    r.get::<_, Option<u16>>(2)?,
+                    r.get::<_, Option<String>>(3)?,
+                ))
+            },
+        )
+        .optional()?;
+    Ok(match row {
+        None => KeyState::Unused,
+        Some((fingerprint, audit_id, _, _)) if fingerprint != key.fingerprint => {
+            KeyState::OtherRequest { audit_id }
+        }
+        Some((_, audit_id, Some(status), Some(response))) => KeyState::Answered(StoredAnswer {
+            status,
+            body: serde_json::from_str(&response).unwrap_or(Value::String(response)),
+            audit_id,
+        }),
+        Some((_, audit_id, _, _)) => KeyState::InFlight { audit_id },
+    })
 }
 
 fn set_plan_db_change(

@@ -4,18 +4,29 @@
 //! objects `{"error": "..."}` with a 4xx/5xx status.
 
 mod api;
+mod audit;
+mod commands;
+mod dispatch;
+mod error;
+mod guard;
+mod idempotency;
+pub mod openapi;
+pub mod origin;
+mod routes;
+mod vehicle_id;
 mod ws;
 
 use std::path::Path;
 use std::sync::Arc;
 
-use axum::extract::{DefaultBodyLimit, Request, State};
-use axum::http::{header, Method, StatusCode};
-use axum::middleware::{self, Next};
-use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post, put};
-use axum::{Json, Router};
+use axum::extract::DefaultBodyLimit;
+use axum::http::StatusCode;
+use axum::middleware;
+use axum::Router;
 use tower_http::services::ServeDir;
+
+pub use error::ApiError;
+pub use guard::UnauthorizedLog;
 
 use crate::fleet::Fleet;
 use crate::store::Store;
@@ -31,51 +42,27 @@ pub struct AppState {
     pub session: zenoh::Session,
     pub token: Arc<String>,
     pub gateway_name: Arc<String>,
-}
-
-/// A JSON error response.
-pub struct ApiError {
-    pub status: StatusCode,
-    pub message: String,
-    pub field: Option<String>,
-}
-
-impl ApiError {
-    pub fn new(status: StatusCode, message: impl Into<String>) -> Self {
-        Self {
-            status,
-            message: message.into(),
-            field: None,
-        }
-    }
-}
-
-impl IntoResponse for ApiError {
-    fn into_response(self) -> Response {
-        let mut body = serde_json::json!({ "error": self.message });
-        if let Some(field) = self.field {
-            body["field"] = field.into();
-        }
-        (self.status, Json(body)).into_response()
-    }
+    /// Who may open the WebSocket from a browser.
+    pub origins: Arc<origin::AllowedOrigins>,
+    /// Counts unauthenticated requests and bounds their audit rows.
+    pub unauthorized: Arc<UnauthorizedLog>,
 }
 
 /// The whole HTTP application.
 pub fn router(state: AppState, web_dir: &Path) -> Router {
-    let api = Router::new()
-        .route("/vehicles", get(api::list_vehicles))
-        .route("/vehicles/{id}", get(api::get_vehicle))
-        .route("/vehicles/{id}/farm", get(api::get_farm))
-        .route("/vehicles/{id}/commands", post(api::post_command))
-        .route("/vehicles/{id}/mission", put(api::put_mission))
-        .route("/vehicles/{id}/missions", get(api::get_missions))
-        .route("/vehicles/{id}/track", get(api::get_stored_track))
-        .route("/tracks", get(api::get_tracks))
-        .route("/events", get(api::get_events))
-        .route("/openapi.json", get(openapi))
-        .route("/ws", get(ws::upgrade))
+    let (api, _) = routes::api();
+    let api = api
         .fallback(|| async { ApiError::new(StatusCode::NOT_FOUND, "no such API endpoint") })
-        .layer(middleware::from_fn_with_state(state.clone(), require_token))
+        .method_not_allowed_fallback(|| async {
+            ApiError::new(
+                StatusCode::METHOD_NOT_ALLOWED,
+                "this API endpoint does not take that method",
+            )
+        })
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            guard::require_token,
+        ))
         .layer(DefaultBodyLimit::max(BODY_LIMIT_BYTES))
         .with_state(state);
     let leaflet = ServeDir::new(web_dir.join("node_modules/leaflet/dist"));
@@ -83,49 +70,4 @@ pub fn router(state: AppState, web_dir: &Path) -> Router {
         .nest("/api", api)
         .nest_service("/vendor/leaflet", leaflet)
         .fallback_service(ServeDir::new(web_dir))
-}
-
-async fn openapi() -> Response {
-    (
-        [(header::CONTENT_TYPE, "application/json")],
-        include_str!("openapi.json"),
-    )
-        .into_response()
-}
-
-async fn require_token(State(state): State<AppState>, request: Request, next: Next) -> Response {
-    let changes_something = !matches!(
-        *request.method(),
-        Method::GET | Method::HEAD | Method::OPTIONS
-    );
-    if changes_something {
-        let header = request
-            .headers()
-            .get(header::AUTHORIZATION)
-            .and_then(|v| v.to_str().ok());
-        if !crate::auth::bearer_matches(header, &state.token) {
-            let path = request.uri().path().to_string();
-            let vehicle = path
-                .strip_prefix("/vehicles/")
-                .and_then(|rest| rest.split('/').next());
-            let request_json =
-                serde_json::json!({"method": request.method().as_str(), "path": path});
-            let who = api::operator_of(request.headers());
-            let audit = api::Audit {
-                state: &state,
-                who: &who,
-                vehicle_id: vehicle.unwrap_or(""),
-                action: "unauthorized",
-                request: &request_json,
-            };
-            audit.write(
-                "unauthorized",
-                None,
-                Some("refused: missing or wrong bearer token"),
-            );
-            return ApiError::new(StatusCode::UNAUTHORIZED, "missing or wrong bearer token")
-                .into_response();
-        }
-    }
-    next.run(request).await
 }

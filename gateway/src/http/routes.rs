@@ -1,0 +1,26 @@
+//! The API's one route table: axum serves exactly these handlers and the OpenAPI document is
+//! generated from the same list, so the two cannot drift apart.
+
+use axum::Router;
+use utoipa::openapi::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::{api, commands, openapi, ws, AppState};
+
+/// The API's routes (relative to `/api`) and their OpenAPI paths (relative too).
+pub fn api() -> (Router<AppState>, OpenApi) {
+    OpenApiRouter::new()
+        .routes(routes!(api::list_vehicles))
+        .routes(routes!(api::get_vehicle))
+        .routes(routes!(api::get_farm))
+        .routes(routes!(commands::post_command))
+        .routes(routes!(commands::put_mission))
+        .routes(routes!(api::get_missions))
+        .routes(routes!(api::get_stored_track))
+        .routes(routes!(api::get_tracks))
+        .routes(routes!(api::get_events))
+        .routes(routes!(openapi::get_openapi))
+        .routes(routes!(ws::upgrade))
+        .split_for_parts()
+}
