@@ -765,6 +765,149 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    fn mission(revision: i64) -> MissionRecord {
+        MissionRecord {
+            vehicle_id: "a".into(),
+            plan_id: "p".into(),
+            revision,
+            hash: "h".into(),
+            plan: json!({"plan_id": "p"}),
+            accepted_unix_s: 2.0,
+            issued_by: "op".into(),
+        }
+    }
+
+    #[test]
+    fn a_command_is_begun_then_finished_with_its_revision_and_its_key_answer() {
+        let store = Store::in_memory().expect("store");
+        let req = json!({"plan_id": "p"});
+        let key = KeyUse {
+            key: "k",
+            fingerprint: "f1",
+        };
+        assert_eq!(store.key_state(key).expect("state"), KeyState::Unused);
+        let id = store
+            .begin_command(
+                &NewAudit {
+                    outcome: "sent",
+                    ..entry("a", &req)
+                },
+                Some(key),
+            )
+            .expect("store")
+            .expect("key unused");
+        assert_eq!(
+            store.key_state(key).expect("state"),
+            KeyState::InFlight { audit_id: id }
+        );
+        let other = KeyUse {
+            fingerprint: "f2",
+            ..key
+        };
+        assert_eq!(
+            store
+                .begin_command(&entry("a", &req), Some(other))
+                .expect("store"),
+            Err(KeyState::OtherRequest { audit_id: id }),
+            "a key is claimed once"
+        );
+        let answer = json!({"accepted": true, "revision": 4});
+        store
+            .finish_command(&Finish {
+                audit_id: id,
+                outcome: "accepted",
+                answer: Some(&answer),
+                effect: Some("plan p is revision 4"),
+                mission: Some(&mission(4)),
+                keep_answer: Some(("k", 200, &answer)),
+            })
+            .expect("finish");
+        let trail = store.audit_trail(None, 0, 10).expect("trail");
+        assert_eq!(trail.len(), 1, "the entry is completed, not appended");
+        assert_eq!(
+            (trail[0].outcome.as_str(), trail[0].answer.as_ref()),
+            ("accepted", Some(&answer))
+        );
+        assert_eq!(store.missions(None).expect("missions"), vec![mission(4)]);
+        assert_eq!(
+            store.key_state(key).expect("state"),
+            KeyState::Answered(StoredAnswer {
+                status: 200,
+                body: answer,
+                audit_id: id
+            })
+        );
+    }
+
+    #[test]
+    fn a_full_database_leaves_the_entry_as_begun_and_takes_no_revision() {
+        let store = Store::in_memory().expect("store");
+        let req = json!({"plan_id": "p"});
+        let id = store
+            .begin_command(
+                &NewAudit {
+                    outcome: "sent",
+                    ..entry("a", &req)
+                },
+                None,
+            )
+            .expect("store")
+            .expect("no key");
+        let pages = store.page_count().expect("pages");
+        assert_eq!(store.limit_pages(pages).expect("cap"), pages);
+        let big = json!({"plan": "x".repeat(20_000)});
+        let full = MissionRecord {
+            plan: big,
+            ..mission(5)
+        };
+        let err = store
+            .finish_command(&Finish {
+                audit_id: id,
+                outcome: "accepted",
+                answer: None,
+                effect: None,
+                mission: Some(&full),
+                keep_answer: None,
+            })
+            .expect_err("no room");
+        assert!(err.to_string().contains("full"), "{err}");
+        assert!(store.missions(None).expect("missions").is_empty());
+        let trail = store.audit_trail(None, 0, 10).expect("trail");
+        assert_eq!(trail[0].outcome, "sent", "the entry stays as it was begun");
+    }
+
+    #[test]
+    fn only_vehicles_that_showed_themselves_are_known() {
+        let store = Store::in_memory().expect("store");
+        let req = json!({});
+        for (vehicle, answer) in [
+            ("refused", None),
+            ("x/../y", None),
+            ("bad id", Some(json!({}))),
+        ] {
+            store
+                .audit(&NewAudit {
+                    answer: answer.as_ref(),
+                    ..entry(vehicle, &req)
+                })
+                .expect("audit");
+        }
+        let answered = json!({"accepted": true});
+        store
+            .audit(&NewAudit {
+                answer: Some(&answered),
+                ..entry("answered", &req)
+            })
+            .expect("audit");
+        store
+            .record_farm_map("mapper", None, None, 1.0, &json!({}))
+            .expect("map");
+        assert_eq!(
+            store.known_vehicles().expect("known"),
+            vec!["answered".to_string(), "mapper".to_string()]
+        );
+    }
+
     fn change(t: f64) -> PlanDbChange {
         PlanDbChange {
             time_unix_s: t,
