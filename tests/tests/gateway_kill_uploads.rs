@@ -83,10 +83,15 @@ fn check_store(gw: &GatewayPorts) -> usize {
     );
     for e in trail.iter().filter(|e| e["action"] == "mission:put") {
         let outcome = e["outcome"].as_str().unwrap_or("");
-        assert!(
-            ["accepted", "sent", "repeat", "timeout", "link_error"].contains(&outcome),
-            "{e}"
-        );
+        let fine = [
+            "accepted",
+            "sent",
+            "repeat",
+            "timeout",
+            "link_error",
+            "offline",
+        ];
+        assert!(fine.contains(&outcome), "{e}");
     }
     missions.len()
 }
@@ -205,7 +210,8 @@ fn killed_mid_upload_the_store_keeps_each_revision_whole_or_not_at_all() {
         stored >= accepted,
         "{stored} stored revisions, {accepted} answered as accepted"
     );
-    for (key, plan, status, body) in answered.iter().step_by(3) {
+    // (A request refused before it was sent, e.g. 409 offline, keeps no answer for its key.)
+    for (key, plan, status, body) in answered.iter().filter(|a| a.2 == 200).step_by(3) {
         let (again_status, again_body) = upload(&gw, key, plan).expect("answered");
         assert_eq!(again_status, *status, "{key}");
         let first: Value = serde_json::from_str(body).expect("json");
