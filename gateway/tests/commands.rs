@@ -319,3 +319,21 @@ async fn unauthenticated_requests_are_audited_bounded() {
         "every attempt is counted"
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_body_that_is_not_an_object_is_refused_though_serde_would_take_it() {
+    let (gw, vehicle) = online_gateway(Arc::new(Store::in_memory().expect("store"))).await;
+    for body in [r#"["start"]"#, r#""start""#, "null"] {
+        let request = with_body(authed("POST", "/api/vehicles/v1/commands", body), body);
+        let (status, reply, _) = gw.send(request).await;
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{body}: {reply}");
+        assert!(
+            reply["error"]
+                .as_str()
+                .unwrap_or("")
+                .contains("JSON object"),
+            "{reply}"
+        );
+    }
+    assert_eq!(vehicle.hits(), 0);
+}

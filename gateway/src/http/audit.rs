@@ -86,6 +86,17 @@ impl<'a> Audit<'a> {
         field: Option<&str>,
     ) -> Result<T, ApiError> {
         let Json(body) = body.map_err(|r| self.refuse("invalid", json_error(r)))?;
+        if !body.is_object() {
+            // serde would take `["start"]` for `{"command": "start"}`: only objects are asked for.
+            let err = ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                format!(
+                    "request body: expected a JSON object, found {}",
+                    json_kind(&body)
+                ),
+            );
+            return Err(self.refuse("invalid", err));
+        }
         serde_json::from_value(body).map_err(|e| {
             let mut err = ApiError::new(
                 StatusCode::UNPROCESSABLE_ENTITY,
@@ -94,6 +105,17 @@ impl<'a> Audit<'a> {
             err.field = field.map(str::to_string);
             self.refuse("invalid", err)
         })
+    }
+}
+
+fn json_kind(value: &Value) -> &'static str {
+    match value {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
     }
 }
 
