@@ -7,6 +7,7 @@ use axum::extract::rejection::QueryRejection;
 use axum::extract::{Query, State};
 use axum::http::StatusCode;
 use axum::Json;
+use protocol::mission::{validate, VehicleLimits};
 use protocol::{FarmMap, MissionPlan};
 use serde::Deserialize;
 use serde_json::{json, Value};
