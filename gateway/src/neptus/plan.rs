@@ -1,13 +1,17 @@
 //! Neptus plans to Kelpie plans: a PlanSpecification's Goto, FollowPath and StationKeeping
-//! maneuvers, followed through their transitions from `start_man_id`, become a waypoint plan
-//! (a StationKeeping is a waypoint with a hold). Pure conversion; it never stores or sends anything.
+//! maneuvers, followed through their transitions from `start_man_id`, become a waypoint plan (a
+//! StationKeeping is a waypoint with a hold), their payload actions the waypoints' `sensors`
+//! (`actions`); `export` goes the other way. Pure conversion; it never stores or sends anything.
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use imc::{Maneuver, PlanSpecification, SpeedUnits, ZUnits};
+use imc::{Goto, Maneuver, PlanSpecification, SpeedUnits, StationKeeping, ZUnits};
 use protocol::geo::LocalFrame;
 use protocol::mission::VehicleLimits;
 use protocol::{MissionPlan, PlanBody, StationHold, Waypoint};
+
+use super::actions::{ActionError, Payloads, Place};
+use super::export::waypoint_maneuver_id;
 
 /// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
 pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
@@ -45,6 +49,8 @@ pub enum PlanError {
         radius_m: f64,
         min_m: f64,
     },
+    #[error("{0}")]
+    Action(#[from] ActionError),
 }
 
 /// A converted plan with, for each waypoint, the Neptus maneuver it came from, so the vehicle's
@@ -54,6 +60,8 @@ pub struct ConvertedPlan {
     pub plan: MissionPlan,
     /// (maneuver_id, IMC maneuver type) of each waypoint, in order.
     pub maneuver_of_waypoint: Vec<(String, u16)>,
+    /// What the plan asked that does not apply to a Kelpie vehicle (accepted, not carried out).
+    pub notes: Vec<String>,
 }
 
 impl ConvertedPlan {
@@ -62,6 +70,39 @@ impl ConvertedPlan {
         self.maneuver_of_waypoint
             .get(leg)
             .or(self.maneuver_of_waypoint.last())
+    }
+
+    /// A plan made in Kelpie (the HTTP API), named as `export::to_spec` writes it: waypoint N is
+    /// maneuver `wp-N`, a Goto, or a StationKeeping when it holds.
+    pub fn from_kelpie(plan: MissionPlan) -> Self {
+        let maneuver_of_waypoint = match &plan.body {
+            PlanBody::Waypoints(w) => w
+                .iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    let kind = if w.hold.is_some() {
+                        <StationKeeping as imc::MessageType>::ID
+                    } else {
+                        <Goto as imc::MessageType>::ID
+                    };
+                    (waypoint_maneuver_id(i), kind)
+                })
+                .collect(),
+            PlanBody::Inspection(_) => Vec::new(),
+        };
+        Self {
+            plan,
+            maneuver_of_waypoint,
+            notes: Vec::new(),
+        }
+    }
+
+    /// The Kelpie sensors on during leg `leg`.
+    pub fn sensors_of_leg(&self, leg: usize) -> &[String] {
+        match &self.plan.body {
+            PlanBody::Waypoints(w) => w.get(leg).map_or(&[], |w| w.sensors.as_slice()),
+            PlanBody::Inspection(_) => &[],
+        }
     }
 }
 
@@ -235,6 +276,8 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
     let mut waypoints = Vec::new();
     let mut maneuver_of_waypoint = Vec::new();
     let mut depth = 0.0;
+    let mut payloads = Payloads::new();
+    payloads.apply(&spec.start_actions, Place::PlanStart)?;
     loop {
         let id = current.maneuver_id.as_str();
         if !visited.insert(id) {
@@ -244,13 +287,28 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
             .data
             .as_ref()
             .ok_or_else(|| PlanError::EmptyManeuver { id: id.to_string() })?;
-        for w in waypoints_of(id, maneuver, &mut depth)? {
+        payloads.apply(&current.start_actions, |index| Place::ManeuverStart {
+            maneuver: id.to_string(),
+            index,
+        })?;
+        let sensors = payloads.sensors();
+        for mut w in waypoints_of(id, maneuver, &mut depth)? {
+            w.sensors = sensors.clone();
             waypoints.push(w);
             maneuver_of_waypoint.push((id.to_string(), maneuver.id()));
         }
+        payloads.apply(&current.end_actions, |index| Place::ManeuverEnd {
+            maneuver: id.to_string(),
+            index,
+        })?;
         let Some(next) = spec.transitions.iter().find(|t| t.source_man == id) else {
             break;
         };
+        payloads.apply(&next.actions, |index| Place::Transition {
+            from: id.to_string(),
+            to: next.dest_man.clone(),
+            index,
+        })?;
         current = *by_id
             .get(next.dest_man.as_str())
             .ok_or_else(|| PlanError::UnknownTarget {
@@ -258,12 +316,14 @@ pub fn convert(spec: &PlanSpecification) -> Result<ConvertedPlan, PlanError> {
                 to: next.dest_man.clone(),
             })?;
     }
+    payloads.apply(&spec.end_actions, Place::PlanEnd)?;
     Ok(ConvertedPlan {
         plan: MissionPlan {
             plan_id: spec.plan_id.clone(),
             body: PlanBody::Waypoints(waypoints),
         },
         maneuver_of_waypoint,
+        notes: payloads.into_notes(),
     })
 }
 
@@ -490,6 +550,71 @@ pub(crate) mod tests {
             )),
             Err(PlanError::ZUnits { units: 2, .. })
         ));
+    }
+
+    /// The start actions Neptus puts in a LAUV plan's maneuvers (every payload of the vehicle
+    /// type, each with all its maneuver settings).
+    pub(crate) fn lauv_payloads(sidescan: bool) -> Vec<imc::Message> {
+        let set = |entity: &str, params: &[(&str, &str)]| {
+            imc::Message::SetEntityParameters(imc::SetEntityParameters {
+                name: entity.into(),
+                params: params
+                    .iter()
+                    .map(|(n, v)| imc::EntityParameter {
+                        name: (*n).into(),
+                        value: (*v).into(),
+                    })
+                    .collect(),
+            })
+        };
+        vec![
+            set(
+                "Sidescan",
+                &[
+                    ("Active", if sidescan { "true" } else { "false" }),
+                    ("Frequency", "770"),
+                    ("Range", "30"),
+                ],
+            ),
+            set("LBL", &[("Active", "false")]),
+            set("Camera", &[("Active", "true")]),
+        ]
+    }
+
+    #[test]
+    fn neptus_payload_start_actions_become_each_waypoint_s_sensors() {
+        let mut s = spec(
+            "survey",
+            vec![
+                ("1", goto(58.25, 11.45, 2.0)),
+                ("2", goto(58.26, 11.46, 2.0)),
+            ],
+        );
+        s.maneuvers[0].start_actions = lauv_payloads(true);
+        s.maneuvers[1].start_actions = lauv_payloads(false);
+        let c = convert(&s).expect("a LAUV plan is accepted");
+        let w = waypoints(&c);
+        assert_eq!(w[0].sensors, vec!["sidescan", "camera"]);
+        assert_eq!(w[1].sensors, vec!["camera"]);
+        assert!(
+            c.notes.iter().any(|n| n.contains("Sidescan Frequency")),
+            "{:?}",
+            c.notes
+        );
+        assert!(
+            c.notes.iter().any(|n| n.starts_with("LBL")),
+            "{:?}",
+            c.notes
+        );
+        assert!(protocol::mission::validate(&c.plan, &VehicleLimits::sam(), None).is_ok());
+        // An action that would make the plan unsafe is refused, naming where it is.
+        s.maneuvers[1].end_actions = vec![imc::Message::Abort(imc::Abort {})];
+        let err = convert(&s).unwrap_err();
+        assert!(
+            err.to_string()
+                .starts_with("maneuver \"2\" end action 0 (Abort)"),
+            "{err}"
+        );
     }
 
     #[test]
