@@ -10,13 +10,16 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::anyhow;
-use protocol::keys::{parse_vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
+use protocol::keys::{parse_vehicle_key, vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
+use protocol::replay::{parse_attachment, AFTER_PARAMETER};
 use protocol::{decode, FarmMap, MissionStatus, Telemetry, VehicleEvent, VehicleMode};
 use serde::Serialize;
 use tokio::sync::broadcast;
+use zenoh::query::ConsolidationMode;
 use zenoh::sample::SampleKind;
 use zenoh::Session;
 
+use crate::event_replay::{Arrival, Cursors};
 use crate::store::Store;
 
 /// Points of each vehicle's track kept for the browser.
@@ -28,6 +31,12 @@ const TRACK_SPACING_M: f64 = 1.0;
 pub const TRACK_MAX_STD_M: f64 = 20.0;
 /// Period of the durable (SQLite) track, s of vehicle time.
 pub const STORED_TRACK_PERIOD_S: f64 = 5.0;
+/// Events of each vehicle kept for `GET /api/vehicles/{id}/events`.
+pub const EVENTS_KEPT: usize = 1000;
+/// How long a replay of a vehicle's events may take before the rest is asked for again later.
+const REPLAY_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+/// Replayed events waiting to be applied.
+const REPLAY_QUEUE: usize = 1024;
 /// Messages buffered for each WebSocket client before it is made to skip.
 const FANOUT_CAPACITY: usize = 1024;
 
@@ -43,6 +52,8 @@ pub struct VehicleRecord {
     pub track: VecDeque<[f64; 2]>,
     /// Vehicle time of the last track point written to the store.
     pub last_stored_track_s: Option<f64>,
+    /// Its latest events, oldest first (at most [`EVENTS_KEPT`]).
+    pub events: VecDeque<VehicleEvent>,
 }
 
 /// A vehicle as the HTTP API shows it.
@@ -258,9 +269,24 @@ impl Fleet {
         self.publish(&FleetUpdate::Map { map });
     }
 
-    /// Pass a vehicle event on to clients.
+    /// Keep a vehicle event and pass it on to clients.
     pub fn apply_event(&self, event: VehicleEvent) {
+        {
+            let mut vehicles = self.lock();
+            let events = &mut vehicles.entry(event.vehicle_id.clone()).or_default().events;
+            if events.len() == EVENTS_KEPT {
+                events.pop_front();
+            }
+            events.push_back(event.clone());
+        }
         self.publish(&FleetUpdate::Event { event });
+    }
+
+    /// Vehicle `id`'s latest events, oldest first; `None` for a vehicle never seen.
+    pub fn events(&self, id: &str) -> Option<Vec<VehicleEvent>> {
+        self.lock()
+            .get(id)
+            .map(|r| r.events.iter().cloned().collect())
     }
 }
 
@@ -314,19 +340,34 @@ pub async fn watch(
         .declare_subscriber(VEHICLE_ALL)
         .await
         .map_err(|e| anyhow!("subscribing to vehicles: {e}"))?;
+    let (replayed_tx, mut replayed) = tokio::sync::mpsc::channel(REPLAY_QUEUE);
+    let mut cursors = Cursors::default();
     Ok(tokio::spawn(async move {
         loop {
             tokio::select! {
                 sample = alive.recv_async() => {
                     let Ok(sample) = sample else { break };
                     if let Some((id, Topic::Alive)) = parse_vehicle_key(sample.key_expr().as_str()) {
-                        fleet.set_online(id, sample.kind() == SampleKind::Put);
+                        let online = sample.kind() == SampleKind::Put;
+                        fleet.set_online(id, online);
+                        if online {
+                            // Back (or first seen): ask for the events the shore has not got.
+                            spawn_replay(&session, id, cursors.replay_from(id), &replayed_tx);
+                        }
                     }
+                }
+                Some(event) = replayed.recv() => {
+                    numbered_event(&fleet, &session, &mut cursors, &replayed_tx, event);
                 }
                 sample = data.recv_async() => {
                     let Ok(sample) = sample else { break };
                     let Some((id, topic)) = parse_vehicle_key(sample.key_expr().as_str()) else { continue };
                     let bytes = sample.payload().to_bytes();
+                    if topic == Topic::Events {
+                        let event = NumberedEvent::of(id, &sample);
+                        numbered_event(&fleet, &session, &mut cursors, &replayed_tx, event);
+                        continue;
+                    }
                     if let Err(e) = apply(&fleet, id, topic, &bytes) {
                         let count = matches!(e, ApplyError::WrongVehicle { .. })
                             .then(|| fleet.mismatched_messages());
@@ -344,6 +385,83 @@ pub async fn watch(
             }
         }
     }))
+}
+
+/// A vehicle event as it arrived, live or replayed, with its number when it has one.
+struct NumberedEvent {
+    id: String,
+    number: Option<(String, u64)>,
+    bytes: Vec<u8>,
+}
+
+impl NumberedEvent {
+    fn of(id: &str, sample: &zenoh::sample::Sample) -> Self {
+        let number = sample
+            .attachment()
+            .and_then(|a| a.try_to_string().ok())
+            .and_then(|a| parse_attachment(&a).map(|(epoch, seq)| (epoch.to_string(), seq)));
+        Self {
+            id: id.to_string(),
+            number,
+            bytes: sample.payload().to_bytes().to_vec(),
+        }
+    }
+}
+
+/// Apply a vehicle event once, in order: a repeat is dropped, a gap asked for again.
+fn numbered_event(
+    fleet: &Fleet,
+    session: &Session,
+    cursors: &mut Cursors,
+    replayed: &tokio::sync::mpsc::Sender<NumberedEvent>,
+    event: NumberedEvent,
+) {
+    if let Some((epoch, seq)) = &event.number {
+        match cursors.arrive(&event.id, epoch, *seq) {
+            Arrival::Apply => {}
+            Arrival::Repeat => return,
+            Arrival::Gap { after } => {
+                spawn_replay(session, &event.id, after, replayed);
+                return;
+            }
+        }
+    }
+    if let Err(e) = apply(fleet, &event.id, Topic::Events, &event.bytes) {
+        tracing::warn!(vehicle = event.id, "dropped an event: {e}");
+    }
+}
+
+/// Ask vehicle `id` for its events after `after`; the replies come back through `replayed`.
+fn spawn_replay(
+    session: &Session,
+    id: &str,
+    after: u64,
+    replayed: &tokio::sync::mpsc::Sender<NumberedEvent>,
+) {
+    let Ok(key) = vehicle_key(id, Topic::Events) else {
+        return;
+    };
+    let (session, id, replayed) = (session.clone(), id.to_string(), replayed.clone());
+    tokio::spawn(async move {
+        let replies = match session
+            .get(format!("{key}?{AFTER_PARAMETER}={after}"))
+            .consolidation(ConsolidationMode::None)
+            .timeout(REPLAY_TIMEOUT)
+            .await
+        {
+            Ok(replies) => replies,
+            Err(e) => {
+                tracing::warn!(vehicle = id, "asking for events after {after}: {e}");
+                return;
+            }
+        };
+        while let Ok(reply) = replies.recv_async().await {
+            let Ok(sample) = reply.result() else { continue };
+            if replayed.send(NumberedEvent::of(&id, sample)).await.is_err() {
+                return;
+            }
+        }
+    });
 }
 
 /// Decode and merge one message of vehicle `id` (from its key); a message naming another

@@ -9,6 +9,7 @@
 //! composition exactly as separate processes would run.
 
 pub mod auth;
+pub mod event_replay;
 pub mod fleet;
 pub mod http;
 pub mod neptus;
@@ -205,7 +206,11 @@ pub fn credentials(command: &CredentialsCommand) -> anyhow::Result<()> {
 fn endpoint_host(endpoint: &str) -> Option<String> {
     let address = endpoint.split_once('/')?.1;
     let (host, _port) = address.rsplit_once(':')?;
-    Some(host.trim_start_matches('[').trim_end_matches(']').to_string())
+    Some(
+        host.trim_start_matches('[')
+            .trim_end_matches(']')
+            .to_string(),
+    )
 }
 
 /// Run the gateway until Ctrl-C.

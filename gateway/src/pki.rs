@@ -13,8 +13,8 @@ use std::net::IpAddr;
 use std::path::{Path, PathBuf};
 
 use rcgen::{
-    BasicConstraints, CertificateParams, DistinguishedName, DnType, ExtendedKeyUsagePurpose,
-    IsCa, KeyPair, KeyUsagePurpose, SanType,
+    BasicConstraints, CertificateParams, DistinguishedName, DnType, ExtendedKeyUsagePurpose, IsCa,
+    KeyPair, KeyUsagePurpose, SanType,
 };
 use serde::{Deserialize, Serialize};
 
@@ -49,10 +49,7 @@ pub enum PkiError {
         source: std::io::Error,
     },
     #[error("{what}: {source}")]
-    Cert {
-        what: String,
-        source: rcgen::Error,
-    },
+    Cert { what: String, source: rcgen::Error },
     #[error("{path}: not a fleet list: {problem}")]
     Fleet { path: String, problem: String },
     #[error("bad {role} name {name:?}: {problem}")]

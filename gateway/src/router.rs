@@ -146,7 +146,10 @@ pub fn router_config(
     set("scouting/multicast/enabled", "false".into())?;
     set("connect/timeout_ms", "-1".into())?;
     set("connect/exit_on_failure", "false".into())?;
-    set("transport/link/tls/root_ca_certificate", path(&tls.ca_cert)?)?;
+    set(
+        "transport/link/tls/root_ca_certificate",
+        path(&tls.ca_cert)?,
+    )?;
     set("transport/link/tls/listen_certificate", path(&tls.cert)?)?;
     set("transport/link/tls/listen_private_key", path(&tls.key)?)?;
     set("transport/link/tls/connect_certificate", path(&tls.cert)?)?;
@@ -178,12 +181,18 @@ mod tests {
             .iter()
             .find(|r| r["id"] == "vehicle-sam-1-sends")
             .expect("sends");
-        assert_eq!(sends["key_exprs"], json!(["kelpie/v/sam-1", "kelpie/v/sam-1/**"]));
+        assert_eq!(
+            sends["key_exprs"],
+            json!(["kelpie/v/sam-1", "kelpie/v/sam-1/**"])
+        );
         assert!(!sends["messages"]
             .as_array()
             .expect("messages")
             .contains(&json!("query")));
         assert_eq!(acl["default_permission"], "deny");
-        assert_eq!(acl["subjects"][0]["cert_common_names"], json!(["gateway.shore"]));
+        assert_eq!(
+            acl["subjects"][0]["cert_common_names"],
+            json!(["gateway.shore"])
+        );
     }
 }

@@ -14,6 +14,7 @@ pub mod geo;
 pub mod keys;
 pub mod messages;
 pub mod mission;
+pub mod replay;
 
 pub use codec::{decode, encode, DecodeError, Message, SCHEMA_VERSION};
 pub use messages::*;

@@ -34,7 +34,11 @@ fn client(endpoint: &str) -> zenoh::Config {
     c
 }
 
-fn with_tls(mut c: zenoh::Config, ca: &std::path::Path, bundle: Option<&std::path::Path>) -> zenoh::Config {
+fn with_tls(
+    mut c: zenoh::Config,
+    ca: &std::path::Path,
+    bundle: Option<&std::path::Path>,
+) -> zenoh::Config {
     let s = |p: &std::path::Path| format!("\"{}\"", p.display());
     c.insert_json5("transport/link/tls/root_ca_certificate", &s(ca))
         .expect("ca");
@@ -68,7 +72,10 @@ fn a_session_without_a_fleet_certificate_is_refused() {
     let rt = runtime();
     rt.block_on(async {
         let attempts = [
-            ("no certificate", with_tls(client(&gw.zenoh_endpoint), &ca, None)),
+            (
+                "no certificate",
+                with_tls(client(&gw.zenoh_endpoint), &ca, None),
+            ),
             ("plain TCP to the TLS port", client(&plain_tcp)),
             (
                 "another CA's certificate",
@@ -108,7 +115,10 @@ fn a_vehicle_cannot_speak_for_or_command_another_vehicle() {
     let gw = GatewayPorts::new(&data.0, "shore").with_vehicles(&["sam-1", "mallory"]);
     let _gateway = gw.start(&["--no-neptus"]);
     let _sam = gw.start_vehicle_with("sam-1", 1, &["--kinematic"]);
-    assert!(gw.wait_online("sam-1", Duration::from_secs(20)), "sam-1 online");
+    assert!(
+        gw.wait_online("sam-1", Duration::from_secs(20)),
+        "sam-1 online"
+    );
     let running = wait_for(Duration::from_secs(10), || {
         (gw.vehicle("sam-1")?["mode"] == "executing").then_some(())
     });
@@ -139,13 +149,22 @@ fn a_vehicle_cannot_speak_for_or_command_another_vehicle() {
             .await;
         for _ in 0..30 {
             let _ = session
-                .put(key("mallory", Topic::Telemetry), encode(&telemetry("mallory", 10.0)))
+                .put(
+                    key("mallory", Topic::Telemetry),
+                    encode(&telemetry("mallory", 10.0)),
+                )
                 .await;
             let _ = session
-                .put(key("sam-1", Topic::Telemetry), encode(&telemetry("sam-1", -45.0)))
+                .put(
+                    key("sam-1", Topic::Telemetry),
+                    encode(&telemetry("sam-1", -45.0)),
+                )
                 .await;
             let _ = session
-                .put(key("ghost", Topic::Telemetry), encode(&telemetry("ghost", -45.0)))
+                .put(
+                    key("ghost", Topic::Telemetry),
+                    encode(&telemetry("ghost", -45.0)),
+                )
                 .await;
             tokio::time::sleep(Duration::from_millis(100)).await;
         }
@@ -170,7 +189,10 @@ fn a_vehicle_cannot_speak_for_or_command_another_vehicle() {
         }
         replies
     });
-    assert_eq!(replies, 0, "a vehicle's query of another vehicle's cmd was answered");
+    assert_eq!(
+        replies, 0,
+        "a vehicle's query of another vehicle's cmd was answered"
+    );
 
     // Its own telemetry reached the registry ...
     let own = wait_for(Duration::from_secs(10), || {
@@ -185,6 +207,9 @@ fn a_vehicle_cannot_speak_for_or_command_another_vehicle() {
         sam["lat"].as_f64().is_some_and(|lat| lat > 50.0),
         "sam-1's position was overwritten: {sam}"
     );
-    assert_eq!(sam["mode"], "executing", "sam-1 obeyed another vehicle's stop: {sam}");
+    assert_eq!(
+        sam["mode"], "executing",
+        "sam-1 obeyed another vehicle's stop: {sam}"
+    );
     assert_eq!(sam["online"], true);
 }

@@ -8,7 +8,7 @@ use axum::extract::{Query, State};
 use axum::http::StatusCode;
 use axum::Json;
 use protocol::mission::{validate, VehicleLimits};
-use protocol::{FarmMap, MissionPlan};
+use protocol::{FarmMap, MissionPlan, VehicleEvent};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
@@ -43,6 +43,26 @@ pub async fn get_vehicle(
     state
         .fleet
         .view(id.as_str())
+        .map(Json)
+        .ok_or_else(|| unknown_vehicle(id.as_str()))
+}
+
+/// The vehicle's latest events (the newest 1000, oldest first), each once and in order: those
+/// raised while the link was down arrive by replay when it returns.
+#[utoipa::path(get, path = "/vehicles/{id}/events", tag = "fleet",
+    params(("id" = String, Path, description = "Vehicle id: 1-64 of [A-Za-z0-9_-]")),
+    responses(
+        (status = 200, description = "Its events, oldest first", body = [VehicleEvent]),
+        (status = 400, description = "Not a valid vehicle id", body = ErrorBody),
+        (status = 404, description = "Unknown vehicle", body = ErrorBody),
+    ))]
+pub async fn get_vehicle_events(
+    State(state): State<AppState>,
+    id: VehicleId,
+) -> Result<Json<Vec<VehicleEvent>>, ApiError> {
+    state
+        .fleet
+        .events(id.as_str())
         .map(Json)
         .ok_or_else(|| unknown_vehicle(id.as_str()))
 }

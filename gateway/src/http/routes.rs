@@ -14,6 +14,7 @@ pub fn api() -> (Router<AppState>, OpenApi) {
         .routes(routes!(api::list_vehicles))
         .routes(routes!(api::get_vehicle))
         .routes(routes!(api::get_farm))
+        .routes(routes!(api::get_vehicle_events))
         .routes(routes!(commands::post_command))
         .routes(routes!(commands::put_mission))
         .routes(routes!(api::get_missions))

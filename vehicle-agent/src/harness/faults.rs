@@ -7,7 +7,9 @@ use protocol::CommandKind;
 use sim::{FaultKind, FaultSpec, Scenario};
 
 use super::report::{Outcome, Report};
-use super::run::{default_config, run_mission, waypoint_plan, RunOptions, ScriptAction, ScriptItem};
+use super::run::{
+    default_config, run_mission, waypoint_plan, RunOptions, ScriptAction, ScriptItem,
+};
 
 /// When a sensor or vehicle fault strikes in the square's runs, s: at 2 m, under way on its
 /// first leg (it dives after its 20 s GPS wait).
@@ -151,8 +153,7 @@ fn emergency_judge_within(
     if !(0.0..=max_delay_s).contains(&delay) {
         failures.push(format!("raised {delay:.1} s after the fault"));
     }
-    if e
-        .first_surface_command_t_s
+    if e.first_surface_command_t_s
         .is_none_or(|c| c - e.t_s > TICK_S + 1e-9)
     {
         failures.push("surfacing not commanded at once".into());
@@ -501,7 +502,10 @@ pub fn run_case(case: &Case, seeds: &[u64]) -> CaseResult {
                 .zip(pair)
                 .map(|(h, &seed)| {
                     h.join().unwrap_or_else(|_| {
-                        (seed, Verdict::new(f64::NAN, vec!["the run panicked".into()]))
+                        (
+                            seed,
+                            Verdict::new(f64::NAN, vec!["the run panicked".into()]),
+                        )
                     })
                 })
                 .collect()

@@ -1,12 +1,15 @@
 //! Zenoh publishing and command handling: the only async code on the vehicle.
 //!
 //! [`serve`] drives an [`Onboard`] in real time (or X times faster, `--time-scale`): it advances
-//! it on a fixed interval, publishes telemetry (10 Hz wall time, droppable), mission status and
-//! map (on change and 1 Hz, reliable; see `schedule`) and events (reliable, high priority), holds
-//! the liveliness token and answers the `cmd` and `mission` queryables through the same loop, so
-//! the core is never touched from two places at once.
+//! it on a fixed interval and hands telemetry (10 Hz wall time), mission status and map (on
+//! change and 1 Hz; see `schedule`) and events to the publishers of `publish`, which never make
+//! it wait: the newest of each stream goes out when the link takes it, events are numbered and
+//! kept for replay (`event_log`). It holds the liveliness token and answers the `cmd` and
+//! `mission` queryables through the same loop, so the core is never touched from two places.
 
 mod clock;
+mod event_log;
+mod publish;
 mod schedule;
 mod vehicle;
 mod zenoh_config;
@@ -20,7 +23,6 @@ use protocol::{
     decode, encode, Command, CommandAck, CommandKind, MissionPut, MissionReply, VehicleMode,
 };
 use tokio::sync::{mpsc, oneshot, watch};
-use zenoh::qos::{CongestionControl, Priority};
 use zenoh::Session;
 
 pub use clock::{
@@ -141,32 +143,7 @@ pub async fn serve(
         .declare_token(key(Topic::Alive)?)
         .await
         .map_err(zerr("liveliness token"))?;
-    let telemetry_pub = session
-        .declare_publisher(key(Topic::Telemetry)?)
-        .congestion_control(CongestionControl::Drop)
-        .priority(Priority::DataHigh)
-        .await
-        .map_err(zerr("telemetry publisher"))?;
-    let status_pub = session
-        .declare_publisher(key(Topic::MissionStatus)?)
-        .congestion_control(CongestionControl::Block)
-        .priority(Priority::InteractiveLow)
-        .await
-        .map_err(zerr("status publisher"))?;
-    let map_pub = session
-        .declare_publisher(key(Topic::Map)?)
-        .congestion_control(CongestionControl::Drop)
-        .priority(Priority::Data)
-        .await
-        .map_err(zerr("map publisher"))?;
-    let events_pub = session
-        .declare_publisher(key(Topic::Events)?)
-        .congestion_control(CongestionControl::Block)
-        .priority(Priority::InteractiveHigh)
-        .express(true)
-        .await
-        .map_err(zerr("events publisher"))?;
-
+    let streams = publish::Streams::declare(session, id).await?;
     let (req_tx, mut req_rx) = mpsc::channel::<Request>(32);
     let cmd_queryable = session
         .declare_queryable(key(Topic::Cmd)?)
@@ -275,37 +252,29 @@ pub async fn serve(
         let t_s = clock.vehicle_t_s(wall_s);
         onboard.advance_to(t_s);
         let stamp = clock.unix_s(t_s);
+        // Nothing below waits on the link: the publishers take it from here.
         for mut event in onboard.drain_events() {
             event.time_unix_s = clock.unix_s(event.time_unix_s);
-            events_pub
-                .put(encode(&event))
-                .await
-                .map_err(zerr("publishing an event"))?;
+            streams.event(&event);
         }
         if schedule.telemetry_due(wall_s) {
             let mut telemetry = onboard.telemetry();
             telemetry.time_unix_s = stamp;
-            if let Err(e) = telemetry_pub.put(encode(&telemetry)).await {
-                tracing::debug!("telemetry dropped: {e}");
-            }
+            streams.telemetry(&telemetry);
         }
         let mut status = onboard.mission_status();
         if schedule.status_due(wall_s, &status) {
             status.time_unix_s = stamp;
-            status_pub
-                .put(encode(&status))
-                .await
-                .map_err(zerr("publishing mission status"))?;
+            streams.status(&status);
         }
         if let Some(mut map) = onboard.farm_map() {
             if schedule.map_due(wall_s, &map) {
                 map.time_unix_s = stamp;
-                if let Err(e) = map_pub.put(encode(&map)).await {
-                    tracing::debug!("map dropped: {e}");
-                }
+                streams.map(&map);
             }
         }
     }
+    streams.close();
     cmd_task.abort();
     mission_task.abort();
     Ok(())
@@ -365,8 +334,8 @@ mod tests {
     #[test]
     fn run_refuses_a_time_scale_outside_its_range_naming_the_flag() {
         for bad in ["0", "1000", "NaN", "inf", "-1", "quick"] {
-            let err =
-                parse(&["--id", "sam-1", "--credentials", "c", "--time-scale", bad]).expect_err(bad);
+            let err = parse(&["--id", "sam-1", "--credentials", "c", "--time-scale", bad])
+                .expect_err(bad);
             let text = err.to_string();
             assert!(text.contains("--time-scale"), "{bad}: {text}");
             assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation, "{bad}");

@@ -10,6 +10,9 @@ pub const CA_CERT: &str = "ca.pem";
 pub const VEHICLE_CERT: &str = "vehicle.pem";
 pub const VEHICLE_KEY: &str = "vehicle.key";
 
+/// Longest wait between attempts to reach the shore router again, ms.
+pub const RECONNECT_PERIOD_MS: u64 = 1000;
+
 /// A vehicle's TLS identity: the fleet's CA, its certificate (common name = its id) and key.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Credentials {
@@ -66,6 +69,13 @@ pub fn client_config(endpoint: &str, credentials: &Credentials) -> anyhow::Resul
     // Keep retrying until the router is there rather than failing at start.
     set(&mut config, "connect/timeout_ms", "-1".into())?;
     set(&mut config, "connect/exit_on_failure", "false".into())?;
+    // After a link loss, try again every second (Zenoh's default backs off to 4 s): the shore
+    // shows the vehicle online within a few seconds of its router's return.
+    set(
+        &mut config,
+        "connect/retry/period_max_ms",
+        RECONNECT_PERIOD_MS.to_string(),
+    )?;
     set(
         &mut config,
         "transport/link/tls/root_ca_certificate",
