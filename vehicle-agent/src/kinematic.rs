@@ -14,7 +14,7 @@ use protocol::{
 };
 
 use autonomy::mission::{
-    ArrivalTolerance, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
+    ArrivalTolerance, LocalPoint, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
 };
 
 use crate::onboard::Onboard;
@@ -128,6 +128,7 @@ impl KinematicVehicle {
             self.executor = match (self.manager.local_plan(), self.manager.plan()) {
                 (Some(local), Some(valid)) => {
                     WaypointExecutor::from_plan(local, ArrivalTolerance::default())
+                        .map(|e| e.with_transit_start(LocalPoint::new(self.north_m, self.east_m)))
                         .and_then(|e| e.with_holds_from(valid.plan()))
                         .ok()
                 }

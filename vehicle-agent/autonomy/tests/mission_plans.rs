@@ -2,28 +2,20 @@
 //! (waypoint legs, farm prior lines) and the pure waypoint executor.
 
 use autonomy::mission::{
-    ArrivalTolerance, ExecutorError, LocalPlan, LocalPoint, MissionConfig, MissionManager,
-    NedPosition, WaypointExecutor,
+    ArrivalTolerance, ExecutorError, LocalPlan, LocalPoint, NedPosition, WaypointExecutor,
 };
 use proptest::prelude::*;
-use protocol::geo::LocalFrame;
 use protocol::mission::{validate, OperatingArea, PlanError, PlanProblem, VehicleLimits};
-use protocol::{FarmPrior, InspectionPlan, MissionPlan, PlanBody, PlanPoint, Side, Waypoint};
+use protocol::{InspectionPlan, MissionPlan, PlanBody, PlanPoint, Side, Waypoint};
 
-/// Small algae farm origin (sam-system.md).
-fn frame() -> LocalFrame {
-    LocalFrame::new(58.250833, 11.450283)
-}
+mod support;
+
+use support::{algae_farm as frame, FarmLayout};
 
 fn waypoint(north_m: f64, east_m: f64) -> Waypoint {
-    let (lat, lon) = frame().to_geo(north_m, east_m);
     Waypoint {
-        lat,
-        lon,
-        depth_m: 2.0,
-        speed_mps: 1.0,
         sensors: vec!["sidescan".into()],
-        hold: None,
+        ..support::waypoint(&frame(), north_m, east_m)
     }
 }
 
@@ -47,25 +39,17 @@ fn edit(mut plan: MissionPlan, f: impl FnOnce(&mut Vec<Waypoint>)) -> MissionPla
 
 /// The small algae farm: two 10 m lines 10 m apart running north, centred at (9, 0).
 fn farm_inspection() -> MissionPlan {
-    let (center_lat, center_lon) = frame().to_geo(9.0, 0.0);
-    MissionPlan {
-        plan_id: "algae-farm".into(),
-        body: PlanBody::Inspection(InspectionPlan {
-            farm: FarmPrior {
-                center_lat,
-                center_lon,
-                heading_deg: 0.0,
-                lines: 2,
-                line_length_m: 10.0,
-                spacing_m: 10.0,
-                buoys_per_line: 3,
-                rope_depth_m: 2.0,
-            },
-            depth_m: 2.0,
-            speed_mps: 1.0,
-            standoff_m: 3.0,
-        }),
-    }
+    support::inspection_plan(
+        &frame(),
+        "algae-farm",
+        FarmLayout {
+            center_north_m: 9.0,
+            center_east_m: 0.0,
+            lines: 2,
+            line_length_m: 10.0,
+            spacing_m: 10.0,
+        },
+    )
 }
 
 fn edit_inspection(mut plan: MissionPlan, f: impl FnOnce(&mut InspectionPlan)) -> MissionPlan {
@@ -591,6 +575,51 @@ fn the_transit_leg_has_no_along_track_and_reaching_the_last_waypoint_completes()
 }
 
 #[test]
+fn with_its_start_the_transit_leg_counts_and_a_single_waypoint_plan_shows_progress_on_the_way() {
+    // One waypoint 40 m north of where the plan begins: the transit is the whole plan.
+    let single = waypoints(&[(40.0, 0.0)]);
+    let valid = validate(&single, &VehicleLimits::sam(), None).expect("valid");
+    let local = LocalPlan::new(&valid, &frame());
+    let ex = WaypointExecutor::from_plan(&local, ArrivalTolerance::default())
+        .expect("executor")
+        .with_transit_start(LocalPoint::new(0.0, 0.0));
+    let leg0 = PlanPoint::Waypoint {
+        leg: 0,
+        along_m: 0.0,
+    };
+    let mut last = 0.0;
+    for north in [0.0, 10.0, 20.0, 30.0] {
+        let step = ex.step(&at(north, 1.0), &leg0).expect("step");
+        assert!(!step.complete);
+        assert!(
+            (step.along_m - north).abs() < 0.1,
+            "{north} m on the way: along {}",
+            step.along_m
+        );
+        assert!(step.progress >= last, "progress never goes back");
+        assert_eq!(step.cross_track_m, 0.0, "the transit keeps no track");
+        last = step.progress;
+    }
+    assert!((last - 0.75).abs() < 0.01, "30 of 40 m: {last}");
+    // Legs after the transit count after its length.
+    let ex = executor(ArrivalTolerance::default()).with_transit_start(LocalPoint::new(-20.0, 0.0));
+    let on_leg1 = ex
+        .step(
+            &at(10.0, 0.0),
+            &PlanPoint::Waypoint {
+                leg: 1,
+                along_m: 0.0,
+            },
+        )
+        .expect("step");
+    assert!(
+        (on_leg1.progress - 30.0 / 130.0).abs() < 1e-6,
+        "20 m of transit and 10 m of leg 1 of 130 m: {}",
+        on_leg1.progress
+    );
+}
+
+#[test]
 fn executor_inputs_that_do_not_fit_are_errors() {
     let ex = executor(ArrivalTolerance::default());
     assert_eq!(
@@ -648,38 +677,10 @@ fn executor_inputs_that_do_not_fit_are_errors() {
     ));
 }
 
-/// Moves a point toward a target at a fixed speed: a stand-in for guidance, not a vehicle model.
-fn move_toward(
-    position: &mut NedPosition,
-    target: LocalPoint,
-    speed_mps: f64,
-    dt_s: f64,
-    drift_east_mps: f64,
-) {
-    let (dn, de) = (
-        target.north_m - position.north_m,
-        target.east_m - position.east_m,
-    );
-    let distance_m = dn.hypot(de);
-    let step_m = (speed_mps * dt_s).min(distance_m);
-    if distance_m > 0.0 {
-        position.north_m += dn / distance_m * step_m;
-        position.east_m += de / distance_m * step_m;
-    }
-    position.east_m += drift_east_mps * dt_s;
-}
-
 #[test]
 fn a_pause_mid_plan_then_resume_finishes_every_leg_in_order_with_rising_progress() {
     for drift_east_mps in [0.0, 0.05, -0.1] {
-        let mut manager = MissionManager::new(
-            "sam-1",
-            MissionConfig {
-                limits: VehicleLimits::sam(),
-                area: None,
-                frame: frame(),
-            },
-        );
+        let mut manager = support::manager(frame());
         assert!(manager.put_plan(square(), "put", 0.0).accepted);
         assert!(
             manager
@@ -738,7 +739,8 @@ fn a_pause_mid_plan_then_resume_finishes_every_leg_in_order_with_rising_progress
                 .report_progress(step.point.clone(), step.progress)
                 .expect("report");
             let leg = &ex.legs()[step.leg];
-            move_toward(&mut position, leg.to, leg.speed_mps, dt_s, drift_east_mps);
+            support::move_toward(&mut position, leg.to, leg.speed_mps, dt_s);
+            position.east_m += drift_east_mps * dt_s;
         }
         assert_eq!(reached, vec![0, 1, 2, 3], "drift {drift_east_mps}");
         assert_eq!(manager.state(), protocol::MissionState::Completed);

@@ -12,7 +12,8 @@ use protocol::{
 use crate::bt::{TickClock, Tree};
 use crate::control::LosGuidance;
 use crate::mission::{
-    ArrivalTolerance, LocalPlan, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
+    ArrivalTolerance, LocalPlan, LocalPoint, MissionConfig, MissionManager, NedPosition,
+    WaypointExecutor,
 };
 use crate::nav::Ekf;
 use hardware::pose::PoseEstimate;
@@ -424,10 +425,14 @@ impl Brain {
                     ..ArrivalTolerance::default()
                 };
                 let plan = self.mission.plan().map(|p| p.plan());
-                match WaypointExecutor::new(legs.clone(), tolerance).and_then(|e| match plan {
-                    Some(plan) => e.with_holds_from(plan),
-                    None => Ok(e),
-                }) {
+                // The first leg is measured from where the vehicle is as the plan begins.
+                let here = LocalPoint::new(self.pose.north_m, self.pose.east_m);
+                match WaypointExecutor::new(legs.clone(), tolerance)
+                    .map(|e| e.with_transit_start(here))
+                    .and_then(|e| match plan {
+                        Some(plan) => e.with_holds_from(plan),
+                        None => Ok(e),
+                    }) {
                     Ok(e) => Run::Waypoints(e),
                     Err(_) => return false,
                 }

@@ -142,9 +142,12 @@ struct HoldState {
 pub struct WaypointExecutor {
     legs: Vec<Leg>,
     tolerance: ArrivalTolerance,
-    /// Plan length before each leg's start, over legs 1.. (leg 0's length is unknown).
+    /// Plan length before each leg's start (leg 0 counts from [`Self::with_transit_start`]'s
+    /// point when there is one, else it has no length).
     length_before_m: Vec<f64>,
     total_m: f64,
+    /// Where the vehicle was when the plan began: the start of the transit leg, for progress only.
+    transit_start: Option<LocalPoint>,
     /// The station-keeping hold at each leg's waypoint, indexed like `legs`.
     holds: Vec<Option<StationHold>>,
     hold_state: Option<HoldState>,
@@ -177,9 +180,33 @@ impl WaypointExecutor {
             tolerance,
             length_before_m,
             total_m,
+            transit_start: None,
             holds,
             hold_state: None,
         })
+    }
+
+    /// The same executor measuring leg 0, the transit from wherever the vehicle is to the first
+    /// waypoint, from `start` (where it was when the plan began), so progress and `along_m`
+    /// grow on the first leg too: a single-waypoint plan would otherwise sit at 0 % until it is
+    /// done. Guidance is unchanged: the transit still makes straight for its waypoint.
+    pub fn with_transit_start(mut self, start: LocalPoint) -> Self {
+        let transit_m = start.distance_m(&self.legs[0].to);
+        if !transit_m.is_finite() {
+            return self;
+        }
+        if let Some(old) = self.transit_start.replace(start) {
+            let old_m = old.distance_m(&self.legs[0].to);
+            self.total_m -= old_m;
+            for before in self.length_before_m.iter_mut().skip(1) {
+                *before -= old_m;
+            }
+        }
+        self.total_m += transit_m;
+        for before in self.length_before_m.iter_mut().skip(1) {
+            *before += transit_m;
+        }
+        self
     }
 
     /// The same executor with the station-keeping holds of `plan`'s waypoints (the plan the
@@ -404,10 +431,20 @@ impl WaypointExecutor {
     fn report(
         &self,
         leg: usize,
-        on_leg: OnLeg,
+        mut on_leg: OnLeg,
         reached: Option<usize>,
         complete: bool,
     ) -> ExecStep {
+        if let (0, Some(start)) = (leg, self.transit_start) {
+            // Metres made good toward the first waypoint since the plan began; the cross-track
+            // stays 0 (the transit has no track to keep to).
+            let transit_m = start.distance_m(&self.legs[0].to);
+            on_leg.along_m = if complete {
+                transit_m
+            } else {
+                (transit_m - on_leg.to_go_m).clamp(0.0, transit_m)
+            };
+        }
         let progress = if complete {
             1.0
         } else if self.total_m > 0.0 {
