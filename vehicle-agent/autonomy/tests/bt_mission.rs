@@ -4,37 +4,16 @@
 
 use autonomy::bt::{Action, Node, Status, TickClock, Tree};
 use autonomy::mission::{
-    ArrivalTolerance, LocalPoint, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
+    ArrivalTolerance, LocalPoint, MissionManager, NedPosition, WaypointExecutor,
 };
-use protocol::geo::LocalFrame;
-use protocol::mission::VehicleLimits;
-use protocol::{
-    CommandKind, MissionPlan, MissionState, PlanBody, PlanPoint, VehicleMode, Waypoint,
-};
+use protocol::{CommandKind, MissionPlan, MissionState, PlanPoint, VehicleMode};
 
-fn frame() -> LocalFrame {
-    LocalFrame::new(58.249721, 11.44624)
-}
+mod support;
+
+use support::{kristineberg as frame, move_toward};
 
 fn plan(id: &str, points: &[(f64, f64)]) -> MissionPlan {
-    let waypoints = points
-        .iter()
-        .map(|(n, e)| {
-            let (lat, lon) = frame().to_geo(*n, *e);
-            Waypoint {
-                lat,
-                lon,
-                depth_m: 2.0,
-                speed_mps: 1.0,
-                sensors: vec![],
-                hold: None,
-            }
-        })
-        .collect();
-    MissionPlan {
-        plan_id: id.into(),
-        body: PlanBody::Waypoints(waypoints),
-    }
+    support::waypoint_plan(&frame(), id, points)
 }
 
 fn square() -> MissionPlan {
@@ -65,13 +44,8 @@ struct Vehicle {
 
 impl Vehicle {
     fn new() -> Self {
-        let config = MissionConfig {
-            limits: VehicleLimits::sam(),
-            area: None,
-            frame: frame(),
-        };
         Vehicle {
-            mission: MissionManager::new("sam-1", config),
+            mission: support::manager(frame()),
             executor: None,
             position: NedPosition {
                 north_m: -10.0,
@@ -181,16 +155,7 @@ fn kelpie_like_tree() -> Tree<Vehicle> {
 fn advance(v: &mut Vehicle, dt_s: f64) {
     match v.setpoint {
         Setpoint::Go { to, speed_mps } => {
-            let (dn, de) = (
-                to.north_m - v.position.north_m,
-                to.east_m - v.position.east_m,
-            );
-            let distance_m = dn.hypot(de);
-            if distance_m > 0.0 {
-                let step_m = (speed_mps * dt_s).min(distance_m);
-                v.position.north_m += dn / distance_m * step_m;
-                v.position.east_m += de / distance_m * step_m;
-            }
+            move_toward(&mut v.position, to, speed_mps, dt_s);
             v.position.depth_m = 2.0;
         }
         Setpoint::Hold => {}

@@ -1,74 +1,45 @@
 //! Specification of the mission state machine: the command/state table, pause and resume at the
 //! same point, atomic replace with revisions and hashes, emergencies and progress reports.
 
-use autonomy::mission::{MissionConfig, MissionManager, ProgressError, INSPECTION_START_PHASE};
-use protocol::geo::LocalFrame;
-use protocol::mission::VehicleLimits;
+use autonomy::mission::{MissionManager, ProgressError, INSPECTION_START_PHASE};
 use protocol::{
-    Command, CommandKind, FarmPrior, InspectionPlan, MissionPlan, MissionPut, MissionState,
-    PlanBody, PlanPoint, Side, VehicleMode, Waypoint,
+    Command, CommandKind, MissionPlan, MissionPut, MissionState, PlanBody, PlanPoint, Side,
+    VehicleMode,
 };
 
-/// Kristineberg test site origin (sam-system.md).
-fn frame() -> LocalFrame {
-    LocalFrame::new(58.249721, 11.44624)
-}
+mod support;
+
+use support::{kristineberg, FarmLayout};
 
 fn manager() -> MissionManager {
-    MissionManager::new(
-        "sam-1",
-        MissionConfig {
-            limits: VehicleLimits::sam(),
-            area: None,
-            frame: frame(),
-        },
-    )
-}
-
-fn waypoint(north_m: f64, east_m: f64, depth_m: f64) -> Waypoint {
-    let (lat, lon) = frame().to_geo(north_m, east_m);
-    Waypoint {
-        lat,
-        lon,
-        depth_m,
-        speed_mps: 1.0,
-        sensors: vec!["sidescan".into()],
-        hold: None,
-    }
+    support::manager(kristineberg())
 }
 
 fn plan(id: &str) -> MissionPlan {
-    MissionPlan {
-        plan_id: id.into(),
-        body: PlanBody::Waypoints(vec![
-            waypoint(100.0, 250.0, 2.0),
-            waypoint(130.0, 250.0, 2.0),
-            waypoint(130.0, 270.0, 2.0),
-            waypoint(100.0, 270.0, 2.0),
-        ]),
-    }
+    support::waypoint_plan(
+        &kristineberg(),
+        id,
+        &[
+            (100.0, 250.0),
+            (130.0, 250.0),
+            (130.0, 270.0),
+            (100.0, 270.0),
+        ],
+    )
 }
 
 fn inspection_plan() -> MissionPlan {
-    let (center_lat, center_lon) = frame().to_geo(122.0, 254.0);
-    MissionPlan {
-        plan_id: "inspect-kristineberg".into(),
-        body: PlanBody::Inspection(InspectionPlan {
-            farm: FarmPrior {
-                center_lat,
-                center_lon,
-                heading_deg: 0.0,
-                lines: 2,
-                line_length_m: 28.0,
-                spacing_m: 28.0,
-                buoys_per_line: 3,
-                rope_depth_m: 2.0,
-            },
-            depth_m: 2.0,
-            speed_mps: 1.0,
-            standoff_m: 3.0,
-        }),
-    }
+    support::inspection_plan(
+        &kristineberg(),
+        "inspect-kristineberg",
+        FarmLayout {
+            center_north_m: 122.0,
+            center_east_m: 254.0,
+            lines: 2,
+            line_length_m: 28.0,
+            spacing_m: 28.0,
+        },
+    )
 }
 
 fn cmd(m: &mut MissionManager, kind: CommandKind) -> (bool, String) {

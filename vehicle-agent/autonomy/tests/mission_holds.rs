@@ -3,30 +3,22 @@
 //! back after drifting out, then move on), with a stand-in for guidance and a drifting sea.
 
 use autonomy::mission::{
-    ArrivalTolerance, ExecutorError, LocalPlan, LocalPoint, MissionConfig, MissionManager,
-    NedPosition, WaypointExecutor,
+    ArrivalTolerance, ExecutorError, LocalPlan, LocalPoint, NedPosition, WaypointExecutor,
 };
 use proptest::prelude::*;
-use protocol::geo::LocalFrame;
 use protocol::mission::{validate, PlanProblem, VehicleLimits};
 use protocol::{CommandKind, MissionPlan, PlanBody, PlanPoint, StationHold, Waypoint};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Small algae farm origin (sam-system.md).
-fn frame() -> LocalFrame {
-    LocalFrame::new(58.250833, 11.450283)
-}
+mod support;
+
+use support::{algae_farm as frame, move_toward};
 
 fn waypoint(north_m: f64, east_m: f64, hold: Option<StationHold>) -> Waypoint {
-    let (lat, lon) = frame().to_geo(north_m, east_m);
     Waypoint {
-        lat,
-        lon,
-        depth_m: 2.0,
-        speed_mps: 1.0,
-        sensors: vec![],
         hold,
+        ..support::waypoint(&frame(), north_m, east_m)
     }
 }
 
@@ -109,20 +101,6 @@ fn a_hold_needs_a_positive_finite_duration_and_a_radius_beyond_the_arrival_toler
     );
 }
 
-/// Moves a point toward a target at a fixed speed: a stand-in for guidance, not a vehicle model.
-fn move_toward(position: &mut NedPosition, target: LocalPoint, speed_mps: f64, dt_s: f64) {
-    let (dn, de) = (
-        target.north_m - position.north_m,
-        target.east_m - position.east_m,
-    );
-    let distance_m = dn.hypot(de);
-    let step_m = (speed_mps * dt_s).min(distance_m);
-    if distance_m > 0.0 {
-        position.north_m += dn / distance_m * step_m;
-        position.east_m += de / distance_m * step_m;
-    }
-}
-
 /// What one flight of the plan showed.
 #[derive(Debug, Default)]
 struct Flight {
@@ -154,14 +132,7 @@ fn fly(
     max_s: f64,
 ) -> Flight {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut manager = MissionManager::new(
-        "sam-1",
-        MissionConfig {
-            limits: VehicleLimits::sam(),
-            area: None,
-            frame: frame(),
-        },
-    );
+    let mut manager = support::manager(frame());
     assert!(manager.put_plan(plan, "put", 0.0).accepted);
     assert!(manager.command(CommandKind::Start, "start", 0.0).accepted);
     let local = manager.local_plan().expect("plan").clone();
