@@ -118,6 +118,9 @@ fn whole_trail(gw: &GatewayPorts) -> Vec<Value> {
     }
 }
 
+/// An upload the gateway answered before it was killed: idempotency key, plan, status, body.
+type Answered = (String, String, u16, String);
+
 #[test]
 fn killed_mid_upload_the_store_keeps_each_revision_whole_or_not_at_all() {
     let data = TempDir::new("kill-uploads");
@@ -126,7 +129,7 @@ fn killed_mid_upload_the_store_keeps_each_revision_whole_or_not_at_all() {
     let _vehicle = gw.start_vehicle_with("v1", 1, &["--kinematic"]);
     assert!(gw.wait_online("v1", Duration::from_secs(20)), "v1 online");
 
-    let answered: Arc<Mutex<Vec<(String, String, u16, String)>>> = Arc::default();
+    let answered: Arc<Mutex<Vec<Answered>>> = Arc::default();
     let mut interrupted = 0;
     let mut kills = 0;
     let mut serial = 0usize;
