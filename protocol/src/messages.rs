@@ -663,4 +663,18 @@ mod tests {
         assert_ne!(a.content_hash(), b.content_hash());
         assert_eq!(a.content_hash().len(), 64);
     }
+
+    /// The page hashes the plan it sends; the vehicle hashes the plan it parsed. A coordinate a
+    /// map click gave (here one serde_json's fast float parser reads one bit off) must come
+    /// through as the same double, or the operator is told the vehicle runs another plan.
+    #[test]
+    fn a_plan_parses_to_the_very_coordinates_it_was_written_with() {
+        let text = r#"{"plan_id":"p","waypoints":[{"lat":58.251430148000644,"lon":11.450961828231812,"depth_m":2.0,"speed_mps":1.0,"sensors":["sidescan"]}]}"#;
+        let plan: MissionPlan = serde_json::from_str(text).expect("plan");
+        let PlanBody::Waypoints(w) = &plan.body else {
+            panic!("a waypoint plan");
+        };
+        assert_eq!(w[0].lat.to_bits(), 58.251430148000644f64.to_bits());
+        assert_eq!(serde_json::to_string(&plan).expect("json"), text);
+    }
 }
