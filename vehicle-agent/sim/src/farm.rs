@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::environment::Environment;
 use super::scenario::FarmSpec;
+use super::spatial::FarmIndex;
 
 /// Distance between the points of a rope polyline.
 pub const ROPE_POINT_SPACING_M: f64 = 0.5;
@@ -22,6 +23,8 @@ const WAVELENGTH_RANGE_M: (f64, f64) = (4.0, 15.0);
 const KELP_PATCH_WAVELENGTH_M: (f64, f64) = (2.0, 9.0);
 /// An anchor sits this many water depths beyond each line end (a 45-degree mooring leg).
 const ANCHOR_SCOPE: f64 = 1.0;
+/// Segments per chunk of a rope's bounding boxes (`TrueRope::offset` skips whole chunks).
+const OFFSET_CHUNK_SEGMENTS: usize = 16;
 
 /// One point of a rope, local frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,6 +50,9 @@ pub struct TrueRope {
     pub bbox: [f64; 4],
     /// Counts the times the rope moved, so readers can tell a cached shape is stale.
     pub revision: u64,
+    /// Bounding boxes of consecutive runs of `OFFSET_CHUNK_SEGMENTS` segments (same layout as
+    /// `bbox`), so `offset` looks only at the segments that can be nearest.
+    chunks: Vec<[f64; 4]>,
 }
 
 /// A surface buoy.
@@ -82,6 +88,9 @@ pub struct Farm {
     pub buoy_radius_m: f64,
     /// How far the kelp hangs below the ropes.
     pub kelp_length_m: f64,
+    /// Where the rope segments, buoys and anchors are (for the sonar); rebuilt by every method
+    /// that moves them, and by [`Farm::reindex`] after editing the fields directly.
+    index: FarmIndex,
 }
 
 /// A sum of a few sinusoids with random wavelengths and phases, peak amplitude <= `amplitude`.
@@ -168,6 +177,7 @@ impl Farm {
                 break_along_m: None,
                 bbox: [0.0; 4],
                 revision: 0,
+                chunks: Vec::new(),
             };
             rope.refresh();
             for k in 0..spec.buoys_per_line {
@@ -195,7 +205,7 @@ impl Farm {
             }
             ropes.push(rope);
         }
-        Farm {
+        let mut farm = Farm {
             ropes,
             buoys,
             anchors,
@@ -203,7 +213,28 @@ impl Farm {
             buoys_per_line: spec.buoys_per_line,
             buoy_radius_m: spec.buoy_diameter_m / 2.0,
             kelp_length_m: spec.kelp_length_m,
-        }
+            index: FarmIndex::default(),
+        };
+        farm.reindex();
+        farm
+    }
+
+    /// Rebuild the spatial index after ropes, buoys or anchors moved (the methods that move them
+    /// do it themselves).
+    pub fn reindex(&mut self) {
+        let ropes: Vec<Vec<(f64, f64)>> = self
+            .ropes
+            .iter()
+            .map(|r| r.points.iter().map(|p| (p.north_m, p.east_m)).collect())
+            .collect();
+        let buoys: Vec<(f64, f64)> = self.buoys.iter().map(|b| (b.north_m, b.east_m)).collect();
+        let anchors: Vec<(f64, f64)> = self.anchors.iter().map(|a| (a.north_m, a.east_m)).collect();
+        self.index = FarmIndex::new(&ropes, &buoys, &anchors);
+    }
+
+    /// The spatial index of rope segments, buoys and anchors.
+    pub fn index(&self) -> &FarmIndex {
+        &self.index
     }
 
     /// The rope of a line, if the line exists.
@@ -246,6 +277,7 @@ impl Farm {
             p.east_m += w * de_m;
         }
         rope.refresh();
+        self.reindex();
     }
 
     /// Part a line's rope at a fraction of its length: the loose ends sink toward the seabed,
@@ -312,6 +344,17 @@ impl TrueRope {
             ];
         }
         self.bbox = bbox;
+        let segments = self.points.len().saturating_sub(1);
+        self.chunks = (0..segments.div_ceil(OFFSET_CHUNK_SEGMENTS))
+            .map(|c| {
+                let from = c * OFFSET_CHUNK_SEGMENTS;
+                let to = (from + OFFSET_CHUNK_SEGMENTS).min(segments);
+                self.points[from..=to].iter().fold(
+                    [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+                    |b, p| [b[0].min(p.north_m), b[1].min(p.east_m), b[2].max(p.north_m), b[3].max(p.east_m)],
+                )
+            })
+            .collect();
     }
 
     /// Horizontal length of the rope, m.
@@ -358,38 +401,96 @@ impl TrueRope {
     }
 
     /// (along, signed lateral) of a point: see [`Farm::rope_offset`].
+    ///
+    /// Exactly what a visit of every segment in order gives (the first of equally near segments
+    /// wins), but only the segments of chunks whose bounding box is no farther than the nearest
+    /// segment of the nearest chunk are visited; the end segments, extended without bound, are
+    /// always visited.
     pub fn offset(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let pts = &self.points;
         if pts.len() < 2 {
             return (0.0, 0.0);
         }
         let last = pts.len() - 2;
+        let box_dist2 = |b: &[f64; 4]| {
+            let dn = (b[0] - north_m).max(north_m - b[2]).max(0.0);
+            let de = (b[1] - east_m).max(east_m - b[3]).max(0.0);
+            dn * dn + de * de
+        };
+        let chunk_range = |c: usize| {
+            let from = c * OFFSET_CHUNK_SEGMENTS;
+            from..(from + OFFSET_CHUNK_SEGMENTS).min(last + 1)
+        };
+        if self.chunks.len() != (last + 1).div_ceil(OFFSET_CHUNK_SEGMENTS) {
+            // Points edited without a refresh: visit everything.
+            return self.offset_over(north_m, east_m, [0..last + 1].into_iter());
+        }
+        // An upper bound on the nearest squared distance: the nearest chunk's best segment.
+        let nearest_chunk = (0..self.chunks.len())
+            .min_by(|a, b| box_dist2(&self.chunks[*a]).total_cmp(&box_dist2(&self.chunks[*b])))
+            .unwrap_or(0);
+        let bound = self.segment_dist2_min(north_m, east_m, chunk_range(nearest_chunk));
+        let first_chunk = 0;
+        let last_chunk = self.chunks.len() - 1;
+        let chunks = (0..self.chunks.len())
+            .filter(|&c| {
+                // A hair of slack: a chunk is skipped only when clearly farther.
+                c == first_chunk || c == last_chunk || box_dist2(&self.chunks[c]) <= bound * (1.0 + 1e-9) + 1e-12
+            })
+            .map(chunk_range);
+        self.offset_over(north_m, east_m, chunks)
+    }
+
+    /// The smallest squared distance from a point to the segments in `range` (ends extended).
+    fn segment_dist2_min(&self, north_m: f64, east_m: f64, range: std::ops::Range<usize>) -> f64 {
+        range
+            .filter_map(|i| self.segment_nearest(i, north_m, east_m))
+            .map(|(d2, _, _)| d2)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// For segment `i`: (squared distance, along, lateral) of the point against it, the end
+    /// segments extended without bound; `None` for a zero-length segment.
+    fn segment_nearest(&self, i: usize, north_m: f64, east_m: f64) -> Option<(f64, f64, f64)> {
+        let pts = &self.points;
+        let last = pts.len() - 2;
+        let (a, b) = (pts[i], pts[i + 1]);
+        let (sn, se) = (b.north_m - a.north_m, b.east_m - a.east_m);
+        let seg2 = sn * sn + se * se;
+        if seg2 <= 0.0 {
+            return None;
+        }
+        let (wn, we) = (north_m - a.north_m, east_m - a.east_m);
+        let raw_t = (wn * sn + we * se) / seg2;
+        let lo = if i == 0 { f64::NEG_INFINITY } else { 0.0 };
+        let hi = if i == last { f64::INFINITY } else { 1.0 };
+        let t = raw_t.clamp(lo, hi);
+        let (cn, ce) = (a.north_m + t * sn, a.east_m + t * se);
+        // Squared distances to compare (hypot is slow and this runs per sample and step).
+        let dist2 = (north_m - cn).powi(2) + (east_m - ce).powi(2);
+        let seg = seg2.sqrt();
+        let lateral = (sn * we - se * wn) / seg;
+        let lateral = if (0.0..=1.0).contains(&raw_t) || i == 0 || i == last {
+            lateral
+        } else {
+            dist2.sqrt() * lateral.signum()
+        };
+        Some((dist2, a.along_m + t * seg, lateral))
+    }
+
+    /// The nearest of the segments in `ranges` (ascending, disjoint): the first of equally near.
+    fn offset_over(
+        &self,
+        north_m: f64,
+        east_m: f64,
+        ranges: impl Iterator<Item = std::ops::Range<usize>>,
+    ) -> (f64, f64) {
         let mut best = (f64::INFINITY, 0.0, 0.0);
-        for i in 0..=last {
-            let (a, b) = (pts[i], pts[i + 1]);
-            let (sn, se) = (b.north_m - a.north_m, b.east_m - a.east_m);
-            let seg2 = sn * sn + se * se;
-            if seg2 <= 0.0 {
-                continue;
-            }
-            let (wn, we) = (north_m - a.north_m, east_m - a.east_m);
-            let raw_t = (wn * sn + we * se) / seg2;
-            let lo = if i == 0 { f64::NEG_INFINITY } else { 0.0 };
-            let hi = if i == last { f64::INFINITY } else { 1.0 };
-            let t = raw_t.clamp(lo, hi);
-            let (cn, ce) = (a.north_m + t * sn, a.east_m + t * se);
-            // Squared distances to compare (hypot is slow and this runs per sample and step).
-            let dist2 = (north_m - cn).powi(2) + (east_m - ce).powi(2);
-            if dist2 < best.0 {
-                let dist = dist2.sqrt();
-                let seg = seg2.sqrt();
-                let lateral = (sn * we - se * wn) / seg;
-                let lateral = if (0.0..=1.0).contains(&raw_t) || i == 0 || i == last {
-                    lateral
-                } else {
-                    dist * lateral.signum()
-                };
-                best = (dist2, a.along_m + t * seg, lateral);
+        for i in ranges.flatten() {
+            if let Some(candidate) = self.segment_nearest(i, north_m, east_m) {
+                if candidate.0 < best.0 {
+                    best = candidate;
+                }
             }
         }
         (best.1, best.2)
@@ -499,5 +600,28 @@ mod tests {
         assert!((after.north_m - before.north_m - 2.0).abs() < 1e-12);
         let (_, lateral) = farm.rope_offset(0, after.north_m, after.east_m).unwrap();
         assert!(lateral.abs() < 0.05, "{lateral}");
+    }
+
+    #[test]
+    fn offset_by_chunks_is_exactly_the_visit_of_every_segment() {
+        use rand::{Rng, SeedableRng};
+        let (s, mut farm) = farm_of("commercial", 2);
+        farm.drift_buoy(3, -2.0, 1.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for rope in &farm.ropes {
+            let all = 0..rope.points.len() - 1;
+            for _ in 0..2000 {
+                let n = s.farm.center_n_m + rng.random_range(-160.0..160.0);
+                let e = s.farm.center_e_m + rng.random_range(-160.0..160.0);
+                assert_eq!(rope.offset(n, e), rope.offset_over(n, e, [all.clone()].into_iter()));
+            }
+            // On the rope's own points, where segments tie.
+            for p in rope.points.iter().step_by(7) {
+                assert_eq!(
+                    rope.offset(p.north_m, p.east_m),
+                    rope.offset_over(p.north_m, p.east_m, [all.clone()].into_iter())
+                );
+            }
+        }
     }
 }

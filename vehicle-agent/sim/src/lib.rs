@@ -8,15 +8,19 @@
 //! ([`evaluate`]), the [`harness`] autopilot and pictures ([`waterfall`]) only; a simulated vehicle
 //! (autonomy + simulator) is composed where the binaries are built, in `vehicle-agent`.
 
+pub mod calibration;
 pub mod dynamics;
 pub mod environment;
 pub mod evaluate;
 pub mod farm;
 pub mod faults;
 pub mod harness;
+pub mod recording;
 pub mod scenario;
 pub mod sensors;
+pub mod sidescan_stats;
 pub mod sonar;
+pub mod spatial;
 pub mod truth;
 pub mod waterfall;
 pub mod world;

@@ -161,6 +161,40 @@ pub struct SonarSpec {
     /// Slant range covered by the samples.
     pub range_m: f64,
     pub rate_hz: f64,
+    /// The intensity model: `ideal` (clean, high-contrast returns) or `calibrated` (SAM's real
+    /// pings over the algae farm, see `sim::sonar::calibrated`).
+    pub model: SonarModel,
+}
+
+/// Which intensity model the sidescan synthesizes its pings with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SonarModel {
+    /// Ropes four or more times the background, Rayleigh speckle, a seabed out to full range.
+    #[default]
+    Ideal,
+    /// Calibrated to SAM's recording over the algae farm (testdata/sidescan/sam-algae-farm).
+    Calibrated,
+}
+
+impl std::str::FromStr for SonarModel {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "ideal" => Ok(SonarModel::Ideal),
+            "calibrated" => Ok(SonarModel::Calibrated),
+            other => Err(format!("unknown sonar model {other:?}; expected ideal or calibrated")),
+        }
+    }
+}
+
+impl fmt::Display for SonarModel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            SonarModel::Ideal => "ideal",
+            SonarModel::Calibrated => "calibrated",
+        })
+    }
 }
 
 /// One fault to inject.
@@ -372,6 +406,7 @@ impl Default for SonarSpec {
             samples: 1000,
             range_m: 40.0,
             rate_hz: 10.0,
+            model: SonarModel::Ideal,
         }
     }
 }
@@ -747,7 +782,8 @@ some_future_key = "ignored"
             SonarSpec {
                 samples: 1000,
                 range_m: 40.0,
-                rate_hz: 10.0
+                rate_hz: 10.0,
+                model: SonarModel::Ideal,
             }
         );
         assert_eq!(s.farm.lines, 2);
@@ -795,6 +831,18 @@ some_future_key = "ignored"
             matches!(err, ScenarioError::Syntax { line: 2, .. }),
             "{err:?}"
         );
+    }
+
+    #[test]
+    fn the_sonar_model_is_ideal_unless_told_and_a_wrong_one_names_the_key() {
+        let s = Scenario::from_toml_str("[sonar]\nmodel = \"calibrated\"\n").unwrap();
+        assert_eq!(s.sonar.model, SonarModel::Calibrated);
+        assert_eq!(Scenario::default().sonar.model, SonarModel::Ideal);
+        let err = Scenario::from_toml_str("[sonar]\nmodel = \"real\"\n").unwrap_err();
+        let text = err.to_string();
+        assert!(text.starts_with("sonar.model:") && text.contains("real"), "{text}");
+        assert_eq!("calibrated".parse::<SonarModel>(), Ok(SonarModel::Calibrated));
+        assert!("x".parse::<SonarModel>().unwrap_err().contains("ideal or calibrated"));
     }
 
     #[test]

@@ -7,6 +7,7 @@ use std::io::Write;
 
 use super::harness::HarnessAutopilot;
 use super::scenario::Scenario;
+use super::sonar::calibrated::CalibratedParams;
 use super::world::SimWorld;
 use hardware::{Hardware, SensorReading, Side};
 
@@ -34,6 +35,9 @@ pub struct PassOptions {
     /// Start this far before the line's first buoy and stop as far past its last.
     pub lead_m: f64,
     pub seed: u64,
+    /// The calibrated sonar's constants, when the scenario's model is `calibrated` and they
+    /// differ from the defaults.
+    pub sonar_calibration: Option<CalibratedParams>,
 }
 
 impl Default for PassOptions {
@@ -45,6 +49,7 @@ impl Default for PassOptions {
             rpm: 620.0,
             lead_m: 10.0,
             seed: 1,
+            sonar_calibration: None,
         }
     }
 }
@@ -62,6 +67,22 @@ pub fn simulate_pass(
     scenario: &Scenario,
     opts: &PassOptions,
 ) -> Result<Vec<WaterfallRow>, WaterfallError> {
+    let mut rows = Vec::new();
+    fly_pass(scenario, opts, 0.1, |_, row| rows.push(row))?;
+    if rows.is_empty() {
+        return Err(WaterfallError::NoPings);
+    }
+    Ok(rows)
+}
+
+/// Fly a straight pass along a line, stepping the world `step_s` at a time, and hand every ping
+/// pair to `on_pair` with the world as it was just after the pair's starboard ping was polled.
+pub fn fly_pass(
+    scenario: &Scenario,
+    opts: &PassOptions,
+    step_s: f64,
+    mut on_pair: impl FnMut(&SimWorld, WaterfallRow),
+) -> Result<(), WaterfallError> {
     let lines = scenario.farm.lines;
     if opts.line >= lines {
         return Err(WaterfallError::NoSuchLine {
@@ -99,13 +120,15 @@ pub fn simulate_pass(
         .clamp(0.0, scenario.environment.seabed_depth_m - 1.0);
     start.vehicle.start_heading_deg = heading.to_degrees();
     let mut world = SimWorld::new(&start, opts.seed);
+    if let Some(c) = &opts.sonar_calibration {
+        world.set_sonar_calibration(c.clone());
+    }
     let pilot = HarnessAutopilot {
         depth_m: opts.depth_m,
         rpm: opts.rpm,
         ..HarnessAutopilot::new(opts.line, opts.offset_m)
     };
     let length = rope.length_m();
-    let mut rows = Vec::new();
     let mut readings = Vec::new();
     let mut pending_port: Option<(f64, Vec<f32>)> = None;
     // Generous time limit: the pass at 0.3 m/s or more.
@@ -114,7 +137,7 @@ pub fn simulate_pass(
         if let Some(cmd) = pilot.command(world.truth()) {
             world.actuate(&cmd);
         }
-        world.step(0.1);
+        world.step(step_s);
         world.poll(&mut readings);
         for r in readings.drain(..) {
             if let SensorReading::Sonar(ping) = r.reading {
@@ -122,11 +145,12 @@ pub fn simulate_pass(
                     Side::Port => pending_port = Some((r.t_s, ping.samples)),
                     Side::Starboard => {
                         if let Some((t_s, port)) = pending_port.take() {
-                            rows.push(WaterfallRow {
+                            let row = WaterfallRow {
                                 t_s,
                                 port,
                                 starboard: ping.samples,
-                            });
+                            };
+                            on_pair(&world, row);
                         }
                     }
                 }
@@ -138,10 +162,7 @@ pub fn simulate_pass(
             break;
         }
     }
-    if rows.is_empty() {
-        return Err(WaterfallError::NoPings);
-    }
-    Ok(rows)
+    Ok(())
 }
 
 /// Grey level of an intensity: a fixed gain and a gamma that opens up the dark water column.

@@ -11,6 +11,7 @@ use super::farm::Farm;
 use super::faults::{apply_farm_faults, FaultState};
 use super::scenario::Scenario;
 use super::sensors::{Schedule, SensorInputs, SensorParams, SensorSuite};
+use super::sonar::calibrated::CalibratedParams;
 use super::sonar::{PingGeometry, Sidescan, SonarParams};
 use super::truth::Truth;
 use hardware::pose::PoseEstimate;
@@ -43,6 +44,8 @@ pub struct SimWorld {
     command: ActuatorCommand,
     sensors: SensorSuite,
     sonar: Sidescan,
+    sonar_params: SonarParams,
+    seed: u64,
     sonar_schedule: Schedule,
     faults: FaultState,
     /// Fault start and end times still ahead, ascending.
@@ -126,7 +129,9 @@ impl SimWorld {
             gyro_bias_radps: [0.0; 3],
         };
         let mut world = SimWorld {
-            sonar: Sidescan::new(&scenario.sonar, sonar_params, seed),
+            sonar: Sidescan::new(&scenario.sonar, sonar_params.clone(), seed),
+            sonar_params,
+            seed,
             sonar_schedule: Schedule::new(scenario.sonar.rate_hz, 0.0),
             scenario: scenario.clone(),
             params,
@@ -180,6 +185,22 @@ impl SimWorld {
     /// The local frame (origin of N/E).
     pub fn frame(&self) -> LocalFrame {
         self.frame
+    }
+
+    /// The sidescan; its last echoes are ground truth (for calibration and pictures only).
+    pub fn sonar(&self) -> &Sidescan {
+        &self.sonar
+    }
+
+    /// Give the calibrated sonar model other constants (a fresh sonar with the world's seed;
+    /// call before the first ping).
+    pub fn set_sonar_calibration(&mut self, calibration: CalibratedParams) {
+        self.sonar = Sidescan::with_calibration(
+            &self.scenario.sonar,
+            self.sonar_params.clone(),
+            calibration,
+            self.seed,
+        );
     }
 
     /// The vehicle's physical parameters.

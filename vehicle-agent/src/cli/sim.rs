@@ -1,12 +1,15 @@
-//! `vehicle-agent sim ...`: simulator tools for people: sidescan waterfall pictures, the list of
-//! built-in scenarios, a checker for scenario files and the vehicle's performance figures.
+//! `vehicle-agent sim ...`: simulator tools for people: sidescan waterfall pictures, the sonar's
+//! calibration against SAM's real recording, the list of built-in scenarios, a checker for
+//! scenario files and the vehicle's performance figures.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 
+use sim::calibration;
 use sim::dynamics::{min_turn_radius_m, steady_speed_mps, VehicleParams};
-use sim::scenario::Scenario;
+use sim::scenario::{Scenario, SonarModel};
+use sim::sonar::calibrated::CalibratedParams;
 use sim::waterfall::{write_waterfall, PassOptions};
 
 /// Simulator subcommands.
@@ -35,6 +38,25 @@ pub enum SimCommand {
         /// Output PNG.
         #[arg(long, default_value = "waterfall.png")]
         out: PathBuf,
+        /// The sidescan's intensity model (`ideal` or `calibrated`), instead of the scenario's.
+        #[arg(long)]
+        sonar: Option<SonarModel>,
+    },
+    /// Compare the calibrated sonar with SAM's real recording: print every figure of both with
+    /// its tolerance, write real.png, simulated.png and comparison.png (waterfall crops).
+    Calibration {
+        /// Directory for the PNGs.
+        #[arg(long, default_value = "calibration")]
+        out: PathBuf,
+        /// Seed of the simulated passes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The recording's directory (default: the vendored testdata/sidescan/sam-algae-farm).
+        #[arg(long)]
+        recording: Option<PathBuf>,
+        /// Also write both sides' full figures as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// List the built-in scenarios.
     Scenarios,
@@ -59,8 +81,12 @@ impl SimCommand {
                 rpm,
                 seed,
                 out,
+                sonar,
             } => {
-                let s = Scenario::load(&scenario)?;
+                let mut s = Scenario::load(&scenario)?;
+                if let Some(model) = sonar {
+                    s.sonar.model = model;
+                }
                 let opts = PassOptions {
                     line,
                     offset_m,
@@ -78,6 +104,43 @@ impl SimCommand {
                     s.sonar.samples,
                     s.sonar.range_m
                 );
+                Ok(())
+            }
+            SimCommand::Calibration {
+                out,
+                seed,
+                recording,
+                json,
+            } => {
+                let dir = recording.unwrap_or_else(sim::recording::default_dir);
+                let (real, simulated, real_w, sim_w) =
+                    calibration::run(&dir, seed, &CalibratedParams::default())
+                        .with_context(|| format!("calibration against {}", dir.display()))?;
+                let checks = calibration::compare(&real, &simulated);
+                print!("{}", calibration::table(&checks));
+                let failed = checks.iter().filter(|c| !c.passes()).count();
+                println!(
+                    "{} of {} figures within tolerance ({} real pings, {} simulated)",
+                    checks.len() - failed,
+                    checks.len(),
+                    real.pings,
+                    simulated.pings
+                );
+                std::fs::create_dir_all(&out)
+                    .with_context(|| format!("--out {}", out.display()))?;
+                calibration::write_crops(&real_w, &sim_w, &out)?;
+                println!(
+                    "wrote {}/real.png, simulated.png, comparison.png",
+                    out.display()
+                );
+                if let Some(path) = json {
+                    let text = serde_json::to_string_pretty(&serde_json::json!({
+                        "real": real,
+                        "simulated": simulated,
+                    }))?;
+                    std::fs::write(&path, text)
+                        .with_context(|| format!("--json {}", path.display()))?;
+                }
                 Ok(())
             }
             SimCommand::Scenarios => {

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
+use sim::scenario::SonarModel;
 use sim::Scenario;
 
 use crate::harness::run::{run_mission, RunOptions};
@@ -36,6 +37,10 @@ pub struct SimulateArgs {
     /// No progress line on the terminal.
     #[arg(long)]
     pub quiet: bool,
+    /// The sidescan's intensity model (`ideal` or `calibrated`), instead of the scenario's
+    /// `[sonar] model`.
+    #[arg(long)]
+    pub sonar: Option<SonarModel>,
 }
 
 /// Run the `simulate` command.
@@ -45,6 +50,9 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     scenario.prior.offset_n_m += args.prior_offset_n_m;
     scenario.prior.offset_e_m += args.prior_offset_e_m;
     scenario.prior.heading_error_deg += args.prior_heading_error_deg;
+    if let Some(model) = args.sonar {
+        scenario.sonar.model = model;
+    }
     if let Some(dir) = &args.log_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("--log-dir {}", dir.display()))?;
     }
