@@ -1,5 +1,6 @@
 //! The bridge's imperative shell: one UDP socket and one task per vehicle, the clock, the Zenoh
-//! queries the core asks for, and the store its plan database is kept in. All decisions are the
+//! queries the core asks for, and the store (`records`: plan databases, audit trail, mission
+//! revisions) and the Neptus directory (`vehicle_defs`) it writes to. All decisions are the
 //! core's (`core::VehicleBridge`).
 
 use std::collections::BTreeSet;
@@ -12,13 +13,19 @@ use tokio::sync::{mpsc, watch};
 use tokio::task::JoinHandle;
 use zenoh::Session;
 
+mod records;
+mod vehicle_defs;
+
 use super::addresses::AddressBook;
 use super::core::{BridgeConfig, Output, VehicleAnswer, VehicleBridge};
-use super::plandb::PlanDbWrite;
 use super::vehicle_client::carry_out;
 use super::NeptusArgs;
 use crate::fleet::Fleet;
-use crate::store::{Store, StoreError};
+use crate::store::Store;
+
+pub(crate) use self::records::{bridge_from_store, persist};
+use self::records::{record_mission, stored_plan, write_audit};
+use self::vehicle_defs::write_vehicle_def;
 
 /// How often the core is ticked (its periods are 0.25 s and longer).
 const TICK_PERIOD: Duration = Duration::from_millis(50);
@@ -63,11 +70,19 @@ pub async fn start_with_store(
 ) -> anyhow::Result<JoinHandle<()>> {
     let targets = args.announce_targets();
     tracing::info!(
-        "Neptus bridge: announcing to {} address(es), ports {}-{}",
+        "Neptus bridge: announcing to {} address(es), ports {}-{}; commands from {}",
         targets.len(),
         args.neptus_announce_ports.first,
-        args.neptus_announce_ports.last
+        args.neptus_announce_ports.last,
+        args.allow_list()
     );
+    if !args.neptus_bind.is_loopback() {
+        tracing::warn!(
+            "Neptus bridge bound to {}: anyone who can reach it sees the fleet; only {} may command it",
+            args.neptus_bind,
+            args.allow_list()
+        );
+    }
     Ok(tokio::spawn(supervise(
         args,
         targets,
@@ -77,38 +92,6 @@ pub async fn start_with_store(
         store,
         stop,
     )))
-}
-
-/// Write one change of `vehicle`'s plan database to the store.
-pub(crate) fn persist(store: &Store, vehicle: &str, write: &PlanDbWrite) -> Result<(), StoreError> {
-    match write {
-        PlanDbWrite::Set(record) => store.put_neptus_plan(vehicle, record),
-        PlanDbWrite::Delete { plan_id, change } => store
-            .delete_neptus_plan(vehicle, plan_id, change)
-            .map(|_| ()),
-        PlanDbWrite::Clear(change) => store.clear_neptus_plans(vehicle, change),
-    }
-}
-
-/// A vehicle's bridge with its plan database as `store` has it.
-pub(crate) fn bridge_from_store(config: BridgeConfig, store: Option<&Store>) -> VehicleBridge {
-    let mut bridge = VehicleBridge::new(config);
-    let Some(store) = store else {
-        return bridge;
-    };
-    let id = bridge.config().vehicle_id.clone();
-    match store.neptus_plans(&id) {
-        Ok(stored) => {
-            for e in bridge.restore_plans(&stored) {
-                tracing::warn!(vehicle = %id, "Neptus plan database: {e}");
-            }
-            if !bridge.plans().is_empty() {
-                tracing::info!(vehicle = %id, plans = bridge.plans().len(), "Neptus plan database restored");
-            }
-        }
-        Err(e) => tracing::error!(vehicle = %id, "loading the Neptus plan database: {e}"),
-    }
-    bridge
 }
 
 async fn bind(args: &NeptusArgs, taken: &BTreeSet<u16>) -> std::io::Result<UdpSocket> {
@@ -181,17 +164,28 @@ async fn supervise(
                 address,
                 service: args.advertised(local),
                 announce_to: targets.clone(),
+                allow: args.allow_list(),
             };
             println!(
                 "Neptus: {} is IMC system 0x{address:04X} on udp {}",
                 view.id, config.service
             );
+            if let Some(dir) = &args.neptus_vehicle_defs {
+                match write_vehicle_def(dir, &config) {
+                    Ok(paths) => {
+                        tracing::info!(vehicle = %view.id, ?paths, "Neptus vehicle definition written")
+                    }
+                    Err(e) => {
+                        tracing::warn!(vehicle = %view.id, "Neptus vehicle definition not written: {e}")
+                    }
+                }
+            }
             tasks.push(tokio::spawn(serve_vehicle(
                 socket,
                 bridge_from_store(config, store.as_deref()),
                 fleet.clone(),
                 session.clone(),
-                format!("neptus@{gateway_name}"),
+                gateway_name.clone(),
                 store.clone(),
                 stop.clone(),
             )));
@@ -207,7 +201,7 @@ async fn serve_vehicle(
     mut bridge: VehicleBridge,
     fleet: Arc<Fleet>,
     session: Session,
-    issued_by: String,
+    gateway_name: String,
     store: Option<Arc<Store>>,
     mut stop: watch::Receiver<bool>,
 ) {
@@ -230,6 +224,10 @@ async fn serve_vehicle(
             }
             _ = tick.tick() => {
                 bridge.update_vehicle(fleet.view(&id), fleet.map(&id));
+                if let Some(hash) = bridge.plan_wanted() {
+                    let plan = store.as_deref().and_then(|s| stored_plan(s, &id, &hash));
+                    bridge.learn_plan(&hash, plan);
+                }
                 bridge.tick(now_unix_s())
             }
         };
@@ -247,10 +245,30 @@ async fn serve_vehicle(
                         }
                     }
                 }
-                Output::Ask { ticket, request } => {
+                Output::Audit(record) => {
+                    if let Some(store) = &store {
+                        if let Err(e) = write_audit(store, &gateway_name, &id, &record) {
+                            tracing::error!(vehicle = %id, "could not write the audit trail: {e}");
+                        }
+                    }
+                }
+                Output::RecordMission { plan, reply, by } => {
+                    if let Some(store) = &store {
+                        if let Err(e) =
+                            record_mission(store, &gateway_name, &id, &plan, &reply, &by)
+                        {
+                            tracing::error!(vehicle = %id, "could not store the mission revision: {e}");
+                        }
+                    }
+                }
+                Output::Ask {
+                    ticket,
+                    request,
+                    by,
+                } => {
                     let session = session.clone();
                     let id = id.clone();
-                    let issued_by = issued_by.clone();
+                    let issued_by = format!("{}@{gateway_name}", by.who());
                     let answers = answers_tx.clone();
                     let request_id = format!("neptus-{ticket}-{:08x}", rand::random::<u32>());
                     tokio::spawn(async move {
