@@ -54,6 +54,16 @@ pub enum CalibrationError {
     Png { path: String, problem: String },
 }
 
+/// The model's constants as the calibration flies them: without missing pings, as the recording
+/// has none in 4608 (a missing side halves a ping's level, and two in a run of 5000 pings would
+/// double the ping-to-ping step's standard deviation the comparison checks).
+pub fn as_recorded(calibration: &CalibratedParams) -> CalibratedParams {
+    CalibratedParams {
+        missing_ping_rate: 0.0,
+        ..calibration.clone()
+    }
+}
+
 /// The calibration farm with the given sonar model.
 pub fn scenario(model: SonarModel) -> Result<Scenario, CalibrationError> {
     let mut s = Scenario::from_toml_str(SCENARIO_TOML)?;
@@ -83,7 +93,7 @@ pub fn simulated(
             depth_m: PASS_DEPTH_M,
             rpm: PASS_RPM,
             seed: seed.wrapping_mul(31).wrapping_add(k as u64),
-            sonar_calibration: Some(calibration.clone()),
+            sonar_calibration: Some(as_recorded(calibration)),
             ..PassOptions::default()
         };
         fly_pass(&scenario, &opts, crate::PHYSICS_STEP_S, |world, row| {

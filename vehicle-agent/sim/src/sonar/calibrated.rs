@@ -85,6 +85,11 @@ pub struct CalibratedParams {
     /// Correlation of the speckle from one ping to the next (the recording's water column: 0.14
     /// along track, part of it the ring-down's common profile).
     pub speckle_ping_correlation: f64,
+    /// Correlation of the seabed's speckle from one ping to the next: the same scatterers stay in
+    /// the along-track footprint over several pings (the recording's seabed: 0.80-0.82 along
+    /// track with 0.81 at range lag 1 and 0.48-0.57 at lag 5, i.e. mostly speckle that persists
+    /// along track, not texture).
+    pub seabed_speckle_ping_correlation: f64,
     /// The seabed's excess over the water level just after the first return, and how fast it
     /// decays with the slant range beyond it (the aligned mean profile: 1.75x at +5 samples,
     /// 1.43x at +55, 1.23x at +100, 1.14x at +150).
@@ -140,8 +145,10 @@ pub struct CalibratedParams {
     pub gain_slow_spread: f64,
     pub gain_slow_pings: f64,
     pub gain_jitter: f64,
-    /// Each side's own gain jitter (port over starboard level p10 0.92, p90 1.07).
-    pub side_gain_jitter: f64,
+    /// Each side's own gain: log spread and correlation from ping to ping (port over starboard
+    /// level p10 0.92, p90 1.07, yet a ping-to-ping change of only 0.8 %: a slow difference).
+    pub side_gain_spread: f64,
+    pub side_gain_ping_correlation: f64,
     /// Bright runs: started per ping, length in pings, factor (1.32x over 10 pings, 1.32x over 8,
     /// 1.34x over 17, and short 1.1-1.15x ones: six in 4608 pings).
     pub bright_run_rate_per_ping: f64,
@@ -169,20 +176,21 @@ impl Default for CalibratedParams {
             speckle_std_per_grey: 0.116,
             speckle_draw_shape: 7.0,
             speckle_ping_correlation: 0.0,
+            seabed_speckle_ping_correlation: 0.75,
             seabed_edge_excess: 0.40,
             seabed_edge_decay_m: 1.6,
             seabed_plateau_excess: 0.38,
             seabed_plateau_decay_m: 6.0,
             seabed_fade_range_m: 18.4,
             seabed_fade_width_m: 1.0,
-            seabed_rise_m: 0.2,
+            seabed_rise_m: 0.12,
             seabed_rise_spread: 0.8,
-            seabed_brightness_spread: 0.45,
-            seabed_brightness_ping_correlation: 0.9,
-            seabed_texture_spread: 0.25,
-            seabed_texture_range_correlation: 0.85,
-            seabed_texture_ping_correlation: 0.9,
-            seabed_edge_wander_m: 0.08,
+            seabed_brightness_spread: 0.2,
+            seabed_brightness_ping_correlation: 0.97,
+            seabed_texture_spread: 0.6,
+            seabed_texture_range_correlation: 0.96,
+            seabed_texture_ping_correlation: 0.97,
+            seabed_edge_wander_m: 0.06,
             seabed_edge_wander_ping_correlation: 0.7,
             rope_excess: 0.7,
             rope_spread: 0.3,
@@ -197,15 +205,16 @@ impl Default for CalibratedParams {
             gain_slow_spread: 0.03,
             gain_slow_pings: 300.0,
             gain_jitter: 0.006,
-            side_gain_jitter: 0.02,
-            bright_run_rate_per_ping: 0.0013,
+            side_gain_spread: 0.025,
+            side_gain_ping_correlation: 0.97,
+            bright_run_rate_per_ping: 0.0007,
             bright_run_pings: (1, 17),
             bright_run_factor: (1.1, 1.35),
-            weak_run_rate_per_ping: 0.0011,
+            weak_run_rate_per_ping: 0.0006,
             weak_run_pings: (1, 11),
             weak_run_factor: (0.82, 0.9),
             missing_ping_rate: 0.0002,
-            sway_m: 0.06,
+            sway_m: 0.11,
             heave_m: 0.04,
             platform_ping_correlation: 0.98,
         }
@@ -250,6 +259,7 @@ struct Clutter {
 /// The state one side keeps from ping to ping.
 #[derive(Debug, Clone)]
 struct SideState {
+    gain: Ar1,
     edge: Ar1,
     brightness: Ar1,
     /// Seabed texture by sample beyond the first return.
@@ -343,6 +353,7 @@ impl CalibratedModel {
         let sway = Ar1::new(params.sway_m, params.platform_ping_correlation, &mut rng);
         let heave = Ar1::new(params.heave_m, params.platform_ping_correlation, &mut rng);
         let mut side = || SideState {
+            gain: Ar1::new(params.side_gain_spread, params.side_gain_ping_correlation, &mut rng),
             edge: Ar1::new(params.seabed_edge_wander_m, params.seabed_edge_wander_ping_correlation, &mut rng),
             brightness: Ar1::new(params.seabed_brightness_spread, params.seabed_brightness_ping_correlation, &mut rng),
             texture: vec![0.0; samples],
@@ -370,7 +381,7 @@ impl CalibratedModel {
         };
         // Start the texture in its stationary state.
         for k in 0..2 {
-            model.refresh_texture(k, 1.0);
+            model.refresh_texture(k, 0.0);
         }
         model
     }
@@ -411,13 +422,13 @@ impl CalibratedModel {
         (self.sway.step(&mut self.rng), self.heave.step(&mut self.rng))
     }
 
-    /// New texture for the next ping: correlated along range, remembering `keep` of the last.
-    fn refresh_texture(&mut self, k: usize, keep_weight: f64) {
+    /// New texture for the next ping: correlated along range, keeping `rho` of the last ping's
+    /// (0 draws it afresh).
+    fn refresh_texture(&mut self, k: usize, rho: f64) {
         let p = &self.params;
         let a = p.seabed_texture_range_correlation.clamp(0.0, 0.9999) as f32;
         let fresh_a = (1.0 - a * a).sqrt();
-        let rho = (p.seabed_texture_ping_correlation * keep_weight).clamp(0.0, 0.9999) as f32;
-        let rho = if keep_weight >= 1.0 { 0.0 } else { rho };
+        let rho = rho.clamp(0.0, 0.9999) as f32;
         let fresh = (1.0 - rho * rho).sqrt();
         let mut xi = 0.0f32;
         let mut bits = 0u64;
@@ -447,7 +458,7 @@ impl CalibratedModel {
         let n = self.samples.min(out.len());
         let p = self.params.clone();
         let missing = self.rng.random::<f64>() < p.missing_ping_rate;
-        let side_gain = (self.rng.sample::<f64, _>(StandardNormal) * p.side_gain_jitter).exp();
+        let side_gain = self.sides[k].gain.step(&mut self.rng).exp();
         let gain = (self.pair_gain * side_gain) as f32;
         let res = self.resolution_m;
         // Seabed for this ping: brightness, edge wander, rise.
@@ -458,7 +469,7 @@ impl CalibratedModel {
         let wander_m = self.sides[k].edge.step(&mut self.rng);
         let rise_draw: f64 = self.rng.sample(StandardNormal);
         let rise_samples = ((p.seabed_rise_m * (p.seabed_rise_spread * rise_draw).exp()) / res).max(0.5) as f32;
-        self.refresh_texture(k, 0.0);
+        self.refresh_texture(k, p.seabed_texture_ping_correlation);
 
         // Targets (excess in water-level units) and shadows into the per-sample buffers.
         self.extra[..n].iter_mut().for_each(|v| *v = 0.0);
@@ -510,8 +521,9 @@ impl CalibratedModel {
             (p.speckle_std_grey - p.speckle_std_per_grey * p.water_level_grey) as f32,
             p.speckle_std_per_grey as f32,
         );
-        let rho = p.speckle_ping_correlation.clamp(0.0, 0.9999) as f32;
-        let fresh = (1.0 - rho * rho).sqrt();
+        let rho_water = p.speckle_ping_correlation.clamp(0.0, 0.9999) as f32;
+        let rho_bed = p.seabed_speckle_ping_correlation.clamp(0.0, 0.9999) as f32;
+        let (fresh_water, fresh_bed) = ((1.0 - rho_water * rho_water).sqrt(), (1.0 - rho_bed * rho_bed).sqrt());
         let level = p.water_level_grey as f32 * gain;
         let bed_level = level * brightness;
         let first_f = first as f32;
@@ -534,13 +546,9 @@ impl CalibratedModel {
             }
             let s = i + 1 - SPECKLE_BOX;
             let fresh_noise = box_sum * (1.0 / 2.0);
-            let noise = if rho > 0.0 {
-                let v = rho * side_state.last_noise[s] + fresh * fresh_noise;
-                side_state.last_noise[s] = v;
-                v
-            } else {
-                fresh_noise
-            };
+            let (rho, fresh) = if s >= start { (rho_bed, fresh_bed) } else { (rho_water, fresh_water) };
+            let noise = rho * side_state.last_noise[s] + fresh * fresh_noise;
+            side_state.last_noise[s] = noise;
             let mut mu = self.water[s] * gain + level * self.extra[s];
             if s >= start {
                 let d = s - start;
