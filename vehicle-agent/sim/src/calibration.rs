@@ -122,7 +122,9 @@ pub fn simulated(
                 let seen = sample.is_finite()
                     && sample >= ROPE_FROM_SAMPLE as f64
                     && sample + (ROPE_BEFORE_SEABED as f64) < seabed as f64
-                    && buoys.iter().all(|b| b.abs_diff(sample as u32) > ROPE_CLEAR_OF_BUOY);
+                    && buoys
+                        .iter()
+                        .all(|b| b.abs_diff(sample as u32) > ROPE_CLEAR_OF_BUOY);
                 rope[s].push(seen.then_some(sample as u32));
                 for e in echoes {
                     if let Echo::Buoy { id, from_m, .. } = e {
@@ -160,16 +162,24 @@ pub fn simulated(
                 continue;
             }
             let first = p;
-            while p + 1 < pings && notes.rope[s][p + 1].is_some() && run_of(p + 1) == run_of(first) {
+            while p + 1 < pings && notes.rope[s][p + 1].is_some() && run_of(p + 1) == run_of(first)
+            {
                 p += 1;
             }
             if p + 1 - first >= MIN_STRETCH_PINGS {
-                notes.rope_stretches.push(Stretch { side, first, last: p });
+                notes.rope_stretches.push(Stretch {
+                    side,
+                    first,
+                    last: p,
+                });
             }
             p += 1;
         }
     }
-    let smooth = [buoy_smooth(&waterfall.port), buoy_smooth(&waterfall.starboard)];
+    let smooth = [
+        buoy_smooth(&waterfall.port),
+        buoy_smooth(&waterfall.starboard),
+    ];
     for ((_, side), list) in buoy_pings {
         let s = if side == Side::Port { 0 } else { 1 };
         // One buoy a pass: group the pings by run.
@@ -209,7 +219,9 @@ impl Check {
     pub fn passes(&self) -> bool {
         let lo = self.real[0].min(self.real[1]) - self.tolerance;
         let hi = self.real[0].max(self.real[1]) + self.tolerance;
-        self.simulated.iter().all(|v| v.is_finite() && (lo..=hi).contains(v))
+        self.simulated
+            .iter()
+            .all(|v| v.is_finite() && (lo..=hi).contains(v))
     }
 }
 
@@ -223,55 +235,234 @@ const WHY_SHAPE: &str = "a tenth of the way from the recording's value to the id
 
 /// The figures compared, each side's (name, figure, tolerance, why).
 const SIDE_CHECKS: [(&str, SideFigure, f64, &str); 22] = [
-    ("water column mean, grey", |s| s.water_column.mean, 4.4, WHY_LEVEL),
-    ("water column std/mean", |s| s.water_column.std_over_mean, 0.03, WHY_SIDES),
-    ("water column std/mean, block-normalised", |s| s.water_column_block_normalised.std_over_mean, 0.025, WHY_SIDES),
-    ("water column correlation, range lag 1", |s| s.water_column_correlation.range_lag_1, 0.06, WHY_SIDES),
-    ("water column correlation, range lag 2", |s| s.water_column_correlation.range_lag_2, 0.08, WHY_SIDES),
-    ("water column correlation, range lag 5", |s| s.water_column_correlation.range_lag_5, 0.08, WHY_SIDES),
-    ("water column correlation, ping lag 1", |s| s.water_column_correlation.track_lag_1, 0.08, WHY_SIDES),
-    ("seabed over water column, mean level", |s| s.seabed_over_water_mean, 0.12, WHY_SHAPE),
-    ("seabed std/mean", |s| s.seabed.std_over_mean, 0.05, WHY_SIDES),
-    ("seabed std/mean, block-normalised", |s| s.seabed_block_normalised.std_over_mean, 0.03, WHY_SIDES),
-    ("seabed correlation, range lag 1", |s| s.seabed_correlation.range_lag_1, 0.08, WHY_SIDES),
-    ("seabed correlation, range lag 5", |s| s.seabed_correlation.range_lag_5, 0.12, WHY_SIDES),
-    ("seabed correlation, ping lag 1", |s| s.seabed_correlation.track_lag_1, 0.12, WHY_SIDES),
-    ("first return contrast per ping, median", |s| s.first_return.per_ping_seabed_over_water.median, 0.12, WHY_SHAPE),
-    ("first return contrast per ping, p10", |s| s.first_return.per_ping_seabed_over_water.p10, 0.1, WHY_SHAPE),
-    ("first return contrast per ping, p90", |s| s.first_return.per_ping_seabed_over_water.p90, 0.2, WHY_SHAPE),
-    ("first return 10-90 % rise in 9-ping groups, median samples", |s| s.first_return.rise_10_90_samples_9_ping_groups.median, 5.0, WHY_SHAPE),
-    ("first return, aligned mean 5 samples in over the water", |s| first_return_jump(s), 0.15, WHY_SHAPE),
-    ("ring-down at sample 0 over the water column", |s| s.ring_down.sample_0_over_water, 0.5, WHY_SHAPE),
-    ("ring-down at sample 8 over the water column", |s| s.ring_down.sample_8_over_water, 0.25, WHY_SHAPE),
-    ("ring-down at sample 20 over the water column", |s| s.ring_down.sample_20_over_water, 0.15, WHY_SHAPE),
-    ("ring-down at sample 40 over the water column", |s| s.ring_down.sample_40_over_water, 0.1, WHY_SHAPE),
+    (
+        "water column mean, grey",
+        |s| s.water_column.mean,
+        4.4,
+        WHY_LEVEL,
+    ),
+    (
+        "water column std/mean",
+        |s| s.water_column.std_over_mean,
+        0.03,
+        WHY_SIDES,
+    ),
+    (
+        "water column std/mean, block-normalised",
+        |s| s.water_column_block_normalised.std_over_mean,
+        0.025,
+        WHY_SIDES,
+    ),
+    (
+        "water column correlation, range lag 1",
+        |s| s.water_column_correlation.range_lag_1,
+        0.06,
+        WHY_SIDES,
+    ),
+    (
+        "water column correlation, range lag 2",
+        |s| s.water_column_correlation.range_lag_2,
+        0.08,
+        WHY_SIDES,
+    ),
+    (
+        "water column correlation, range lag 5",
+        |s| s.water_column_correlation.range_lag_5,
+        0.08,
+        WHY_SIDES,
+    ),
+    (
+        "water column correlation, ping lag 1",
+        |s| s.water_column_correlation.track_lag_1,
+        0.08,
+        WHY_SIDES,
+    ),
+    (
+        "seabed over water column, mean level",
+        |s| s.seabed_over_water_mean,
+        0.12,
+        WHY_SHAPE,
+    ),
+    (
+        "seabed std/mean",
+        |s| s.seabed.std_over_mean,
+        0.05,
+        WHY_SIDES,
+    ),
+    (
+        "seabed std/mean, block-normalised",
+        |s| s.seabed_block_normalised.std_over_mean,
+        0.03,
+        WHY_SIDES,
+    ),
+    (
+        "seabed correlation, range lag 1",
+        |s| s.seabed_correlation.range_lag_1,
+        0.08,
+        WHY_SIDES,
+    ),
+    (
+        "seabed correlation, range lag 5",
+        |s| s.seabed_correlation.range_lag_5,
+        0.12,
+        WHY_SIDES,
+    ),
+    (
+        "seabed correlation, ping lag 1",
+        |s| s.seabed_correlation.track_lag_1,
+        0.12,
+        WHY_SIDES,
+    ),
+    (
+        "first return contrast per ping, median",
+        |s| s.first_return.per_ping_seabed_over_water.median,
+        0.12,
+        WHY_SHAPE,
+    ),
+    (
+        "first return contrast per ping, p10",
+        |s| s.first_return.per_ping_seabed_over_water.p10,
+        0.1,
+        WHY_SHAPE,
+    ),
+    (
+        "first return contrast per ping, p90",
+        |s| s.first_return.per_ping_seabed_over_water.p90,
+        0.2,
+        WHY_SHAPE,
+    ),
+    (
+        "first return 10-90 % rise in 9-ping groups, median samples",
+        |s| s.first_return.rise_10_90_samples_9_ping_groups.median,
+        5.0,
+        WHY_SHAPE,
+    ),
+    (
+        "first return, aligned mean 5 samples in over the water",
+        |s| first_return_jump(s),
+        0.15,
+        WHY_SHAPE,
+    ),
+    (
+        "ring-down at sample 0 over the water column",
+        |s| s.ring_down.sample_0_over_water,
+        0.5,
+        WHY_SHAPE,
+    ),
+    (
+        "ring-down at sample 8 over the water column",
+        |s| s.ring_down.sample_8_over_water,
+        0.25,
+        WHY_SHAPE,
+    ),
+    (
+        "ring-down at sample 20 over the water column",
+        |s| s.ring_down.sample_20_over_water,
+        0.15,
+        WHY_SHAPE,
+    ),
+    (
+        "ring-down at sample 40 over the water column",
+        |s| s.ring_down.sample_40_over_water,
+        0.1,
+        WHY_SHAPE,
+    ),
 ];
 
 /// Rope figures: each side's.
 const ROPE_CHECKS: [(&str, SideFigure, f64, &str); 4] = [
-    ("rope peak over its surroundings, median", |s| s.rope.peak_over_local_median.median, 0.12, WHY_SIDES),
-    ("rope peak over its surroundings, p10", |s| s.rope.peak_over_local_median.p10, 0.1, WHY_SIDES),
-    ("rope peak over its surroundings, p90", |s| s.rope.peak_over_local_median.p90, 0.2, WHY_SIDES),
-    ("rope: share of pings SAM's ratio reaches 1.55", |s| s.rope.share_at_least_1_55, 0.1, WHY_SIDES),
+    (
+        "rope peak over its surroundings, median",
+        |s| s.rope.peak_over_local_median.median,
+        0.12,
+        WHY_SIDES,
+    ),
+    (
+        "rope peak over its surroundings, p10",
+        |s| s.rope.peak_over_local_median.p10,
+        0.1,
+        WHY_SIDES,
+    ),
+    (
+        "rope peak over its surroundings, p90",
+        |s| s.rope.peak_over_local_median.p90,
+        0.2,
+        WHY_SIDES,
+    ),
+    (
+        "rope: share of pings SAM's ratio reaches 1.55",
+        |s| s.rope.share_at_least_1_55,
+        0.1,
+        WHY_SIDES,
+    ),
 ];
 
 /// Figures of both sides together.
 const WHOLE_CHECKS: [(&str, WholeFigure, f64, &str); 9] = [
-    ("rope width at half height, median samples", |s| s.rope_width_at_half_height_samples.median, 1.0, "one sample: widths are whole samples"),
-    ("buoy 5x5 peak over its neighbourhood, median", |s| s.buoy_peak_over_background.median, 0.3, "the recording's six buoys span 1.98-2.40"),
-    ("ping-to-ping level change, median %", |s| s.gain.ping_to_ping_step_abs_median_pct, 0.4, "half the recording's figure"),
-    ("ping-to-ping log level step, std", |s| s.gain.ping_to_ping_log_step_std, 0.008, "half the recording's figure"),
-    ("level over its 101-ping running median, p1", |s| s.gain.ratio_to_running_median_p01, 0.02, "a third of its distance from 1"),
-    ("level over its 101-ping running median, p99", |s| s.gain.ratio_to_running_median_p99, 0.02, "a third of its distance from 1"),
-    ("port over starboard level, p10", |s| s.gain.port_over_starboard_level.p10, 0.03, "half its distance from 1"),
-    ("port over starboard level, p90", |s| s.gain.port_over_starboard_level.p90, 0.03, "half its distance from 1"),
-    ("rope range about its moving mean (stretches of 200+ pings), mean std", rope_waviness, 0.5, "the recording's long stretches span 1.28-2.34"),
+    (
+        "rope width at half height, median samples",
+        |s| s.rope_width_at_half_height_samples.median,
+        1.0,
+        "one sample: widths are whole samples",
+    ),
+    (
+        "buoy 5x5 peak over its neighbourhood, median",
+        |s| s.buoy_peak_over_background.median,
+        0.3,
+        "the recording's six buoys span 1.98-2.40",
+    ),
+    (
+        "ping-to-ping level change, median %",
+        |s| s.gain.ping_to_ping_step_abs_median_pct,
+        0.4,
+        "half the recording's figure",
+    ),
+    (
+        "ping-to-ping log level step, std",
+        |s| s.gain.ping_to_ping_log_step_std,
+        0.008,
+        "half the recording's figure",
+    ),
+    (
+        "level over its 101-ping running median, p1",
+        |s| s.gain.ratio_to_running_median_p01,
+        0.02,
+        "a third of its distance from 1",
+    ),
+    (
+        "level over its 101-ping running median, p99",
+        |s| s.gain.ratio_to_running_median_p99,
+        0.02,
+        "a third of its distance from 1",
+    ),
+    (
+        "port over starboard level, p10",
+        |s| s.gain.port_over_starboard_level.p10,
+        0.03,
+        "half its distance from 1",
+    ),
+    (
+        "port over starboard level, p90",
+        |s| s.gain.port_over_starboard_level.p90,
+        0.03,
+        "half its distance from 1",
+    ),
+    (
+        "rope range about its moving mean (stretches of 200+ pings), mean std",
+        rope_waviness,
+        0.5,
+        "the recording's long stretches span 1.28-2.34",
+    ),
 ];
 
 /// The first return's aligned mean profile 5 samples past the reference, over its water level.
 fn first_return_jump(s: &SideStatistics) -> f64 {
     let f = &s.first_return;
-    f.mean_profile_every_5_samples_from_minus_30.get(7).copied().unwrap_or(0.0) / f.mean_water_level.max(1e-9)
+    f.mean_profile_every_5_samples_from_minus_30
+        .get(7)
+        .copied()
+        .unwrap_or(0.0)
+        / f.mean_water_level.max(1e-9)
 }
 
 /// Mean waviness of the rope's range about its moving mean over the stretches of 200 pings or more.
@@ -352,8 +543,17 @@ pub fn write_crops(real: &Waterfall, sim: &Waterfall, dir: &Path) -> Result<(), 
         let n = CROP_SAMPLES.min(w.port.samples());
         let mut data = Vec::with_capacity(rows * 2 * n);
         for p in first..first + rows {
-            data.extend(w.port.row(p)[..n].iter().rev().map(|v| v.clamp(0.0, 255.0) as u8));
-            data.extend(w.starboard.row(p)[..n].iter().map(|v| v.clamp(0.0, 255.0) as u8));
+            data.extend(
+                w.port.row(p)[..n]
+                    .iter()
+                    .rev()
+                    .map(|v| v.clamp(0.0, 255.0) as u8),
+            );
+            data.extend(
+                w.starboard.row(p)[..n]
+                    .iter()
+                    .map(|v| v.clamp(0.0, 255.0) as u8),
+            );
         }
         (2 * n, rows, data)
     };
@@ -375,7 +575,12 @@ pub fn write_crops(real: &Waterfall, sim: &Waterfall, dir: &Path) -> Result<(), 
     write_png(&dir.join("comparison.png"), w, h, &both)
 }
 
-fn write_png(path: &Path, width: usize, height: usize, data: &[u8]) -> Result<(), CalibrationError> {
+fn write_png(
+    path: &Path,
+    width: usize,
+    height: usize,
+    data: &[u8],
+) -> Result<(), CalibrationError> {
     let io = |e: std::io::Error| CalibrationError::Io {
         path: path.display().to_string(),
         problem: e.to_string(),
@@ -403,7 +608,12 @@ pub fn run(
 ) -> Result<(Statistics, Statistics, Waterfall, Waterfall), CalibrationRunError> {
     let (real_w, real_notes) = crate::recording::load(recording_dir)?;
     let (sim_w, sim_notes) = simulated(seed, SonarModel::Calibrated, calibration)?;
-    Ok((measure(&real_w, &real_notes), measure(&sim_w, &sim_notes), real_w, sim_w))
+    Ok((
+        measure(&real_w, &real_notes),
+        measure(&sim_w, &sim_notes),
+        real_w,
+        sim_w,
+    ))
 }
 
 /// Why [`run`] failed: the recording or the simulation.

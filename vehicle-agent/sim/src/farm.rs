@@ -350,8 +350,20 @@ impl TrueRope {
                 let from = c * OFFSET_CHUNK_SEGMENTS;
                 let to = (from + OFFSET_CHUNK_SEGMENTS).min(segments);
                 self.points[from..=to].iter().fold(
-                    [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
-                    |b, p| [b[0].min(p.north_m), b[1].min(p.east_m), b[2].max(p.north_m), b[3].max(p.east_m)],
+                    [
+                        f64::INFINITY,
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                        f64::NEG_INFINITY,
+                    ],
+                    |b, p| {
+                        [
+                            b[0].min(p.north_m),
+                            b[1].min(p.east_m),
+                            b[2].max(p.north_m),
+                            b[3].max(p.east_m),
+                        ]
+                    },
                 )
             })
             .collect();
@@ -403,9 +415,9 @@ impl TrueRope {
     /// (along, signed lateral) of a point: see [`Farm::rope_offset`].
     ///
     /// Exactly what a visit of every segment in order gives (the first of equally near segments
-    /// wins), but only the segments of chunks whose bounding box is no farther than the nearest
-    /// segment of the nearest chunk are visited; the end segments, extended without bound, are
-    /// always visited.
+    /// wins), but only the segments of chunks whose bounding box is no farther than the best
+    /// segment found in the nearest chunk are visited; the two end segments, extended without
+    /// bound, are always visited.
     pub fn offset(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let pts = &self.points;
         if pts.len() < 2 {
@@ -421,37 +433,48 @@ impl TrueRope {
             let from = c * OFFSET_CHUNK_SEGMENTS;
             from..(from + OFFSET_CHUNK_SEGMENTS).min(last + 1)
         };
-        if self.chunks.len() != (last + 1).div_ceil(OFFSET_CHUNK_SEGMENTS) {
+        let chunks = self.chunks.len();
+        if chunks != (last + 1).div_ceil(OFFSET_CHUNK_SEGMENTS) {
             // Points edited without a refresh: visit everything.
             return self.offset_over(north_m, east_m, [0..last + 1].into_iter());
         }
-        // An upper bound on the nearest squared distance: the nearest chunk's best segment.
-        let nearest_chunk = (0..self.chunks.len())
-            .min_by(|a, b| box_dist2(&self.chunks[*a]).total_cmp(&box_dist2(&self.chunks[*b])))
-            .unwrap_or(0);
-        let bound = self.segment_dist2_min(north_m, east_m, chunk_range(nearest_chunk));
-        let first_chunk = 0;
-        let last_chunk = self.chunks.len() - 1;
-        let chunks = (0..self.chunks.len())
-            .filter(|&c| {
-                // A hair of slack: a chunk is skipped only when clearly farther.
-                c == first_chunk || c == last_chunk || box_dist2(&self.chunks[c]) <= bound * (1.0 + 1e-9) + 1e-12
-            })
-            .map(chunk_range);
-        self.offset_over(north_m, east_m, chunks)
-    }
-
-    /// The smallest squared distance from a point to the segments in `range` (ends extended).
-    fn segment_dist2_min(&self, north_m: f64, east_m: f64, range: std::ops::Range<usize>) -> f64 {
-        range
-            .filter_map(|i| self.segment_nearest(i, north_m, east_m))
+        // An upper bound on the nearest squared distance: the best of the nearest chunk's
+        // segments and of the end segments.
+        let (mut nearest, mut nearest_d2) = (0, f64::INFINITY);
+        for (c, b) in self.chunks.iter().enumerate() {
+            let d2 = box_dist2(b);
+            if d2 < nearest_d2 {
+                (nearest, nearest_d2) = (c, d2);
+            }
+        }
+        let bound = chunk_range(nearest)
+            .chain([0, last])
+            .filter_map(|i| self.segment_dist2(i, north_m, east_m))
             .map(|(d2, _, _)| d2)
-            .fold(f64::INFINITY, f64::min)
+            .fold(f64::INFINITY, f64::min);
+        // A hair of slack: a chunk is skipped only when clearly farther.
+        let limit = bound * (1.0 + 1e-9) + 1e-12;
+        let ranges = (0..chunks).flat_map(|c| {
+            let range = chunk_range(c);
+            if box_dist2(&self.chunks[c]) <= limit {
+                [range, 0..0]
+            } else {
+                // Skipped, but for an end segment it holds.
+                let first = if c == 0 { 0..1 } else { 0..0 };
+                let end = if c + 1 == chunks && last > 0 {
+                    last..last + 1
+                } else {
+                    0..0
+                };
+                [first, end]
+            }
+        });
+        self.offset_over(north_m, east_m, ranges)
     }
 
-    /// For segment `i`: (squared distance, along, lateral) of the point against it, the end
-    /// segments extended without bound; `None` for a zero-length segment.
-    fn segment_nearest(&self, i: usize, north_m: f64, east_m: f64) -> Option<(f64, f64, f64)> {
+    /// For segment `i`: (squared distance, raw and clamped parameter along it) of the point, the
+    /// end segments extended without bound; `None` for a zero-length segment.
+    fn segment_dist2(&self, i: usize, north_m: f64, east_m: f64) -> Option<(f64, f64, f64)> {
         let pts = &self.points;
         let last = pts.len() - 2;
         let (a, b) = (pts[i], pts[i + 1]);
@@ -468,14 +491,32 @@ impl TrueRope {
         let (cn, ce) = (a.north_m + t * sn, a.east_m + t * se);
         // Squared distances to compare (hypot is slow and this runs per sample and step).
         let dist2 = (north_m - cn).powi(2) + (east_m - ce).powi(2);
-        let seg = seg2.sqrt();
+        Some((dist2, raw_t, t))
+    }
+
+    /// (along, lateral) of the point against segment `i`, from [`TrueRope::segment_dist2`]'s
+    /// answer.
+    fn segment_offset(
+        &self,
+        i: usize,
+        north_m: f64,
+        east_m: f64,
+        near: (f64, f64, f64),
+    ) -> (f64, f64) {
+        let pts = &self.points;
+        let last = pts.len() - 2;
+        let (dist2, raw_t, t) = near;
+        let (a, b) = (pts[i], pts[i + 1]);
+        let (sn, se) = (b.north_m - a.north_m, b.east_m - a.east_m);
+        let (wn, we) = (north_m - a.north_m, east_m - a.east_m);
+        let seg = (sn * sn + se * se).sqrt();
         let lateral = (sn * we - se * wn) / seg;
         let lateral = if (0.0..=1.0).contains(&raw_t) || i == 0 || i == last {
             lateral
         } else {
             dist2.sqrt() * lateral.signum()
         };
-        Some((dist2, a.along_m + t * seg, lateral))
+        (a.along_m + t * seg, lateral)
     }
 
     /// The nearest of the segments in `ranges` (ascending, disjoint): the first of equally near.
@@ -485,15 +526,17 @@ impl TrueRope {
         east_m: f64,
         ranges: impl Iterator<Item = std::ops::Range<usize>>,
     ) -> (f64, f64) {
-        let mut best = (f64::INFINITY, 0.0, 0.0);
+        let mut best: Option<(usize, (f64, f64, f64))> = None;
         for i in ranges.flatten() {
-            if let Some(candidate) = self.segment_nearest(i, north_m, east_m) {
-                if candidate.0 < best.0 {
-                    best = candidate;
+            if let Some(near) = self.segment_dist2(i, north_m, east_m) {
+                if best.is_none_or(|(_, b)| near.0 < b.0) {
+                    best = Some((i, near));
                 }
             }
         }
-        (best.1, best.2)
+        best.map_or((0.0, 0.0), |(i, near)| {
+            self.segment_offset(i, north_m, east_m, near)
+        })
     }
 }
 
@@ -613,7 +656,10 @@ mod tests {
             for _ in 0..2000 {
                 let n = s.farm.center_n_m + rng.random_range(-160.0..160.0);
                 let e = s.farm.center_e_m + rng.random_range(-160.0..160.0);
-                assert_eq!(rope.offset(n, e), rope.offset_over(n, e, [all.clone()].into_iter()));
+                assert_eq!(
+                    rope.offset(n, e),
+                    rope.offset_over(n, e, [all.clone()].into_iter())
+                );
             }
             // On the rope's own points, where segments tie.
             for p in rope.points.iter().step_by(7) {

@@ -18,7 +18,8 @@ pub const SIDE_SAMPLES: usize = 1000;
 pub const PNG_FILE: &str = "pings-rows3000-7607.png";
 /// Where the seabed trace ran along other features, looked at by eye (`tests/peers/sss_data.py`,
 /// SEABED_EXCLUDED): (first, last) pings, port then starboard.
-pub const SEABED_EXCLUDED: [&[(usize, usize)]; 2] = [&[(0, 330), (2560, 2800)], &[(250, 520), (3330, 3760)]];
+pub const SEABED_EXCLUDED: [&[(usize, usize)]; 2] =
+    [&[(0, 330), (2560, 2800)], &[(250, 520), (3330, 3760)]];
 
 /// Why the recording could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -28,9 +29,17 @@ pub enum RecordingError {
     #[error("{path}: not a PNG the calibration can read: {problem}")]
     Png { path: String, problem: String },
     #[error("{path}: expected 8-bit greyscale of {expected} columns, got {problem}")]
-    Layout { path: String, expected: usize, problem: String },
+    Layout {
+        path: String,
+        expected: usize,
+        problem: String,
+    },
     #[error("{path} line {line}: {problem}")]
-    Csv { path: String, line: usize, problem: String },
+    Csv {
+        path: String,
+        line: usize,
+        problem: String,
+    },
     #[error("waterfall: {0}")]
     Image(#[from] ImageError),
 }
@@ -52,8 +61,18 @@ pub fn load(dir: &Path) -> Result<(Waterfall, Annotations), RecordingError> {
     };
     let track = dir.join("rope-track.csv");
     for (line, fields) in read_csv(&track)? {
-        let (side, ping, sample) = (side(&track, line, &fields[0])?, number(&track, line, &fields[1])?, number(&track, line, &fields[2])?);
-        let slot = notes.rope[side_index(side)].get_mut(ping).ok_or_else(|| csv_err(&track, line, format!("ping {ping} beyond the {pings} pings")))?;
+        let (side, ping, sample) = (
+            side(&track, line, &fields[0])?,
+            number(&track, line, &fields[1])?,
+            number(&track, line, &fields[2])?,
+        );
+        let slot = notes.rope[side_index(side)].get_mut(ping).ok_or_else(|| {
+            csv_err(
+                &track,
+                line,
+                format!("ping {ping} beyond the {pings} pings"),
+            )
+        })?;
         *slot = Some(sample as u32);
     }
     let vis = dir.join("rope-visibility.csv");
@@ -68,7 +87,11 @@ pub fn load(dir: &Path) -> Result<(Waterfall, Annotations), RecordingError> {
     }
     let buoys = dir.join("buoys-checked.csv");
     for (line, fields) in read_csv(&buoys)? {
-        notes.buoys.push((number(&buoys, line, &fields[0])?, side(&buoys, line, &fields[1])?, number(&buoys, line, &fields[2])?));
+        notes.buoys.push((
+            number(&buoys, line, &fields[0])?,
+            side(&buoys, line, &fields[1])?,
+            number(&buoys, line, &fields[2])?,
+        ));
     }
     Ok((waterfall, notes))
 }
@@ -95,22 +118,37 @@ fn read_png(path: &Path) -> Result<Waterfall, RecordingError> {
         path: path.display().to_string(),
         problem: e.to_string(),
     };
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(png_err)?;
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .map_err(png_err)?;
     let size = reader.output_buffer_size();
     let mut buf = vec![0u8; size];
     let info = reader.next_frame(&mut buf).map_err(png_err)?;
     let (width, height) = (info.width as usize, info.height as usize);
-    if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Eight || width != 2 * SIDE_SAMPLES {
+    if info.color_type != png::ColorType::Grayscale
+        || info.bit_depth != png::BitDepth::Eight
+        || width != 2 * SIDE_SAMPLES
+    {
         return Err(RecordingError::Layout {
             path: path.display().to_string(),
             expected: 2 * SIDE_SAMPLES,
-            problem: format!("{:?} {:?} of {width} columns", info.color_type, info.bit_depth),
+            problem: format!(
+                "{:?} {:?} of {width} columns",
+                info.color_type, info.bit_depth
+            ),
         });
     }
-    let (mut port, mut starboard) = (Vec::with_capacity(height * SIDE_SAMPLES), Vec::with_capacity(height * SIDE_SAMPLES));
+    let (mut port, mut starboard) = (
+        Vec::with_capacity(height * SIDE_SAMPLES),
+        Vec::with_capacity(height * SIDE_SAMPLES),
+    );
     for row in buf[..height * info.line_size].chunks_exact(info.line_size) {
         port.extend(row[..SIDE_SAMPLES].iter().rev().map(|v| *v as f32));
-        starboard.extend(row[SIDE_SAMPLES..2 * SIDE_SAMPLES].iter().map(|v| *v as f32));
+        starboard.extend(
+            row[SIDE_SAMPLES..2 * SIDE_SAMPLES]
+                .iter()
+                .map(|v| *v as f32),
+        );
     }
     Ok(Waterfall::new(
         SideImage::new(height, SIDE_SAMPLES, port)?,
@@ -136,7 +174,11 @@ fn read_csv(path: &Path) -> Result<Vec<(usize, Vec<String>)>, RecordingError> {
         }
         let fields: Vec<String> = t.split(',').map(|f| f.trim().to_string()).collect();
         if fields.len() < 3 {
-            return Err(csv_err(path, line_no, format!("expected at least 3 fields, got {}", fields.len())));
+            return Err(csv_err(
+                path,
+                line_no,
+                format!("expected at least 3 fields, got {}", fields.len()),
+            ));
         }
         rows.push((line_no, fields));
     }
@@ -147,12 +189,22 @@ fn side(path: &Path, line: usize, text: &str) -> Result<Side, RecordingError> {
     match text {
         "port" => Ok(Side::Port),
         "stbd" | "starboard" => Ok(Side::Starboard),
-        other => Err(csv_err(path, line, format!("side {other:?} is neither port nor stbd"))),
+        other => Err(csv_err(
+            path,
+            line,
+            format!("side {other:?} is neither port nor stbd"),
+        )),
     }
 }
 
 fn number(path: &Path, line: usize, text: &str) -> Result<usize, RecordingError> {
-    text.parse().map_err(|_| csv_err(path, line, format!("{text:?} is not a non-negative integer")))
+    text.parse().map_err(|_| {
+        csv_err(
+            path,
+            line,
+            format!("{text:?} is not a non-negative integer"),
+        )
+    })
 }
 
 fn side_index(side: Side) -> usize {

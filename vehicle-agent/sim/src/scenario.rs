@@ -183,7 +183,9 @@ impl std::str::FromStr for SonarModel {
         match text {
             "ideal" => Ok(SonarModel::Ideal),
             "calibrated" => Ok(SonarModel::Calibrated),
-            other => Err(format!("unknown sonar model {other:?}; expected ideal or calibrated")),
+            other => Err(format!(
+                "unknown sonar model {other:?}; expected ideal or calibrated"
+            )),
         }
     }
 }
@@ -840,9 +842,18 @@ some_future_key = "ignored"
         assert_eq!(Scenario::default().sonar.model, SonarModel::Ideal);
         let err = Scenario::from_toml_str("[sonar]\nmodel = \"real\"\n").unwrap_err();
         let text = err.to_string();
-        assert!(text.starts_with("sonar.model:") && text.contains("real"), "{text}");
-        assert_eq!("calibrated".parse::<SonarModel>(), Ok(SonarModel::Calibrated));
-        assert!("x".parse::<SonarModel>().unwrap_err().contains("ideal or calibrated"));
+        assert!(
+            text.starts_with("sonar.model:") && text.contains("real"),
+            "{text}"
+        );
+        assert_eq!(
+            "calibrated".parse::<SonarModel>(),
+            Ok(SonarModel::Calibrated)
+        );
+        assert!("x"
+            .parse::<SonarModel>()
+            .unwrap_err()
+            .contains("ideal or calibrated"));
     }
 
     #[test]

@@ -27,7 +27,10 @@ const LOW_MASK: u64 = (1 << ROPE_SHIFT) - 1;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Item {
     /// Segment `segment` (points `segment` to `segment + 1`) of `ropes[rope]`.
-    Segment { rope: usize, segment: usize },
+    Segment {
+        rope: usize,
+        segment: usize,
+    },
     Buoy(usize),
     Anchor(usize),
 }
@@ -99,15 +102,39 @@ impl FarmIndex {
                     w[0].0.max(w[1].0) + SEGMENT_MARGIN_M,
                     w[0].1.max(w[1].1) + SEGMENT_MARGIN_M,
                 ];
-                entries.push((b, Item::Segment { rope: r, segment: s }.key()));
+                entries.push((
+                    b,
+                    Item::Segment {
+                        rope: r,
+                        segment: s,
+                    }
+                    .key(),
+                ));
             }
         }
         let point = |p: &(f64, f64)| [p.0, p.1, p.0, p.1];
-        entries.extend(buoys.iter().enumerate().map(|(i, p)| (point(p), Item::Buoy(i).key())));
-        entries.extend(anchors.iter().enumerate().map(|(i, p)| (point(p), Item::Anchor(i).key())));
-        let finite = entries.iter().filter(|(b, _)| b.iter().all(|v| v.is_finite()));
+        entries.extend(
+            buoys
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (point(p), Item::Buoy(i).key())),
+        );
+        entries.extend(
+            anchors
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (point(p), Item::Anchor(i).key())),
+        );
+        let finite = entries
+            .iter()
+            .filter(|(b, _)| b.iter().all(|v| v.is_finite()));
         let Some(all) = finite.clone().map(|(b, _)| *b).reduce(|a, b| {
-            [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]
+            [
+                a[0].min(b[0]),
+                a[1].min(b[1]),
+                a[2].max(b[2]),
+                a[3].max(b[3]),
+            ]
         }) else {
             return FarmIndex {
                 cell_m: CELL_M,
@@ -117,7 +144,9 @@ impl FarmIndex {
         };
         let (span_n, span_e) = (all[2] - all[0], all[3] - all[1]);
         let mut cell_m = CELL_M;
-        while ((span_n / cell_m).floor() + 1.0) * ((span_e / cell_m).floor() + 1.0) > MAX_CELLS as f64 {
+        while ((span_n / cell_m).floor() + 1.0) * ((span_e / cell_m).floor() + 1.0)
+            > MAX_CELLS as f64
+        {
             cell_m *= 2.0;
         }
         let rows = (span_n / cell_m).floor() as usize + 1;
@@ -222,7 +251,9 @@ impl FarmIndex {
             let r1 = self.clamp_cell((n_hi - self.min_n_m) / self.cell_m, self.rows);
             for r in r0..=r1 {
                 let cell = r * self.cols + c;
-                out.extend_from_slice(&self.keys[self.starts[cell] as usize..self.starts[cell + 1] as usize]);
+                out.extend_from_slice(
+                    &self.keys[self.starts[cell] as usize..self.starts[cell + 1] as usize],
+                );
             }
         }
     }
@@ -260,12 +291,21 @@ mod tests {
         let ropes: Vec<Vec<(f64, f64)>> = (0..5)
             .map(|k| {
                 (0..120)
-                    .map(|i| (i as f64 * 0.5 + rng.random_range(-0.2..0.2), k as f64 * 8.0 + rng.random_range(-0.3..0.3)))
+                    .map(|i| {
+                        (
+                            i as f64 * 0.5 + rng.random_range(-0.2..0.2),
+                            k as f64 * 8.0 + rng.random_range(-0.3..0.3),
+                        )
+                    })
                     .collect()
             })
             .collect();
-        let buoys: Vec<(f64, f64)> = (0..20).map(|_| (rng.random_range(0.0..60.0), rng.random_range(-2.0..34.0))).collect();
-        let anchors: Vec<(f64, f64)> = (0..6).map(|_| (rng.random_range(-10.0..70.0), rng.random_range(-5.0..40.0))).collect();
+        let buoys: Vec<(f64, f64)> = (0..20)
+            .map(|_| (rng.random_range(0.0..60.0), rng.random_range(-2.0..34.0)))
+            .collect();
+        let anchors: Vec<(f64, f64)> = (0..6)
+            .map(|_| (rng.random_range(-10.0..70.0), rng.random_range(-5.0..40.0)))
+            .collect();
         let index = FarmIndex::new(&ropes, &buoys, &anchors);
         let mut found = Vec::new();
         for _ in 0..300 {
@@ -278,7 +318,11 @@ mod tests {
             for (r, points) in ropes.iter().enumerate() {
                 for (s, w) in points.windows(2).enumerate() {
                     if segments_within(w[0], w[1], from, to, reach.max(0.01)) {
-                        let key = Item::Segment { rope: r, segment: s }.key();
+                        let key = Item::Segment {
+                            rope: r,
+                            segment: s,
+                        }
+                        .key();
                         assert!(found.contains(&key), "segment {r}/{s} missed");
                     }
                 }
@@ -301,16 +345,30 @@ mod tests {
         let mut keys = vec![
             Item::Anchor(0).key(),
             Item::Buoy(3).key(),
-            Item::Segment { rope: 1, segment: 0 }.key(),
-            Item::Segment { rope: 0, segment: 900 }.key(),
+            Item::Segment {
+                rope: 1,
+                segment: 0,
+            }
+            .key(),
+            Item::Segment {
+                rope: 0,
+                segment: 900,
+            }
+            .key(),
         ];
         keys.sort_unstable();
         let items: Vec<Item> = keys.into_iter().map(Item::from_key).collect();
         assert_eq!(
             items,
             vec![
-                Item::Segment { rope: 0, segment: 900 },
-                Item::Segment { rope: 1, segment: 0 },
+                Item::Segment {
+                    rope: 0,
+                    segment: 900
+                },
+                Item::Segment {
+                    rope: 1,
+                    segment: 0
+                },
                 Item::Buoy(3),
                 Item::Anchor(0)
             ]

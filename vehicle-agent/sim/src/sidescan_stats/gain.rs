@@ -41,7 +41,8 @@ pub fn ring_down(img: &SideImage, water_level: f64) -> RingDown {
             *m += *v as f64;
         }
     }
-    mean.iter_mut().for_each(|m| *m /= img.pings().max(1) as f64);
+    mean.iter_mut()
+        .for_each(|m| *m /= img.pings().max(1) as f64);
     let over = |i: usize| mean.get(i).map_or(0.0, |m| m / water_level);
     RingDown {
         mean_samples_0_59_every_2: mean.iter().step_by(2).copied().collect(),
@@ -107,7 +108,8 @@ pub fn gain(port: &SideImage, starboard: &SideImage, same_run: impl Fn(usize) ->
         .collect();
     let rel: Vec<f64> = (0..n)
         .map(|i| {
-            let mut window = level[i.saturating_sub(RUNNING_HALF)..(i + RUNNING_HALF + 1).min(n)].to_vec();
+            let mut window =
+                level[i.saturating_sub(RUNNING_HALF)..(i + RUNNING_HALF + 1).min(n)].to_vec();
             level[i] / median(&mut window).max(1.0)
         })
         .collect();
@@ -120,7 +122,11 @@ pub fn gain(port: &SideImage, starboard: &SideImage, same_run: impl Fn(usize) ->
             match out.last_mut() {
                 Some(run) if run.last + 1 == i => {
                     run.last = i;
-                    run.extreme = if *r < 1.0 { run.extreme.min(*r) } else { run.extreme.max(*r) };
+                    run.extreme = if *r < 1.0 {
+                        run.extreme.min(*r)
+                    } else {
+                        run.extreme.max(*r)
+                    };
                 }
                 _ => out.push(LevelRun {
                     first: i,
@@ -176,7 +182,13 @@ mod tests {
         let img = SideImage::new(n, w, data).unwrap();
         let g = gain(&img, &img, |_| true);
         assert_eq!(g.bright_runs_above_1_1.len(), 1);
-        assert_eq!((g.bright_runs_above_1_1[0].first, g.bright_runs_above_1_1[0].last), (100, 109));
+        assert_eq!(
+            (
+                g.bright_runs_above_1_1[0].first,
+                g.bright_runs_above_1_1[0].last
+            ),
+            (100, 109)
+        );
         assert_eq!(g.missing, 1);
         assert_eq!(g.weak_runs_below_0_9.len(), 1);
         assert!((g.port_over_starboard_level.median - 1.0).abs() < 1e-12);
@@ -186,7 +198,9 @@ mod tests {
     #[test]
     fn the_ring_down_is_measured_against_the_water() {
         let (n, w) = (10, 100);
-        let data: Vec<f32> = (0..n * w).map(|k| if k % w == 0 { 200.0 } else { 40.0 }).collect();
+        let data: Vec<f32> = (0..n * w)
+            .map(|k| if k % w == 0 { 200.0 } else { 40.0 })
+            .collect();
         let img = SideImage::new(n, w, data).unwrap();
         let r = ring_down(&img, 40.0);
         assert_eq!(r.sample_0_over_water, 5.0);

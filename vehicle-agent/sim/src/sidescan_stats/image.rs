@@ -6,7 +6,9 @@
 /// Why a waterfall cannot be measured.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ImageError {
-    #[error("a side image of {pings} pings x {samples} samples needs {expected} values, got {got}")]
+    #[error(
+        "a side image of {pings} pings x {samples} samples needs {expected} values, got {got}"
+    )]
     Size {
         pings: usize,
         samples: usize,
@@ -69,7 +71,10 @@ impl SideImage {
 
     /// Pings `from..to` as a new image.
     pub fn rows(&self, from: usize, to: usize) -> SideImage {
-        let (from, to) = (from.min(self.pings), to.min(self.pings).max(from.min(self.pings)));
+        let (from, to) = (
+            from.min(self.pings),
+            to.min(self.pings).max(from.min(self.pings)),
+        );
         SideImage {
             pings: to - from,
             samples: self.samples,
@@ -100,7 +105,8 @@ pub fn box_smooth(img: &SideImage, rows: usize, cols: usize) -> Vec<f64> {
     for i in 0..h {
         for j in 0..w {
             let (r0, r1, c0, c1) = (i, i + rows, j, j + cols);
-            let s = integral[r1 * (pw + 1) + c1] - integral[r0 * (pw + 1) + c1]
+            let s = integral[r1 * (pw + 1) + c1]
+                - integral[r0 * (pw + 1) + c1]
                 - integral[r1 * (pw + 1) + c0]
                 + integral[r0 * (pw + 1) + c0];
             out[i * w + j] = s / area;

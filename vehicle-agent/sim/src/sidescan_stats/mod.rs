@@ -33,7 +33,11 @@ pub struct Waterfall {
 impl Waterfall {
     /// Both sides must have the same pings and samples, and at least enough samples for the
     /// seabed trace.
-    pub fn new(port: SideImage, starboard: SideImage, mut runs: Vec<usize>) -> Result<Waterfall, ImageError> {
+    pub fn new(
+        port: SideImage,
+        starboard: SideImage,
+        mut runs: Vec<usize>,
+    ) -> Result<Waterfall, ImageError> {
         if port.pings() != starboard.pings() || port.samples() != starboard.samples() {
             return Err(ImageError::Sides {
                 port: port.pings(),
@@ -197,11 +201,19 @@ pub fn measure(w: &Waterfall, notes: &Annotations) -> Statistics {
             });
         }
         sides[k] = SideStatistics {
-            water_column_block_normalised: speckle::Distribution::of(&speckle::block_normalised(img, &rw)),
-            seabed_block_normalised: speckle::Distribution::of(&speckle::block_normalised(img, &rs)),
+            water_column_block_normalised: speckle::Distribution::of(&speckle::block_normalised(
+                img, &rw,
+            )),
+            seabed_block_normalised: speckle::Distribution::of(&speckle::block_normalised(
+                img, &rs,
+            )),
             water_column_correlation: speckle::correlation(img, &rw, |p| w.same_run(p)),
             seabed_correlation: speckle::correlation(img, &rs, |p| w.same_run(p)),
-            seabed_over_water_mean: if water_d.mean > 0.0 { bed_d.mean / water_d.mean } else { 0.0 },
+            seabed_over_water_mean: if water_d.mean > 0.0 {
+                bed_d.mean / water_d.mean
+            } else {
+                0.0
+            },
             seabed_reference_pings: reference.iter().filter(|r| r.is_some()).count(),
             first_return: seabed::first_return(img, &reference, &w.runs),
             ring_down: gain::ring_down(img, water_d.mean),
@@ -226,7 +238,10 @@ pub fn measure(w: &Waterfall, notes: &Annotations) -> Statistics {
             }
         })
         .collect();
-    let mut ratios: Vec<f64> = buoys.iter().map(|b| b.figures.peak_over_background).collect();
+    let mut ratios: Vec<f64> = buoys
+        .iter()
+        .map(|b| b.figures.peak_over_background)
+        .collect();
     let [port, starboard] = sides;
     Statistics {
         pings: w.pings(),

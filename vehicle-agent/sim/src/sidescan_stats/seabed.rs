@@ -74,7 +74,13 @@ pub fn trace(img: &SideImage) -> Vec<usize> {
     let mut j = score
         .iter()
         .enumerate()
-        .fold((0, f64::NEG_INFINITY), |acc, (i, v)| if *v > acc.1 { (i, *v) } else { acc })
+        .fold((0, f64::NEG_INFINITY), |acc, (i, v)| {
+            if *v > acc.1 {
+                (i, *v)
+            } else {
+                acc
+            }
+        })
         .0;
     let mut path = vec![0usize; n];
     path[n - 1] = j;
@@ -87,7 +93,11 @@ pub fn trace(img: &SideImage) -> Vec<usize> {
 
 /// The seabed reference of one side: the traced index where its rise is clear and the ping is
 /// not in an excluded stretch (first..=last), else `None`.
-pub fn reference(img: &SideImage, path: &[usize], excluded: &[(usize, usize)]) -> Vec<Option<usize>> {
+pub fn reference(
+    img: &SideImage,
+    path: &[usize],
+    excluded: &[(usize, usize)],
+) -> Vec<Option<usize>> {
     path.iter()
         .enumerate()
         .map(|(p, &s)| {
@@ -95,7 +105,8 @@ pub fn reference(img: &SideImage, path: &[usize], excluded: &[(usize, usize)]) -
             if s < TRACE_BEFORE || s + TRACE_AFTER > row.len() {
                 return None;
             }
-            let rise = mean32(&row[s..s + TRACE_AFTER]) / mean32(&row[s - TRACE_BEFORE..s]).max(1.0);
+            let rise =
+                mean32(&row[s..s + TRACE_AFTER]) / mean32(&row[s - TRACE_BEFORE..s]).max(1.0);
             let out = excluded.iter().any(|(a, b)| (*a..=*b).contains(&p));
             (rise >= SEABED_MIN_RISE && !out).then_some(s)
         })
@@ -190,7 +201,11 @@ pub fn first_return(img: &SideImage, reference: &[Option<usize>], runs: &[usize]
         mean_water_level: water,
         mean_seabed_level: bed,
         mean_profile_seabed_over_water: bed / water,
-        mean_profile_every_5_samples_from_minus_30: mean[30..120].iter().step_by(5).copied().collect(),
+        mean_profile_every_5_samples_from_minus_30: mean[30..120]
+            .iter()
+            .step_by(5)
+            .copied()
+            .collect(),
         rise_10_90_samples_9_ping_groups: Spread::of(&mut groups),
         per_ping_seabed_over_water: Spread::of(&mut contrast),
     }

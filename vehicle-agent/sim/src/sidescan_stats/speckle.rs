@@ -137,7 +137,11 @@ pub fn regions(
             rw.rows.push((p, WATER_FROM, hi));
         }
         if sb + SEABED_TO <= w {
-            seabed.extend(row[sb + SEABED_FROM..sb + SEABED_TO].iter().map(|v| *v as f64));
+            seabed.extend(
+                row[sb + SEABED_FROM..sb + SEABED_TO]
+                    .iter()
+                    .map(|v| *v as f64),
+            );
             rs.rows.push((p, sb + SEABED_FROM, sb + SEABED_TO));
         }
     }
@@ -149,7 +153,10 @@ pub fn block_normalised(img: &SideImage, region: &Region) -> Vec<f64> {
     let n = img.pings();
     let mut out = Vec::new();
     for &(p, lo, hi) in &region.rows {
-        let (a, b) = (p.saturating_sub(BLOCK_PINGS / 2), (p + BLOCK_PINGS / 2 + 1).min(n));
+        let (a, b) = (
+            p.saturating_sub(BLOCK_PINGS / 2),
+            (p + BLOCK_PINGS / 2 + 1).min(n),
+        );
         let mut s0 = lo;
         while s0 + BLOCK_SAMPLES <= hi {
             let mut sum = 0.0;
@@ -161,7 +168,11 @@ pub fn block_normalised(img: &SideImage, region: &Region) -> Vec<f64> {
             }
             let mu = sum / ((b - a) * BLOCK_SAMPLES) as f64;
             if mu > 0.0 {
-                out.extend(img.row(p)[s0..s0 + BLOCK_SAMPLES].iter().map(|v| *v as f64 / mu));
+                out.extend(
+                    img.row(p)[s0..s0 + BLOCK_SAMPLES]
+                        .iter()
+                        .map(|v| *v as f64 / mu),
+                );
             }
             s0 += BLOCK_SAMPLES;
         }
@@ -171,7 +182,11 @@ pub fn block_normalised(img: &SideImage, region: &Region) -> Vec<f64> {
 
 /// Range and track correlation over a region; `same_run(p)` says whether pings p and p + 1
 /// are consecutive pings of one pass.
-pub fn correlation(img: &SideImage, region: &Region, same_run: impl Fn(usize) -> bool) -> Correlation {
+pub fn correlation(
+    img: &SideImage,
+    region: &Region,
+    same_run: impl Fn(usize) -> bool,
+) -> Correlation {
     let centred = |p: usize, lo: usize, hi: usize| {
         let row: Vec<f64> = img.row(p)[lo..hi].iter().map(|v| *v as f64).collect();
         let m = mean(&row);

@@ -34,7 +34,9 @@ pub struct RopeContrast {
 pub fn rope_contrast(img: &SideImage, rope: &[Option<u32>]) -> (RopeContrast, Vec<f64>) {
     let (mut peak, mut sam, mut widths) = (Vec::new(), Vec::new(), Vec::new());
     for (p, s) in rope.iter().enumerate() {
-        let Some(s) = s.map(|s| s as usize) else { continue };
+        let Some(s) = s.map(|s| s as usize) else {
+            continue;
+        };
         let row = img.row(p);
         let w = row.len();
         if s + ROPE_FAR + 2 > w || s < 2 {
@@ -70,7 +72,8 @@ pub fn rope_contrast(img: &SideImage, rope: &[Option<u32>]) -> (RopeContrast, Ve
         }
         widths.push((hi - lo + 1) as f64);
     }
-    let share = sam.iter().filter(|v| **v >= SAM_ROPE_RATIO).count() as f64 / sam.len().max(1) as f64;
+    let share =
+        sam.iter().filter(|v| **v >= SAM_ROPE_RATIO).count() as f64 / sam.len().max(1) as f64;
     (
         RopeContrast {
             pings: peak.len(),
@@ -119,7 +122,10 @@ pub fn buoy_figures(img: &SideImage, smooth: &[f64], buoys: &[(usize, usize)]) -
             let bg = median(&mut around);
             let peak = smooth[p * w + s];
             let half = bg + (peak - bg) / 2.0;
-            let (mut rows, mut cols) = (vec![false; 2 * BUOY_EXTENT + 1], vec![false; 2 * BUOY_EXTENT + 1]);
+            let (mut rows, mut cols) = (
+                vec![false; 2 * BUOY_EXTENT + 1],
+                vec![false; 2 * BUOY_EXTENT + 1],
+            );
             for q in p.saturating_sub(BUOY_EXTENT)..(p + BUOY_EXTENT + 1).min(n) {
                 for i in s.saturating_sub(BUOY_EXTENT)..(s + BUOY_EXTENT + 1).min(w) {
                     if smooth[q * w + i] >= half {
@@ -155,8 +161,17 @@ pub fn buoy_smooth(img: &SideImage) -> Vec<f64> {
 
 /// The brightest point of the 5 x 5 box mean within 20 pings and 25 samples of (ping, sample):
 /// where `buoys-checked.csv` puts a buoy, found the same way on simulated pings.
-pub fn brightest_near(smooth: &[f64], pings: usize, samples: usize, ping: usize, sample: usize) -> (usize, usize) {
-    let mut best = (ping.min(pings.saturating_sub(1)), sample.min(samples.saturating_sub(1)));
+pub fn brightest_near(
+    smooth: &[f64],
+    pings: usize,
+    samples: usize,
+    ping: usize,
+    sample: usize,
+) -> (usize, usize) {
+    let mut best = (
+        ping.min(pings.saturating_sub(1)),
+        sample.min(samples.saturating_sub(1)),
+    );
     let mut top = f64::NEG_INFINITY;
     for q in ping.saturating_sub(20)..(ping + 21).min(pings) {
         for i in sample.saturating_sub(25)..(sample + 26).min(samples) {
@@ -215,7 +230,11 @@ pub fn rope_range(pos: &[f64]) -> RopeRange {
     let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
     let sxy: f64 = xs.iter().zip(pos).map(|(x, y)| (x - mx) * (y - my)).sum();
     let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
-    let about: Vec<f64> = xs.iter().zip(pos).map(|(x, y)| y - (my + slope * (x - mx))).collect();
+    let about: Vec<f64> = xs
+        .iter()
+        .zip(pos)
+        .map(|(x, y)| y - (my + slope * (x - mx)))
+        .collect();
     RopeRange {
         pings: n,
         min_max: [

@@ -68,7 +68,10 @@ const RING_DOWN_RATIO: [(f64, f64); 33] = [
     (200.0, 1.0),
 ];
 
-/// Constants of the calibrated model, each with the figure of the recording it reproduces.
+/// Constants of the calibrated model, each with the figure of the recording it reproduces. Levels,
+/// ratios and profiles are read off the figures; spreads and correlations that several figures
+/// depend on together (texture, brightness, sway, rise) were fitted by hand until every check of
+/// `sim::calibration` passes on seeds 1-3 (`vehicle-agent sim calibration` prints them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibratedParams {
     /// Grey level of the water column beyond the ring-down (far samples 600-999 of the recording
@@ -291,6 +294,9 @@ pub struct CalibratedModel {
     water: Vec<f32>,
     /// The seabed's fade with slant range per sample.
     fade: Vec<f32>,
+    /// The edge's and the plateau's decay d samples past the first return.
+    edge_decay: Vec<f32>,
+    plateau_decay: Vec<f32>,
     slow_gain: Ar1,
     sway: Ar1,
     heave: Ar1,
@@ -310,6 +316,11 @@ fn side_index(side: Side) -> usize {
     }
 }
 
+/// A grey level as the sonar stores it: 8 bits, returned as 0-1.
+fn quantize(grey: f32) -> f32 {
+    ((grey.clamp(0.0, SAMPLE_LEVELS) + 0.5) as u8) as f32 * (1.0 / SAMPLE_LEVELS)
+}
+
 /// Linear interpolation in a table of (x, y) with ascending x; the ends extend flat.
 fn interpolate(table: &[(f64, f64)], x: f64) -> f64 {
     match table.iter().position(|(tx, _)| *tx >= x) {
@@ -327,7 +338,8 @@ impl CalibratedModel {
     pub fn new(params: CalibratedParams, samples: usize, resolution_m: f64, seed: u64) -> Self {
         let mut table_rng = ChaCha8Rng::seed_from_u64(0xCA_11_B8);
         let shape = params.speckle_draw_shape.max(0.1);
-        let gamma = Gamma::new(shape, 1.0).unwrap_or_else(|_| Gamma::new(1.0, 1.0).expect("shape 1"));
+        let gamma =
+            Gamma::new(shape, 1.0).unwrap_or_else(|_| Gamma::new(1.0, 1.0).expect("shape 1"));
         let noise_table = (0..NOISE_TABLE_SIZE)
             .map(|_| ((table_rng.sample(gamma) - shape) / shape.sqrt()) as f32)
             .collect();
@@ -343,9 +355,20 @@ impl CalibratedModel {
         let fade = (0..samples)
             .map(|i| {
                 let r = (i as f64 + 0.5) * resolution_m;
-                (1.0 / (1.0 + ((r - params.seabed_fade_range_m) / params.seabed_fade_width_m.max(1e-6)).exp())) as f32
+                (1.0 / (1.0
+                    + ((r - params.seabed_fade_range_m) / params.seabed_fade_width_m.max(1e-6))
+                        .exp())) as f32
             })
             .collect();
+        let decay = |length_m: f64| -> Vec<f32> {
+            (0..samples)
+                .map(|d| (-(d as f64) * resolution_m / length_m.max(1e-6)).exp() as f32)
+                .collect()
+        };
+        let (edge_decay, plateau_decay) = (
+            decay(params.seabed_edge_decay_m),
+            decay(params.seabed_plateau_decay_m),
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0xCA_11);
         let slow_rho = (-1.0 / params.gain_slow_pings.max(1.0)).exp();
@@ -353,9 +376,21 @@ impl CalibratedModel {
         let sway = Ar1::new(params.sway_m, params.platform_ping_correlation, &mut rng);
         let heave = Ar1::new(params.heave_m, params.platform_ping_correlation, &mut rng);
         let mut side = || SideState {
-            gain: Ar1::new(params.side_gain_spread, params.side_gain_ping_correlation, &mut rng),
-            edge: Ar1::new(params.seabed_edge_wander_m, params.seabed_edge_wander_ping_correlation, &mut rng),
-            brightness: Ar1::new(params.seabed_brightness_spread, params.seabed_brightness_ping_correlation, &mut rng),
+            gain: Ar1::new(
+                params.side_gain_spread,
+                params.side_gain_ping_correlation,
+                &mut rng,
+            ),
+            edge: Ar1::new(
+                params.seabed_edge_wander_m,
+                params.seabed_edge_wander_ping_correlation,
+                &mut rng,
+            ),
+            brightness: Ar1::new(
+                params.seabed_brightness_spread,
+                params.seabed_brightness_ping_correlation,
+                &mut rng,
+            ),
             texture: vec![0.0; samples],
             last_noise: vec![0.0; samples],
             clutter: Vec::new(),
@@ -370,6 +405,8 @@ impl CalibratedModel {
             normal_table,
             water,
             fade,
+            edge_decay,
+            plateau_decay,
             slow_gain,
             sway,
             heave,
@@ -419,7 +456,10 @@ impl CalibratedModel {
             }
         };
         self.pair_gain = (slow + jitter).exp() * run_factor;
-        (self.sway.step(&mut self.rng), self.heave.step(&mut self.rng))
+        (
+            self.sway.step(&mut self.rng),
+            self.heave.step(&mut self.rng),
+        )
     }
 
     /// New texture for the next ping: correlated along range, keeping `rho` of the last ping's
@@ -468,7 +508,8 @@ impl CalibratedModel {
         };
         let wander_m = self.sides[k].edge.step(&mut self.rng);
         let rise_draw: f64 = self.rng.sample(StandardNormal);
-        let rise_samples = ((p.seabed_rise_m * (p.seabed_rise_spread * rise_draw).exp()) / res).max(0.5) as f32;
+        let rise_samples =
+            ((p.seabed_rise_m * (p.seabed_rise_spread * rise_draw).exp()) / res).max(0.5) as f32;
         self.refresh_texture(k, p.seabed_texture_ping_correlation);
 
         // Targets (excess in water-level units) and shadows into the per-sample buffers.
@@ -476,7 +517,12 @@ impl CalibratedModel {
         self.shade[..n].iter_mut().for_each(|v| *v = 1.0);
         for echo in echoes {
             match *echo {
-                Echo::Rope { range_m, sin_depression, ref curtain, .. } => {
+                Echo::Rope {
+                    range_m,
+                    sin_depression,
+                    ref curtain,
+                    ..
+                } => {
                     let fluct = (p.rope_spread * self.rng.sample::<f64, _>(StandardNormal)).exp();
                     let level = p.rope_excess * beam.gain(sin_depression) * fluct;
                     self.add_point(range_m, level, p.rope_sigma_m.max(0.5 * res));
@@ -488,11 +534,26 @@ impl CalibratedModel {
                         }
                     }
                 }
-                Echo::Buoy { from_m, to_m, sin_depression, .. } => {
+                Echo::Buoy {
+                    from_m,
+                    to_m,
+                    sin_depression,
+                    ..
+                } => {
                     self.add_span(from_m, to_m, p.buoy_excess * beam.gain(sin_depression));
                 }
-                Echo::Anchor { range_m, half_m, sin_depression, shadow_to_m, .. } => {
-                    self.add_span(range_m - half_m, range_m + half_m, p.anchor_excess * beam.gain(sin_depression));
+                Echo::Anchor {
+                    range_m,
+                    half_m,
+                    sin_depression,
+                    shadow_to_m,
+                    ..
+                } => {
+                    self.add_span(
+                        range_m - half_m,
+                        range_m + half_m,
+                        p.anchor_excess * beam.gain(sin_depression),
+                    );
                     self.multiply_shade(range_m + half_m, shadow_to_m, 0.1);
                 }
             }
@@ -506,16 +567,15 @@ impl CalibratedModel {
             out[..n].iter_mut().for_each(|v| *v = 0.0);
             return;
         }
-        // One pass: water and ring-down, seabed, targets, speckle, quantization.
+        // Two passes: the speckle (serial: random draws, the 4-sample box, the ping-to-ping
+        // memory), then the levels and quantization (no draws, plain slices).
         let first = (first_return_m + wander_m) / res - 0.5;
         let start = (first.ceil().max(0.0) as usize).min(n);
-        let (q_edge, q_plateau) = (
-            (-res / p.seabed_edge_decay_m.max(1e-6)).exp() as f32,
-            (-res / p.seabed_plateau_decay_m.max(1e-6)).exp() as f32,
-        );
         let offset = (start as f64 - first).max(0.0) * res;
-        let mut edge = (p.seabed_edge_excess * (-offset / p.seabed_edge_decay_m.max(1e-6)).exp()) as f32;
-        let mut plateau = (p.seabed_plateau_excess * (-offset / p.seabed_plateau_decay_m.max(1e-6)).exp()) as f32;
+        let edge0 =
+            (p.seabed_edge_excess * (-offset / p.seabed_edge_decay_m.max(1e-6)).exp()) as f32;
+        let plateau0 =
+            (p.seabed_plateau_excess * (-offset / p.seabed_plateau_decay_m.max(1e-6)).exp()) as f32;
         let texture_spread = p.seabed_texture_spread as f32;
         let (std0, std_slope) = (
             (p.speckle_std_grey - p.speckle_std_per_grey * p.water_level_grey) as f32,
@@ -523,43 +583,68 @@ impl CalibratedModel {
         );
         let rho_water = p.speckle_ping_correlation.clamp(0.0, 0.9999) as f32;
         let rho_bed = p.seabed_speckle_ping_correlation.clamp(0.0, 0.9999) as f32;
-        let (fresh_water, fresh_bed) = ((1.0 - rho_water * rho_water).sqrt(), (1.0 - rho_bed * rho_bed).sqrt());
+        let (fresh_water, fresh_bed) = (
+            (1.0 - rho_water * rho_water).sqrt(),
+            (1.0 - rho_bed * rho_bed).sqrt(),
+        );
+        let side_state = &mut self.sides[k];
+        {
+            let noise = &mut side_state.last_noise[..n];
+            let mut ring = [0.0f32; SPECKLE_BOX];
+            let mut box_sum = 0.0f32;
+            let mut bits = 0u64;
+            let draws_per_u64 = (64 / NOISE_BITS) as usize;
+            for i in 0..n + SPECKLE_BOX - 1 {
+                if i % draws_per_u64 == 0 {
+                    bits = self.rng.next_u64();
+                }
+                let u = self.noise_table[(bits & NOISE_MASK) as usize];
+                bits >>= NOISE_BITS;
+                let slot = i % SPECKLE_BOX;
+                box_sum += u - ring[slot];
+                ring[slot] = u;
+                if i + 1 < SPECKLE_BOX {
+                    continue;
+                }
+                let s = i + 1 - SPECKLE_BOX;
+                let (rho, fresh) = if s >= start {
+                    (rho_bed, fresh_bed)
+                } else {
+                    (rho_water, fresh_water)
+                };
+                noise[s] = rho * noise[s] + fresh * (box_sum * 0.5);
+            }
+        }
         let level = p.water_level_grey as f32 * gain;
         let bed_level = level * brightness;
-        let first_f = first as f32;
-        let mut ring = [0.0f32; SPECKLE_BOX];
-        let mut box_sum = 0.0f32;
-        let mut bits = 0u64;
-        let draws_per_u64 = (64 / NOISE_BITS) as usize;
-        let side_state = &mut self.sides[k];
-        for i in 0..n + SPECKLE_BOX - 1 {
-            if i % draws_per_u64 == 0 {
-                bits = self.rng.next_u64();
-            }
-            let u = self.noise_table[(bits & NOISE_MASK) as usize];
-            bits >>= NOISE_BITS;
-            let slot = i % SPECKLE_BOX;
-            box_sum += u - ring[slot];
-            ring[slot] = u;
-            if i + 1 < SPECKLE_BOX {
-                continue;
-            }
-            let s = i + 1 - SPECKLE_BOX;
-            let fresh_noise = box_sum * (1.0 / 2.0);
-            let (rho, fresh) = if s >= start { (rho_bed, fresh_bed) } else { (rho_water, fresh_water) };
-            let noise = rho * side_state.last_noise[s] + fresh * fresh_noise;
-            side_state.last_noise[s] = noise;
-            let mut mu = self.water[s] * gain + level * self.extra[s];
-            if s >= start {
-                let d = s - start;
-                let ramp = ((s as f32 - first_f + 0.5) / rise_samples).min(1.0);
-                let texture = (1.0 + texture_spread * side_state.texture[d]).max(0.0);
-                mu += bed_level * (edge + plateau) * self.fade[s] * texture * self.shade[s] * ramp;
-                edge *= q_edge;
-                plateau *= q_plateau;
-            }
-            let x = mu + (std0 + std_slope * mu) * noise;
-            out[s] = ((x.clamp(0.0, SAMPLE_LEVELS) + 0.5) as u8) as f32 * (1.0 / SAMPLE_LEVELS);
+        let noise = &side_state.last_noise[..n];
+        let out = &mut out[..n];
+        // The water column and the ring-down.
+        for s in 0..start {
+            let mu = self.water[s] * gain + level * self.extra[s];
+            out[s] = quantize(mu + (std0 + std_slope * mu) * noise[s]);
+        }
+        // The seabed from its first return.
+        let m = n - start;
+        let (water, extra, fade, shade) = (
+            &self.water[start..n],
+            &self.extra[start..n],
+            &self.fade[start..n],
+            &self.shade[start..n],
+        );
+        let (noise, out) = (&noise[start..n], &mut out[start..n]);
+        let texture = &side_state.texture[..m];
+        let (edge_decay, plateau_decay) = (&self.edge_decay[..m], &self.plateau_decay[..m]);
+        let inv_rise = 1.0 / rise_samples;
+        let ramp0 = start as f32 - first as f32 + 0.5;
+        for d in 0..m {
+            let ramp = ((ramp0 + d as f32) * inv_rise).min(1.0);
+            let tex = (1.0 + texture_spread * texture[d]).max(0.0);
+            let profile = edge0 * edge_decay[d] + plateau0 * plateau_decay[d];
+            let mu = water[d] * gain
+                + level * extra[d]
+                + bed_level * profile * fade[d] * tex * shade[d] * ramp;
+            out[d] = quantize(mu + (std0 + std_slope * mu) * noise[d]);
         }
     }
 
@@ -573,13 +658,21 @@ impl CalibratedModel {
             c.pings_left > 0
         });
         if self.rng.random::<f64>() < p.clutter_rate_per_ping {
-            let (lo, hi) = (p.clutter_range_m.0.min(range_m), p.clutter_range_m.1.min(range_m));
+            let (lo, hi) = (
+                p.clutter_range_m.0.min(range_m),
+                p.clutter_range_m.1.min(range_m),
+            );
             if hi > lo {
                 let c = Clutter {
                     range_m: self.rng.random_range(lo..hi),
                     drift_m: 0.01 * self.rng.sample::<f64, _>(StandardNormal),
-                    excess: self.rng.random_range(p.clutter_excess.0.min(p.clutter_excess.1)..=p.clutter_excess.1.max(p.clutter_excess.0)),
-                    pings_left: self.rng.random_range(p.clutter_pings.0.max(1)..=p.clutter_pings.1.max(p.clutter_pings.0.max(1))),
+                    excess: self.rng.random_range(
+                        p.clutter_excess.0.min(p.clutter_excess.1)
+                            ..=p.clutter_excess.1.max(p.clutter_excess.0),
+                    ),
+                    pings_left: self.rng.random_range(
+                        p.clutter_pings.0.max(1)..=p.clutter_pings.1.max(p.clutter_pings.0.max(1)),
+                    ),
                 };
                 list.push(c);
             }

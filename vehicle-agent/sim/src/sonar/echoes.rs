@@ -84,8 +84,12 @@ pub fn collect(
     let reach_m = (farm.buoy_radius_m.max(0.5 * hw.anchor_size_m)
         + range_m * hw.along_track_half_angle_rad.abs())
         + 0.1;
-    let far = (g.north_m + across.0 * range_m, g.east_m + across.1 * range_m);
-    farm.index().near_segment((g.north_m, g.east_m), far, reach_m, keys);
+    let far = (
+        g.north_m + across.0 * range_m,
+        g.east_m + across.1 * range_m,
+    );
+    farm.index()
+        .near_segment((g.north_m, g.east_m), far, reach_m, keys);
     keys.sort_unstable();
     keys.dedup();
     collect_keys(g, along, across, range_m, hw, keys, out);
@@ -111,8 +115,12 @@ fn collect_keys(
     for key in keys {
         match Item::from_key(*key) {
             Item::Segment { rope, segment } => {
-                let Some(rope) = farm.ropes.get(rope) else { continue };
-                let Some(w) = rope.points.get(segment..segment + 2) else { continue };
+                let Some(rope) = farm.ropes.get(rope) else {
+                    continue;
+                };
+                let Some(w) = rope.points.get(segment..segment + 2) else {
+                    continue;
+                };
                 let (a0, y0) = rel(w[0].north_m, w[0].east_m);
                 let (a1, y1) = rel(w[1].north_m, w[1].east_m);
                 if (a0 > 0.0 && a1 > 0.0) || (a0 < 0.0 && a1 < 0.0) || a0 == a1 {
@@ -148,7 +156,9 @@ fn collect_keys(
                 });
             }
             Item::Buoy(i) => {
-                let Some(buoy) = farm.buoys.get(i).filter(|b| b.present) else { continue };
+                let Some(buoy) = farm.buoys.get(i).filter(|b| b.present) else {
+                    continue;
+                };
                 let radius = farm.buoy_radius_m;
                 let (a, y) = rel(buoy.north_m, buoy.east_m);
                 if y <= 0.0 || y > range_m {
@@ -158,7 +168,9 @@ fn collect_keys(
                 if a.abs() >= half_footprint {
                     continue;
                 }
-                let chord = (radius * radius - (a.abs().min(radius)).powi(2)).sqrt().max(0.3 * radius);
+                let chord = (radius * radius - (a.abs().min(radius)).powi(2))
+                    .sqrt()
+                    .max(0.3 * radius);
                 let r = y.hypot(z) - chord;
                 if r <= 0.0 || r >= range_m {
                     continue;
@@ -171,7 +183,9 @@ fn collect_keys(
                 });
             }
             Item::Anchor(i) => {
-                let Some(anchor) = farm.anchors.get(i) else { continue };
+                let Some(anchor) = farm.anchors.get(i) else {
+                    continue;
+                };
                 let (a, y) = rel(anchor.north_m, anchor.east_m);
                 let half = 0.5 * hw.anchor_size_m;
                 if y <= 0.0 || a.abs() > half + y * hw.along_track_half_angle_rad {
@@ -197,7 +211,14 @@ fn collect_keys(
 }
 
 /// The kelp curtain below a rope crossing `y` m out at `depth`, if it has any height.
-fn curtain(g: &PingGeometry<'_>, y: f64, depth: f64, kelp: f64, range_m: f64, hw: &Hardware) -> Option<Curtain> {
+fn curtain(
+    g: &PingGeometry<'_>,
+    y: f64,
+    depth: f64,
+    kelp: f64,
+    range_m: f64,
+    hw: &Hardware,
+) -> Option<Curtain> {
     let z = g.depth_m;
     let top = depth + 0.1;
     let bottom = (depth + g.farm.kelp_length_m).min(g.seabed_depth_m);
@@ -216,12 +237,20 @@ fn curtain(g: &PingGeometry<'_>, y: f64, depth: f64, kelp: f64, range_m: f64, hw
     let mut shadow_m = None;
     if alt > 0.0 && bottom > z {
         // Ground distances whose rays cross the curtain between top and bottom.
-        let y_far = if top > z { y * alt / (top - z) } else { f64::INFINITY };
+        let y_far = if top > z {
+            y * alt / (top - z)
+        } else {
+            f64::INFINITY
+        };
         let y_near = y * alt / (bottom - z).max(1e-6);
         let (from_y, to_y) = (y_near.max(y), y_far);
         if to_y > from_y {
             let from_r = from_y.hypot(alt);
-            let to_r = if to_y.is_finite() { to_y.hypot(alt) } else { range_m };
+            let to_r = if to_y.is_finite() {
+                to_y.hypot(alt)
+            } else {
+                range_m
+            };
             shadow_m = Some((from_r, to_r));
         }
     }
@@ -249,7 +278,13 @@ mod tests {
         let mut keys = Vec::new();
         for (r, rope) in farm.ropes.iter().enumerate() {
             for s in 0..rope.points.len().saturating_sub(1) {
-                keys.push(Item::Segment { rope: r, segment: s }.key());
+                keys.push(
+                    Item::Segment {
+                        rope: r,
+                        segment: s,
+                    }
+                    .key(),
+                );
             }
         }
         keys.extend((0..farm.buoys.len()).map(|i| Item::Buoy(i).key()));

@@ -275,7 +275,15 @@ impl Sidescan {
             },
         };
         let k = side_index(side);
-        echoes::collect(g, along, across, self.range_m, &hw, &mut self.keys, &mut self.echoes[k]);
+        echoes::collect(
+            g,
+            along,
+            across,
+            self.range_m,
+            &hw,
+            &mut self.keys,
+            &mut self.echoes[k],
+        );
         let altitude = (g.seabed_depth_m - g.depth_m).max(0.01);
         let slope = g.seabed_gradient.0 * across.0 + g.seabed_gradient.1 * across.1;
         let root = (1.0 + slope * slope).sqrt();
