@@ -79,4 +79,3 @@ mod tests {
         assert_eq!(e, 0.0);
     }
 }
-

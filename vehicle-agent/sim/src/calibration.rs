@@ -39,6 +39,9 @@ const ROPE_CLEAR_OF_BUOY: u32 = 30;
 /// Shortest stretch the rope's range figures are measured over, pings.
 const MIN_STRETCH_PINGS: usize = 30;
 
+/// A buoy's id and the side that saw it.
+type BuoySide = (usize, Side);
+
 /// Why the calibration could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum CalibrationError {
@@ -82,7 +85,7 @@ pub fn simulated(
     let mut runs = Vec::new();
     let mut rope: [Vec<Option<u32>>; 2] = [Vec::new(), Vec::new()];
     // Buoy echoes: (buoy id, side) -> (ping, first sample) of every ping that saw it.
-    let mut buoy_pings: Vec<((usize, Side), Vec<(usize, usize)>)> = Vec::new();
+    let mut buoy_pings: Vec<(BuoySide, Vec<(usize, usize)>)> = Vec::new();
     let mut samples = 0;
     let mut resolution_m = 0.0;
     for (k, &(line, offset_m)) in PASSES.iter().enumerate() {

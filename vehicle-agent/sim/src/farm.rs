@@ -436,7 +436,7 @@ impl TrueRope {
         let chunks = self.chunks.len();
         if chunks != (last + 1).div_ceil(OFFSET_CHUNK_SEGMENTS) {
             // Points edited without a refresh: visit everything.
-            return self.offset_over(north_m, east_m, [0..last + 1].into_iter());
+            return self.offset_over(north_m, east_m, std::iter::once(0..last + 1));
         }
         // An upper bound on the nearest squared distance: the best of the nearest chunk's
         // segments and of the end segments.
@@ -658,14 +658,14 @@ mod tests {
                 let e = s.farm.center_e_m + rng.random_range(-160.0..160.0);
                 assert_eq!(
                     rope.offset(n, e),
-                    rope.offset_over(n, e, [all.clone()].into_iter())
+                    rope.offset_over(n, e, std::iter::once(all.clone()))
                 );
             }
             // On the rope's own points, where segments tie.
             for p in rope.points.iter().step_by(7) {
                 assert_eq!(
                     rope.offset(p.north_m, p.east_m),
-                    rope.offset_over(p.north_m, p.east_m, [all.clone()].into_iter())
+                    rope.offset_over(p.north_m, p.east_m, std::iter::once(all.clone()))
                 );
             }
         }

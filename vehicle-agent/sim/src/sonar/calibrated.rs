@@ -208,7 +208,7 @@ impl Default for CalibratedParams {
             gain_slow_spread: 0.03,
             gain_slow_pings: 300.0,
             gain_jitter: 0.006,
-            side_gain_spread: 0.025,
+            side_gain_spread: 0.023,
             side_gain_ping_correlation: 0.97,
             bright_run_rate_per_ping: 0.0007,
             bright_run_pings: (1, 17),
