@@ -19,6 +19,9 @@ pub mod peers;
 pub mod plot;
 pub mod simulated;
 pub mod sss_evaluate;
+pub mod sss_recording;
+pub mod sss_track;
+pub mod sss_waterfall;
 
 /// The local frame of a scenario's farm origin: a built-in name or a scenario TOML file.
 pub fn origin_for_scenario(name_or_path: &str) -> anyhow::Result<protocol::geo::LocalFrame> {

@@ -6,3 +6,4 @@ pub mod sim;
 pub mod simulate;
 pub mod sss;
 pub mod sss_bench;
+pub mod sss_real;

@@ -26,14 +26,46 @@ pub enum SssCommand {
         #[arg(long)]
         input: PathBuf,
     },
-    /// Detect nadir, rope and buoy per ping; print one JSON line per detection.
+    /// Detect seabed, rope and buoys; print one JSON line per detection. A real recording (SAM's
+    /// waterfall PNG or CSV, or an XTF file) goes through the on-board waterfall tracker; a CSV
+    /// of `port|starboard,s0,s1,...` lines through the per-ping change-point detector.
     Detect {
-        /// CSV file: lines `port|starboard,s0,s1,...`.
+        /// A `.png`/`.csv` waterfall (2000 columns, row 0 newest), an `.xtf` file, or a CSV of
+        /// `port|starboard,s0,s1,...` lines.
         #[arg(long)]
         input: PathBuf,
-        /// Slant range the samples cover, m (resolution = range / samples).
+        /// Slant range the samples of `side,...` lines cover, m (resolution = range / samples).
         #[arg(long, default_value_t = 50.0)]
         range_m: f64,
+        /// For a recording: print the sidescan scorer's CSV (ping,side,seabed,rope,buoy_start,
+        /// buoy_end) instead of JSON lines.
+        #[arg(long)]
+        csv: bool,
+    },
+    /// Draw a recording (SAM waterfall PNG/CSV or XTF) one row a ping with the tracker's seabed
+    /// (green), rope (red) and buoys (yellow boxes) over it.
+    Waterfall {
+        #[arg(long)]
+        input: PathBuf,
+        /// PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Score the on-board tracker and the seed's per-ping detector (the Python peer) on the SAM
+    /// waterfall against its hand-marked fixtures; print the table side by side.
+    Compare {
+        /// The SAM development waterfall (the fixtures count its rows).
+        #[arg(
+            long,
+            default_value = "testdata/sidescan/sam-algae-farm/pings-rows3000-7607.png"
+        )]
+        input: PathBuf,
+        /// Python with the peers (default: $KELPIE_PYTHON, then .venv/bin/python3).
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// Print both scorers' JSON instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Time Kelpie against the Python peers (ruptures, scikit-learn) on the same inputs and
     /// print a table of times, ratios and accuracy. Run with --release for real figures.
@@ -88,8 +120,19 @@ impl SssCommand {
                 }
                 Ok(())
             }
-            SssCommand::Detect { input, range_m } => {
+            SssCommand::Detect {
+                input,
+                range_m,
+                csv,
+            } => {
+                let name = input.to_string_lossy().to_ascii_lowercase();
+                if name.ends_with(".png") || name.ends_with(".xtf") {
+                    return super::sss_real::detect(&input, csv);
+                }
                 let text = read(&input)?;
+                if super::sss_real::is_waterfall_csv(&text) {
+                    return super::sss_real::detect(&input, csv);
+                }
                 let mut det = SidescanDetector::default();
                 let stdout = std::io::stdout();
                 let mut out = stdout.lock();
@@ -120,6 +163,18 @@ impl SssCommand {
                     }
                 }
                 Ok(())
+            }
+            SssCommand::Waterfall { input, out } => super::sss_real::waterfall(&input, &out),
+            SssCommand::Compare {
+                input,
+                python,
+                json,
+            } => {
+                let python = match python {
+                    Some(p) => p,
+                    None => crate::peers::python()?,
+                };
+                super::sss_real::compare(&input, &python, json)
             }
             SssCommand::Bench { python, quick } => {
                 let python = match python {
