@@ -9,10 +9,7 @@ use crate::harness::run::{LINE_DEPTH_M, LINE_SPEED_MPS, STANDOFF_M};
 use autonomy::brain::config::InspectionTuning;
 use autonomy::perception::error::PerceptionError;
 use autonomy::perception::farm_map::FarmMapFit;
-use autonomy::perception::pipeline::{
-    farm_lines, LocatedDetection, Perception, PipelineConfig, PlacedPing,
-};
-use std::collections::VecDeque;
+use autonomy::perception::pipeline::{farm_lines, LocatedDetection, Perception, PipelineConfig};
 use autonomy::perception::vbgmm::Mixture;
 use autonomy::perception::DetectionKind;
 use hardware::pose::PoseEstimate;
@@ -211,10 +208,6 @@ impl Sea {
         }
         let heading = de.atan2(dn);
         let steps = (len / step_m).floor() as usize;
-        // The pipeline decides each ping `lag_pings` late: keep each pair's geometry until both
-        // sides of it are decided, and score its detections against the truth at its own place.
-        let mut held: VecDeque<(f64, [f64; 2], f64, f64)> = VecDeque::new();
-        let mut decided: Vec<PlacedPing> = Vec::new();
         let mut placed_all = Vec::new();
         for i in 0..steps {
             let s = i as f64 * step_m;
@@ -244,56 +237,24 @@ impl Sea {
                 altitude_m: Some(seabed - depth_m),
                 ..PoseEstimate::default()
             };
-            held.push_back((self.t_s, [n, e], heading, seabed - depth_m));
+            placed_all.clear();
             for ping in &pings {
-                decided.extend(perception.on_ping(self.t_s, ping, &pose)?);
+                let (_, placed) = perception.on_ping(self.t_s, ping, &pose)?;
+                placed_all.extend(placed);
             }
+            each(
+                &self.farm,
+                &PingPair {
+                    position: [n, e],
+                    heading_rad: heading,
+                    depth_m,
+                    altitude_m: seabed - depth_m,
+                    placed: &placed_all,
+                },
+            );
             self.t_s += 1.0 / self.rate_hz;
-            emit_decided(&self.farm, &mut held, &mut decided, &mut placed_all, depth_m, false, &mut each);
         }
-        decided.extend(perception.flush());
-        emit_decided(&self.farm, &mut held, &mut decided, &mut placed_all, depth_m, true, &mut each);
         Ok(steps)
-    }
-}
-
-/// Hand each held ping pair whose two sides are decided (all of them at the end) to `each`, with
-/// the detections placed from it.
-#[allow(clippy::too_many_arguments)]
-fn emit_decided(
-    farm: &Farm,
-    held: &mut VecDeque<(f64, [f64; 2], f64, f64)>,
-    decided: &mut Vec<PlacedPing>,
-    placed_all: &mut Vec<LocatedDetection>,
-    depth_m: f64,
-    all: bool,
-    each: &mut impl FnMut(&Farm, &PingPair<'_>),
-) {
-    while let Some(&(t_s, position, heading_rad, altitude_m)) = held.front() {
-        let sides = decided.iter().filter(|d| d.t_s == t_s).count();
-        if sides < 2 && !all {
-            break;
-        }
-        held.pop_front();
-        placed_all.clear();
-        decided.retain(|d| {
-            if d.t_s == t_s {
-                placed_all.extend_from_slice(&d.placed);
-                false
-            } else {
-                true
-            }
-        });
-        each(
-            farm,
-            &PingPair {
-                position,
-                heading_rad,
-                depth_m,
-                altitude_m,
-                placed: placed_all,
-            },
-        );
     }
 }
 
@@ -492,7 +453,7 @@ pub fn evaluate(scenario: &Scenario, o: &EvaluateOptions) -> Result<Evaluation, 
     let range_m = scenario.sonar.range_m;
     let resolution_m = range_m / scenario.sonar.samples.max(1) as f64;
     let view_m = (
-        o.pipeline.detector.rope.search_start as f64 * resolution_m,
+        o.pipeline.detector.object_search_start as f64 * resolution_m,
         range_m,
     );
     let mut sea = Sea {

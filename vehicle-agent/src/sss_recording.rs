@@ -195,15 +195,19 @@ fn xtf_pings(bytes: &[u8]) -> Result<Recording, RecordingError> {
     for (i, p) in reader.pings().enumerate() {
         let p = p?;
         let side = |kind, name| {
-            p.channel(kind)
-                .ok_or(RecordingError::XtfChannel { ping: i, side: name })
+            p.channel(kind).ok_or(RecordingError::XtfChannel {
+                ping: i,
+                side: name,
+            })
         };
         let port = side(xtf::ChannelType::PORT, "port")?;
         let stbd = side(xtf::ChannelType::STARBOARD, "starboard")?;
-        let m = port.metres_per_sample().ok_or_else(|| RecordingError::XtfPing {
-            ping: i,
-            why: "no slant range".into(),
-        })?;
+        let m = port
+            .metres_per_sample()
+            .ok_or_else(|| RecordingError::XtfPing {
+                ping: i,
+                why: "no slant range".into(),
+            })?;
         let port: Vec<f32> = port.near_to_far().iter().map(|&v| v as f32).collect();
         let range_m = m * port.len() as f64;
         if !(range_m.is_finite() && range_m > 0.0) {
@@ -235,7 +239,9 @@ mod tests {
     fn a_csv_row_is_split_into_sides_with_nadir_first_and_oldest_ping_first() {
         let mut rows = String::new();
         for r in 0..2u8 {
-            let line: Vec<String> = (0..2000).map(|c| ((c % 250) as u8 + r).to_string()).collect();
+            let line: Vec<String> = (0..2000)
+                .map(|c| ((c % 250) as u8 + r).to_string())
+                .collect();
             rows.push_str(&line.join(","));
             rows.push('\n');
         }
@@ -252,7 +258,11 @@ mod tests {
     fn bad_input_is_named() {
         assert!(matches!(
             parse(RecordingKind::SamCsv, b"1,2,x\n"),
-            Err(RecordingError::Csv { line: 1, field: 3, .. })
+            Err(RecordingError::Csv {
+                line: 1,
+                field: 3,
+                ..
+            })
         ));
         assert!(matches!(
             parse(RecordingKind::SamCsv, b"1,2,3\n"),

@@ -30,7 +30,10 @@ pub struct PingFound {
 
 /// Run the tracker over every ping of `rec`, oldest first; one entry per ping, in the
 /// recording's order. A malformed ping is an error naming its row.
-pub fn track(rec: &Recording, cfg: TrackerConfig) -> Result<Vec<PingFound>, (usize, PerceptionError)> {
+pub fn track(
+    rec: &Recording,
+    cfg: TrackerConfig,
+) -> Result<Vec<PingFound>, (usize, PerceptionError)> {
     let mut tracker = SidescanTracker::try_new(cfg).map_err(|e| (0, e))?;
     let mut out: Vec<PingFound> = rec
         .pings

@@ -32,7 +32,12 @@ pub fn render(rec: &Recording, found: &[PingFound]) -> Result<Vec<u8>, Waterfall
         });
     }
     let np = rec.pings.iter().map(|p| p.port.len()).max().unwrap_or(0);
-    let ns = rec.pings.iter().map(|p| p.starboard.len()).max().unwrap_or(0);
+    let ns = rec
+        .pings
+        .iter()
+        .map(|p| p.starboard.len())
+        .max()
+        .unwrap_or(0);
     let (w, h) = (np + ns, rec.rows.max(1));
     let scale = grey_scale(rec);
     let mut rgb = vec![0u8; w * h * 3];
@@ -53,7 +58,13 @@ pub fn render(rec: &Recording, found: &[PingFound]) -> Result<Vec<u8>, Waterfall
         }
     }
     // Column of sample k on each side.
-    let col = |port: bool, k: usize| if port { np.checked_sub(k + 1) } else { Some(np + k) };
+    let col = |port: bool, k: usize| {
+        if port {
+            np.checked_sub(k + 1)
+        } else {
+            Some(np + k)
+        }
+    };
     for f in found {
         for (port, s) in [(true, &f.port), (false, &f.starboard)] {
             draw_side(&mut rgb, w, h, f.row, port, s, &col, rec);

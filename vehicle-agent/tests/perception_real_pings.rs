@@ -33,7 +33,10 @@ fn sam_development_pings_meet_the_targets() {
     std::fs::remove_dir_all(&dir).ok();
     for side in ["port", "stbd"] {
         let found = num(&s, &["seabed", side, "found_pct"]);
-        assert!(found >= 95.0, "seabed {side}: {found} % of clear pings\n{s:#}");
+        assert!(
+            found >= 95.0,
+            "seabed {side}: {found} % of clear pings\n{s:#}"
+        );
     }
     let recall = num(&s, &["rope", "both", "recall_pct"]);
     let false_ropes = num(&s, &["rope", "both", "false_rope_pct"]);

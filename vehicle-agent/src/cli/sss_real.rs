@@ -31,8 +31,7 @@ pub fn is_waterfall_csv(text: &str) -> bool {
 
 /// Run the tracker over a loaded recording.
 pub fn run_tracker(rec: &Recording) -> anyhow::Result<Vec<PingFound>> {
-    track(rec, TrackerConfig::default())
-        .map_err(|(row, e)| anyhow::anyhow!("ping {row}: {e}"))
+    track(rec, TrackerConfig::default()).map_err(|(row, e)| anyhow::anyhow!("ping {row}: {e}"))
 }
 
 /// `sss detect` on a recording: one JSON line per detection, or the scorer's CSV.
@@ -48,10 +47,18 @@ pub fn detect(path: &Path, csv: bool) -> anyhow::Result<()> {
     for f in &found {
         for (side, s) in [("port", &f.port), ("starboard", &f.starboard)] {
             if let Some(k) = s.seabed {
-                writeln!(out, r#"{{"ping":{},"side":"{side}","kind":"nadir","index":{k}}}"#, f.row)?;
+                writeln!(
+                    out,
+                    r#"{{"ping":{},"side":"{side}","kind":"nadir","index":{k}}}"#,
+                    f.row
+                )?;
             }
             if let Some(k) = s.rope {
-                writeln!(out, r#"{{"ping":{},"side":"{side}","kind":"rope","index":{k}}}"#, f.row)?;
+                writeln!(
+                    out,
+                    r#"{{"ping":{},"side":"{side}","kind":"rope","index":{k}}}"#,
+                    f.row
+                )?;
             }
             if let Some(b) = s.buoy {
                 let v = serde_json::json!({
@@ -106,7 +113,11 @@ pub fn score(python: &Path, detections: &Path) -> anyhow::Result<Value> {
     let script = peers_dir().join("score_sidescan_detections.py");
     let out = python_out(
         python,
-        &[&script.to_string_lossy(), &detections.to_string_lossy(), "--json"],
+        &[
+            &script.to_string_lossy(),
+            &detections.to_string_lossy(),
+            "--json",
+        ],
     )?;
     serde_json::from_slice(&out).context("the scorer printed unexpected output")
 }
@@ -129,7 +140,11 @@ pub fn compare(input: &Path, python: &Path, json: bool) -> anyhow::Result<()> {
     let script = peers_dir().join("seed_sidescan_detector.py");
     let out = python_out(
         python,
-        &[&script.to_string_lossy(), "--input", &input.to_string_lossy()],
+        &[
+            &script.to_string_lossy(),
+            "--input",
+            &input.to_string_lossy(),
+        ],
     )?;
     std::fs::write(&seed_csv, out)?;
     let seed = score(python, &seed_csv)?;
@@ -158,7 +173,8 @@ fn fig(v: &Value, path: &[&str]) -> String {
 
 /// The side-by-side table (Markdown).
 pub fn table(kelpie: &Value, seed: &Value) -> String {
-    let mut s = String::from("| figure | Kelpie tracker | seed per-ping detector |\n|---|---|---|\n");
+    let mut s =
+        String::from("| figure | Kelpie tracker | seed per-ping detector |\n|---|---|---|\n");
     let mut row = |name: String, path: &[&str], unit: &str| {
         let _ = writeln!(
             s,
@@ -201,8 +217,14 @@ pub fn table(kelpie: &Value, seed: &Value) -> String {
             " %",
         );
     }
-    for (name, key) in [("author's labels", "buoys_author"), ("checked positions", "buoys_checked")] {
-        for (how, k) in [("by start", "found_by_start"), ("by region", "found_by_region")] {
+    for (name, key) in [
+        ("author's labels", "buoys_author"),
+        ("checked positions", "buoys_checked"),
+    ] {
+        for (how, k) in [
+            ("by start", "found_by_start"),
+            ("by region", "found_by_region"),
+        ] {
             let _ = writeln!(
                 s,
                 "| buoys matched, {name}, {how} (15 pings, 10 samples) | {} / {} | {} / {} |",

@@ -65,7 +65,7 @@ impl Default for BuoyBlobConfig {
             min_flank: 10,
             profile_rate: 0.02,
             profile_clip: 1.2,
-            min_contrast: 1.8,
+            min_contrast: 1.6,
             min_z: 4.0,
             window_pings: 30,
             exclude_pings: 12,
@@ -149,7 +149,12 @@ impl BuoyBlobDetector {
 
     /// Add one ping (its prefix sums and 3-sample mean, `bins` samples) with its seabed where the
     /// tracker believes it now; get the buoy decided `window_pings` pings ago, if any.
-    pub fn push(&mut self, prefix: &[f64], mean3: &[f64], seabed: Option<usize>) -> Option<BuoyBlob> {
+    pub fn push(
+        &mut self,
+        prefix: &[f64],
+        mean3: &[f64],
+        seabed: Option<usize>,
+    ) -> Option<BuoyBlob> {
         let n = self.bins.min(mean3.len());
         let c = self.cfg;
         sliding_min(mean3, c.erosion_width, &mut self.eroded, &mut self.window);
@@ -163,7 +168,10 @@ impl BuoyBlobDetector {
             let er = self.eroded[j];
             let mut value = 0.0;
             if j >= c.search_start && j < end {
-                let left = (j.saturating_sub(c.flank_outer), (j + 1).saturating_sub(c.flank_inner));
+                let left = (
+                    j.saturating_sub(c.flank_outer),
+                    (j + 1).saturating_sub(c.flank_inner),
+                );
                 let right = ((j + c.flank_inner).min(n), (j + c.flank_outer + 1).min(n));
                 let l_ok = left.1 > left.0 && left.1 - left.0 >= c.min_flank;
                 let r_ok = right.1 > right.0;
@@ -289,7 +297,14 @@ impl BuoyBlobDetector {
 
     /// The connected samples (4-neighbours) at or above `level` around the peak, within the
     /// window: (near, far, first ping, last ping).
-    fn extent(&mut self, ping: u64, j: usize, level: f64, lo: u64, hi: u64) -> (usize, usize, u64, u64) {
+    fn extent(
+        &mut self,
+        ping: u64,
+        j: usize,
+        level: f64,
+        lo: u64,
+        hi: u64,
+    ) -> (usize, usize, u64, u64) {
         let c = self.cfg;
         let (k0, k1) = (
             j.saturating_sub(c.extent_half_width),
@@ -309,7 +324,7 @@ impl BuoyBlobDetector {
             far = far.max(col + 1);
             first = first.min(p);
             last = last.max(p);
-            let mut visit = |r2: usize, k2: usize, this: &mut Self| {
+            let visit = |r2: usize, k2: usize, this: &mut Self| {
                 let idx = r2 * cols + k2;
                 if !this.fill[idx] && this.at(lo + r2 as u64, k0 + k2) >= level {
                     this.fill[idx] = true;
@@ -384,7 +399,10 @@ mod tests {
             let found = run(&waterfall(seed, 140));
             assert_eq!(found.len(), 1, "seed {seed}: {found:?}");
             let b = found[0];
-            assert!((53..67).contains(&b.ping) && (64..76).contains(&b.index), "{b:?}");
+            assert!(
+                (53..67).contains(&b.ping) && (64..76).contains(&b.index),
+                "{b:?}"
+            );
             assert!(b.near <= 68 && b.far >= 73, "{b:?}");
             assert!(b.first_ping <= 56 && b.last_ping >= 63, "{b:?}");
         }

@@ -181,11 +181,7 @@ impl FixedLagTrack {
             std::mem::swap(&mut self.score, &mut self.next);
         }
         // Keep the scores near zero.
-        let top = self
-            .score
-            .iter()
-            .cloned()
-            .fold(self.absent_score, f64::max);
+        let top = self.score.iter().cloned().fold(self.absent_score, f64::max);
         for s in &mut self.score {
             *s = (*s - top).max(SCORE_FLOOR);
         }

@@ -1,6 +1,6 @@
-//! Sidescan perception: the waterfall tracker (seabed and rope followed as tracks in range across
-//! pings, buoys as blobs), the older per-ping change-point detector, detection to position, buoy
-//! clustering, rope RANSAC, farm map.
+//! Sidescan perception: the per-ping change-point detector the vehicle runs, the waterfall tracker
+//! for real pings (seabed and rope followed as tracks in range across pings, buoys as blobs),
+//! detection to position, buoy clustering, rope RANSAC, farm map.
 //!
 //! Plain synchronous functions of their inputs: no clock, IO or threads. Ground truth never enters
 //! the pipeline; pings come from the [`hardware::Hardware`] stream and poses from the
@@ -27,9 +27,7 @@ pub use changepoint::{window_breakpoints, window_changepoint, ChangepointWorkspa
 pub use detector::{Detection, DetectionKind, PingDetections, SidescanConfig, SidescanDetector};
 pub use error::PerceptionError;
 pub use farm_map::{farm_circuit, FarmLine, FarmMap, FarmMapFit, MapBuoy};
-pub use pipeline::{
-    farm_lines, map_message, LocatedDetection, Perception, PipelineConfig, PlacedPing,
-};
+pub use pipeline::{farm_lines, map_message, LocatedDetection, Perception, PipelineConfig};
 pub use projection::project;
 pub use rope::{offset_path, ransac_line, OffsetPath, RopeLine, RopeTracker, RopeTrackerConfig};
 pub use tracker::{SidescanTracker, TrackedPing, TrackerConfig};

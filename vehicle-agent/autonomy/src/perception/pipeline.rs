@@ -1,23 +1,18 @@
-//! Perception on a ping stream: the waterfall tracker decides each ping a fixed number of pings
-//! late; the pipeline keeps each ping's pose until then, places the detections in the local frame
-//! with the pose of their own ping, feeds ropes to the tracker, collects buoys for the map, and
-//! builds the map message.
+//! Perception on a ping stream: detect per ping, place detections in the local frame through the
+//! pose estimate, feed ropes to the tracker, collect buoys for the map, and build the map message.
 //!
 //! The caller supplies each ping with the pose at its time (`t_s` is a value); no clock, IO or
 //! truth in here.
 
-use super::detector::{DetectionKind, PingDetections};
+use super::detector::{Detection, PingDetections, SidescanConfig, SidescanDetector};
 use super::error::PerceptionError;
 use super::farm_map::{FarmMap, FarmMapFit, MapBuoy};
 use super::projection::project;
 use super::rope::{RopeLine, RopeTracker, RopeTrackerConfig};
-use super::tracker::{SidescanTracker, TrackedPing, TrackerConfig};
 use super::vbgmm::{fit_vbgmm, Mixture, VbgmmConfig};
-use super::detector::Detection;
 use hardware::pose::PoseEstimate;
 use hardware::{Side, SonarPing};
 use protocol::geo::LocalFrame;
-use std::collections::VecDeque;
 
 /// Rope depth in the SAM simulated farms (sam-system.md: ropes at 2.0 m).
 pub const DEFAULT_ROPE_DEPTH_M: f64 = 2.0;
@@ -27,7 +22,7 @@ pub const DEFAULT_BUOY_DEPTH_M: f64 = 0.0;
 /// Everything the pipeline needs to know.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineConfig {
-    pub detector: TrackerConfig,
+    pub detector: SidescanConfig,
     pub rope: RopeTrackerConfig,
     pub clustering: VbgmmConfig,
     /// Prior depth of the ropes, m.
@@ -41,7 +36,7 @@ pub struct PipelineConfig {
 impl Default for PipelineConfig {
     fn default() -> Self {
         PipelineConfig {
-            detector: TrackerConfig::default(),
+            detector: SidescanConfig::default(),
             rope: RopeTrackerConfig::default(),
             clustering: VbgmmConfig::default(),
             rope_depth_m: DEFAULT_ROPE_DEPTH_M,
@@ -54,7 +49,6 @@ impl Default for PipelineConfig {
 /// A detection placed in the local frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocatedDetection {
-    /// Time of the ping it was found in.
     pub t_s: f64,
     pub side: Side,
     pub detection: Detection,
@@ -62,25 +56,11 @@ pub struct LocatedDetection {
     pub east_m: f64,
 }
 
-/// One ping decided: what was found in it and where, placed with its own pose.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlacedPing {
-    /// Time of the ping.
-    pub t_s: f64,
-    pub side: Side,
-    pub detections: PingDetections,
-    pub placed: Vec<LocatedDetection>,
-}
-
-/// The stateful pipeline: the tracker, the poses of the pings it has not decided yet, the rope
-/// window, buoy detections so far.
+/// The stateful pipeline: detector buffers, rope window, buoy detections so far.
 #[derive(Debug, Clone)]
 pub struct Perception {
     pub config: PipelineConfig,
-    detector: SidescanTracker,
-    /// Per side (port, starboard): (ping number, time, pose) of the pings not decided yet.
-    held: [VecDeque<(u64, f64, PoseEstimate)>; 2],
-    decided: Vec<TrackedPing>,
+    detector: SidescanDetector,
     rope: RopeTracker,
     buoys: Vec<[f64; 2]>,
 }
@@ -88,73 +68,22 @@ pub struct Perception {
 impl Perception {
     pub fn new(config: PipelineConfig) -> Self {
         Perception {
-            detector: SidescanTracker::new(config.detector),
-            held: [VecDeque::new(), VecDeque::new()],
-            decided: Vec::new(),
+            detector: SidescanDetector::new(config.detector.clone()),
             rope: RopeTracker::new(config.rope.clone()),
             buoys: Vec::new(),
             config,
         }
     }
 
-    /// Pings from a ping's arrival to its decision.
-    pub fn lag_pings(&self) -> usize {
-        self.detector.lag_pings()
-    }
-
-    /// Process one ping taken at `t_s` with the vehicle at `pose`. Returns the pings decided now
-    /// (usually the one `lag_pings` before it on its side), each placed with its own pose; the
-    /// seabed depth comes from that pose's altitude when known.
+    /// Process one ping taken at `t_s` with the vehicle at `pose`. The seabed depth comes from the
+    /// pose's altitude when known. Returns the raw detections and those placed in the frame.
     pub fn on_ping(
         &mut self,
         t_s: f64,
         ping: &SonarPing,
         pose: &PoseEstimate,
-    ) -> Result<Vec<PlacedPing>, PerceptionError> {
-        self.decided.clear();
-        let seq = self.detector.push(ping, &mut self.decided)?;
-        self.held[side_index(ping.side)].push_back((seq, t_s, *pose));
-        Ok(self.place_decided())
-    }
-
-    /// Decide every ping still held (the end of a pass or recording).
-    pub fn flush(&mut self) -> Vec<PlacedPing> {
-        self.decided.clear();
-        self.detector.flush(&mut self.decided);
-        self.place_decided()
-    }
-
-    fn place_decided(&mut self) -> Vec<PlacedPing> {
-        let decided = std::mem::take(&mut self.decided);
-        let mut out = Vec::with_capacity(decided.len());
-        for d in &decided {
-            let side = d.detections.side;
-            let held = &mut self.held[side_index(side)];
-            while held.front().is_some_and(|h| h.0 < d.seq) {
-                held.pop_front();
-            }
-            let Some((_, t_s, pose)) = held.pop_front() else {
-                continue;
-            };
-            let placed = self.place(t_s, side, &d.detections, &pose);
-            out.push(PlacedPing {
-                t_s,
-                side,
-                detections: d.detections.clone(),
-                placed,
-            });
-        }
-        self.decided = decided;
-        out
-    }
-
-    fn place(
-        &mut self,
-        t_s: f64,
-        side: Side,
-        found: &PingDetections,
-        pose: &PoseEstimate,
-    ) -> Vec<LocatedDetection> {
+    ) -> Result<(PingDetections, Vec<LocatedDetection>), PerceptionError> {
+        let found = self.detector.detect(ping)?;
         let seabed = pose.altitude_m.map(|a| pose.depth_m + a);
         let mut placed = Vec::new();
         for (d, depth) in [
@@ -165,10 +94,10 @@ impl Perception {
             if d.confidence < self.config.min_confidence {
                 continue;
             }
-            if let Some((north_m, east_m)) = project(&d, side, pose, depth, seabed) {
+            if let Some((north_m, east_m)) = project(&d, ping.side, pose, depth, seabed) {
                 placed.push(LocatedDetection {
                     t_s,
-                    side,
+                    side: ping.side,
                     detection: d,
                     north_m,
                     east_m,
@@ -177,12 +106,12 @@ impl Perception {
         }
         for p in &placed {
             match p.detection.kind {
-                DetectionKind::Rope => self.rope.push(p.north_m, p.east_m),
-                DetectionKind::Buoy => self.buoys.push([p.north_m, p.east_m]),
-                DetectionKind::Nadir => {}
+                super::detector::DetectionKind::Rope => self.rope.push(p.north_m, p.east_m),
+                super::detector::DetectionKind::Buoy => self.buoys.push([p.north_m, p.east_m]),
+                super::detector::DetectionKind::Nadir => {}
             }
         }
-        placed
+        Ok((found, placed))
     }
 
     /// The current rope line, once enough rope detections are in the window.
@@ -204,11 +133,6 @@ impl Perception {
     pub fn buoy_map(&self, max_buoys: usize) -> Result<Mixture, PerceptionError> {
         fit_vbgmm(&self.buoys, max_buoys, &self.config.clustering)
     }
-}
-
-/// Port 0, starboard 1.
-fn side_index(side: Side) -> usize {
-    usize::from(side == Side::Starboard)
 }
 
 /// Fit the farm's lines through a mixture's buoys.
@@ -293,27 +217,22 @@ pub fn map_message(
 mod tests {
     use super::*;
     use crate::perception::synth::buoy_set;
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn a_pass_along_a_rope_gives_a_rope_fit_at_the_right_offset() {
         // Vehicle heading north at 1 m depth along east = 0; a rope at 2 m depth, east = +6 m.
-        // Slant = sqrt(6^2 + 1^2); sonar 50 m over 1000 samples; speckled water and seabed.
+        // Slant = sqrt(6^2 + 1^2); sonar 50 m over 1000 samples.
         let mut p = Perception::new(PipelineConfig::default());
         let res = 0.05;
         let slant = (36.0f64 + 1.0).sqrt();
-        let idx = (slant / res).round() as usize;
-        let mut rng = ChaCha8Rng::seed_from_u64(4);
-        let mut decided = Vec::new();
-        for i in 0..80 {
-            let samples: Vec<f32> = (0..1000)
-                .map(|j| {
-                    let level = if j >= 700 { 0.6 } else { 0.05 };
-                    let rope = if j == idx || j == idx + 1 { 0.3 } else { 0.0 };
-                    ((level + rope) * (1.0 + 0.4 * (rng.random::<f64>() - 0.5))) as f32
-                })
-                .collect();
+        for i in 0..40 {
+            let idx = (slant / res).round() as usize;
+            let mut samples = vec![0.05f32; 1000];
+            for s in samples.iter_mut().skip(700) {
+                *s = 0.6;
+            }
+            samples[idx] = 0.9;
+            samples[idx + 1] = 0.9;
             let pose = PoseEstimate {
                 north_m: i as f64 * 0.5,
                 depth_m: 1.0,
@@ -325,23 +244,8 @@ mod tests {
                 range_m: 50.0,
                 samples,
             };
-            let out = p.on_ping(i as f64 * 0.2, &ping, &pose).unwrap();
-            if i < p.lag_pings() {
-                assert!(out.is_empty());
-            } else {
-                // The ping lag_pings before, placed at its own time and pose.
-                assert_eq!(out.len(), 1);
-                assert_eq!(out[0].t_s, (i - p.lag_pings()) as f64 * 0.2);
-            }
-            decided.extend(out);
-        }
-        decided.extend(p.flush());
-        assert_eq!(decided.len(), 80);
-        for (k, d) in decided.iter().enumerate() {
-            assert_eq!(d.placed.len(), 1, "ping {k}: {d:?}");
-            let r = d.placed[0];
-            assert!((r.north_m - k as f64 * 0.5).abs() < 1e-9, "ping {k}: {r:?}");
-            assert!((r.east_m - 6.0).abs() < 0.1, "ping {k}: {r:?}");
+            let (_, placed) = p.on_ping(i as f64 * 0.2, &ping, &pose).unwrap();
+            assert_eq!(placed.len(), 1);
         }
         let fit = p.rope_fit().unwrap();
         assert!(

@@ -91,7 +91,11 @@ impl TrackerConfig {
             }
         }
         if !(self.buoy.profile_rate > 0.0 && self.buoy.profile_rate <= 1.0) {
-            return bad("buoy.profile_rate", self.buoy.profile_rate, "must be in (0, 1]");
+            return bad(
+                "buoy.profile_rate",
+                self.buoy.profile_rate,
+                "must be in (0, 1]",
+            );
         }
         if self.seabed.after_block_len == 0 || self.seabed.before_block_len == 0 {
             return bad("seabed block length", 0.0, "must be at least 1 sample");
@@ -256,7 +260,11 @@ impl SideTracker {
             let n = h.samples.len();
             let (a, b) = (j.saturating_sub(1), (j + 2).min(n));
             let peak = h.samples[a..b].iter().sum::<f64>() / (b - a) as f64;
-            make(DetectionKind::Rope, j, peak_ratio(&self.prefix, peak, j, &self.cfg.rope))
+            make(
+                DetectionKind::Rope,
+                j,
+                peak_ratio(&self.prefix, peak, j, &self.cfg.rope),
+            )
         });
         let buoy_detection = buoy.map(|b| make(DetectionKind::Buoy, b.index, b.contrast));
         out.push(TrackedPing {
@@ -335,7 +343,11 @@ impl SidescanTracker {
     /// Add one ping; decisions that became due (usually the ping `lag_pings` before it on the
     /// same side; all held pings of a side whose ping length changed) are appended to `out`.
     /// Returns the ping's number on its side. A malformed ping is refused and changes nothing.
-    pub fn push(&mut self, ping: &SonarPing, out: &mut Vec<TrackedPing>) -> Result<u64, PerceptionError> {
+    pub fn push(
+        &mut self,
+        ping: &SonarPing,
+        out: &mut Vec<TrackedPing>,
+    ) -> Result<u64, PerceptionError> {
         if !(ping.range_m.is_finite() && ping.range_m > 0.0) {
             return Err(PerceptionError::BadRange {
                 range_m: ping.range_m,
@@ -351,7 +363,8 @@ impl SidescanTracker {
             });
         }
         self.samples.clear();
-        self.samples.extend(ping.samples.iter().map(|&v| f64::from(v)));
+        self.samples
+            .extend(ping.samples.iter().map(|&v| f64::from(v)));
         let k = usize::from(ping.side == Side::Starboard);
         let seq = self.next_seq[k];
         self.next_seq[k] += 1;
@@ -413,16 +426,25 @@ mod tests {
                 };
                 assert_eq!(tr.push(&p, &mut out).unwrap(), t as u64);
                 if t >= DEFAULT_LAG_PINGS {
-                    assert_eq!(out.last().map(|d| d.seq), Some((t - DEFAULT_LAG_PINGS) as u64));
+                    assert_eq!(
+                        out.last().map(|d| d.seq),
+                        Some((t - DEFAULT_LAG_PINGS) as u64)
+                    );
                 }
             }
             tr.flush(&mut out);
-            assert_eq!(out.iter().map(|d| d.seq).collect::<Vec<_>>(), (0..200).collect::<Vec<_>>());
+            assert_eq!(
+                out.iter().map(|d| d.seq).collect::<Vec<_>>(),
+                (0..200).collect::<Vec<_>>()
+            );
             let mut ropes = 0;
             for d in &out {
                 let t = d.seq as usize;
                 let n = d.detections.nadir.expect("seabed");
-                assert!(n.index.abs_diff(250 + t / 20) <= 3, "seed {seed} ping {t}: {n:?}");
+                assert!(
+                    n.index.abs_diff(250 + t / 20) <= 3,
+                    "seed {seed} ping {t}: {n:?}"
+                );
                 if let Some(r) = d.detections.rope {
                     assert!(r.index.abs_diff(60 + (t / 40) % 3) <= 2, "ping {t}: {r:?}");
                     ropes += 1;
@@ -440,17 +462,39 @@ mod tests {
         let mut tr = SidescanTracker::default();
         let mut out = Vec::new();
         let bad = [
-            SonarPing { side: Side::Port, range_m: 50.0, samples: vec![] },
-            SonarPing { side: Side::Port, range_m: 0.0, samples: vec![1.0; 10] },
-            SonarPing { side: Side::Port, range_m: 50.0, samples: vec![1.0, f32::NAN] },
+            SonarPing {
+                side: Side::Port,
+                range_m: 50.0,
+                samples: vec![],
+            },
+            SonarPing {
+                side: Side::Port,
+                range_m: 0.0,
+                samples: vec![1.0; 10],
+            },
+            SonarPing {
+                side: Side::Port,
+                range_m: 50.0,
+                samples: vec![1.0, f32::NAN],
+            },
         ];
-        assert_eq!(tr.push(&bad[0], &mut out), Err(PerceptionError::EmptySignal));
-        assert!(matches!(tr.push(&bad[1], &mut out), Err(PerceptionError::BadRange { .. })));
+        assert_eq!(
+            tr.push(&bad[0], &mut out),
+            Err(PerceptionError::EmptySignal)
+        );
+        assert!(matches!(
+            tr.push(&bad[1], &mut out),
+            Err(PerceptionError::BadRange { .. })
+        ));
         assert!(matches!(
             tr.push(&bad[2], &mut out),
             Err(PerceptionError::NonFiniteSample { index: 1, .. })
         ));
-        let ok = SonarPing { side: Side::Port, range_m: 50.0, samples: vec![1.0; 10] };
+        let ok = SonarPing {
+            side: Side::Port,
+            range_m: 50.0,
+            samples: vec![1.0; 10],
+        };
         assert_eq!(tr.push(&ok, &mut out), Ok(0));
         tr.flush(&mut out);
         assert_eq!(out.len(), 1);
@@ -461,7 +505,11 @@ mod tests {
         let mut tr = SidescanTracker::default();
         let mut out = Vec::new();
         for n in [300usize, 300, 300, 500, 500] {
-            let p = SonarPing { side: Side::Starboard, range_m: 30.0, samples: vec![2.0; n] };
+            let p = SonarPing {
+                side: Side::Starboard,
+                range_m: 30.0,
+                samples: vec![2.0; n],
+            };
             tr.push(&p, &mut out).unwrap();
         }
         assert_eq!(out.iter().map(|d| d.seq).collect::<Vec<_>>(), vec![0, 1, 2]);
@@ -475,13 +523,19 @@ mod tests {
         c.buoy.window_pings = 3;
         assert!(matches!(
             SidescanTracker::try_new(c),
-            Err(PerceptionError::BadConfig { name: "buoy.window_pings", .. })
+            Err(PerceptionError::BadConfig {
+                name: "buoy.window_pings",
+                ..
+            })
         ));
         let mut c = TrackerConfig::default();
         c.rope.birth_cost = f64::NAN;
         assert!(matches!(
             SidescanTracker::try_new(c),
-            Err(PerceptionError::BadConfig { name: "rope.birth_cost", .. })
+            Err(PerceptionError::BadConfig {
+                name: "rope.birth_cost",
+                ..
+            })
         ));
     }
 }
