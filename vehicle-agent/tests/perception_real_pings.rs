@@ -71,8 +71,9 @@ fn the_xtf_wreck_is_read_whole_and_its_ground_truth_lies_at_a_detected_return() 
     let found = run_tracker(&rec).unwrap();
     // The near edge: the detected return starts at or up to 20 samples beyond the point, on the
     // ground-truth ping and the pings round it.
-    for p in ping - 3..=ping + 3 {
-        let s = found[p].starboard.seabed.expect("a starboard return");
+    for f in &found[ping - 3..=ping + 3] {
+        let p = f.row;
+        let s = f.starboard.seabed.expect("a starboard return");
         assert!(
             (sample..=sample + 20).contains(&s),
             "ping {p}: return at {s}, ground truth at {sample}"

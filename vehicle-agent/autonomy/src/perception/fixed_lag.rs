@@ -123,8 +123,8 @@ impl FixedLagTrack {
         let row = self.head * (self.bins + 1);
         if self.pushed == 0 {
             let birth = self.cfg.absent.map_or(0.0, |a| a.birth_cost);
-            for j in 0..n {
-                self.score[j] = emission[j] - birth;
+            for (s, e) in self.score.iter_mut().zip(&emission[..n]) {
+                *s = e - birth;
             }
             self.absent_score = 0.0;
             if self.cfg.lag_pings > 0 {
@@ -137,7 +137,7 @@ impl FixedLagTrack {
             let (g, gs) = self.best_bin();
             let step = self.cfg.step_cost;
             let d_max = self.cfg.max_step;
-            for j in 0..n {
+            for (j, &e_j) in emission.iter().enumerate().take(n) {
                 let mut best = self.score[j];
                 let mut arg = j as u32;
                 for d in 1..=d_max {
@@ -163,7 +163,7 @@ impl FixedLagTrack {
                         arg = absent;
                     }
                 }
-                self.next[j] = best + emission[j];
+                self.next[j] = best + e_j;
                 if self.cfg.lag_pings > 0 {
                     self.back[row + j] = arg;
                 }

@@ -133,7 +133,7 @@ pub fn rope_emission(
     };
     // A ping without speckle (constant samples) has no spread to measure a rope against.
     let sigma = MAD_TO_SIGMA * mad;
-    if !(sigma > 1e-9 * med.abs().max(1e-12)) {
+    if sigma.is_nan() || sigma <= 1e-9 * med.abs().max(1e-12) {
         return;
     }
     for (e, &r) in out[start..end].iter_mut().zip(ratios.iter()) {
