@@ -30,7 +30,8 @@ pub struct BuoyBlobConfig {
     pub profile_rate: f64,
     pub profile_clip: f64,
     /// Contrast (eroded level over the larger of the along-track level and the dimmer flank) a
-    /// blob's peak needs; also over its neighbourhood's median.
+    /// blob's peak needs; also over its neighbourhood's median. 1.6: the buoy on the rope's bend
+    /// (SAM waterfall ping 509 port) reaches only 1.6-1.75 by this measure.
     pub min_contrast: f64,
     /// Robust standard deviations of its along-track neighbourhood a blob's peak needs.
     pub min_z: f64,
