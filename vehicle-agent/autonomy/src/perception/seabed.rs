@@ -136,7 +136,11 @@ mod tests {
         let (mut p, mut e) = (Vec::new(), Vec::new());
         prefix_sums(&x, &mut p);
         seabed_emission(&p, &SeabedConfig::default(), &mut e);
-        assert_eq!(argmax(&e), 250);
+        // The first return's brighter head makes a plateau: the score is the dimmest block after
+        // the edge, so up to 4 samples before it (4 x 44 + 6 x 77 over 10 is still above 63)
+        // score as the edge itself.
+        assert!((246..=250).contains(&argmax(&e)), "{}", argmax(&e));
+        assert!((e[246] - e[250]).abs() < 1e-9);
         assert!(e[85] < 0.1, "a buoy does not last: {}", e[85]);
         let r = seabed_ratio(&p, &SeabedConfig::default(), 250).unwrap();
         assert!((r - 63.0 / 44.0).abs() < 1e-3, "{r}");
