@@ -9,6 +9,7 @@
 //! composition exactly as separate processes would run.
 
 pub mod auth;
+pub mod farm;
 pub mod fleet;
 pub mod http;
 pub mod neptus;

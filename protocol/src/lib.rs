@@ -10,6 +10,7 @@
 //! unknown extra fields added by newer senders.
 
 pub mod codec;
+pub mod farm_layout;
 pub mod geo;
 pub mod keys;
 pub mod messages;

@@ -152,35 +152,15 @@ impl LocalPlan {
                 let (north_m, east_m) = frame.to_local(farm.center_lat, farm.center_lon);
                 let center = LocalPoint::new(north_m, east_m);
                 let heading_rad = farm.heading_deg.to_radians();
-                let (along_n, along_e) = (heading_rad.cos(), heading_rad.sin());
-                let (across_n, across_e) = (-heading_rad.sin(), heading_rad.cos());
-                let half_length_m = farm.line_length_m / 2.0;
-                let lines = (0..farm.lines)
-                    .map(|index| {
-                        let offset_m =
-                            (index as f64 - (farm.lines as f64 - 1.0) / 2.0) * farm.spacing_m;
-                        let mid = LocalPoint::new(
-                            center.north_m + offset_m * across_n,
-                            center.east_m + offset_m * across_e,
-                        );
-                        let start = LocalPoint::new(
-                            mid.north_m - half_length_m * along_n,
-                            mid.east_m - half_length_m * along_e,
-                        );
-                        let end = LocalPoint::new(
-                            mid.north_m + half_length_m * along_n,
-                            mid.east_m + half_length_m * along_e,
-                        );
-                        let gaps = farm.buoys_per_line.saturating_sub(1).max(1) as f64;
-                        let buoys = (0..farm.buoys_per_line)
-                            .map(|b| start.lerp(&end, b as f64 / gaps))
-                            .collect();
-                        FarmLine {
-                            index,
-                            start,
-                            end,
-                            buoys,
-                        }
+                let point = |(north_m, east_m): (f64, f64)| LocalPoint::new(north_m, east_m);
+                let lines = farm
+                    .layout(frame)
+                    .into_iter()
+                    .map(|line| FarmLine {
+                        index: line.index,
+                        start: point(line.start_ne_m),
+                        end: point(line.end_ne_m),
+                        buoys: line.buoys_ne_m.into_iter().map(point).collect(),
                     })
                     .collect();
                 LocalPlan::Inspection(LocalInspection {

@@ -1,0 +1,409 @@
+//! One map of a farm from every vehicle's map of it: a buoy seen by two vehicles becomes one buoy
+//! whose estimate combines both, and each fused estimate says which vehicles and how many
+//! detections it came from. Pure: no store, no clock; the caller picks which maps make a visit.
+//!
+//! Vehicles' estimates are taken as independent of each other (each has its own navigation error
+//! and its own detections), so a matched pair is fused in information form. Estimates within one
+//! vehicle's map are never merged with each other: that vehicle's clustering already decided they
+//! are different buoys.
+
+use nalgebra::{Matrix2, Vector2};
+use protocol::geo::LocalFrame;
+use protocol::{BuoyEstimate, FarmMap, LineEstimate, MapPoint};
+use serde::Serialize;
+
+/// Squared Mahalanobis distance under which two vehicles' buoys are taken as one: the 99.9 % point
+/// of the chi-squared distribution with two degrees of freedom.
+pub const BUOY_GATE_CHI2: f64 = 13.82;
+
+/// One vehicle's navigation error relative to another's (m, one sigma a vehicle), which a buoy's
+/// covariance does not carry (it is the spread of that vehicle's detections in its own frame).
+/// Added to the gate only, so two vehicles' views of one buoy are matched despite their offset;
+/// it does not enter the fused estimate. An assumed figure, to be measured on fleet runs.
+pub const RELATIVE_NAV_STD_M: f64 = 0.5;
+
+/// Floor on a buoy's position variance (m^2), so a vehicle that reports a near-zero covariance
+/// (few detections, or a bug) cannot claim the fused estimate alone or make the gate vanish.
+pub const MIN_BUOY_VARIANCE_M2: f64 = 0.01;
+
+/// Lines of two vehicles that share no fused buoy are still one line when their midpoints lie this
+/// close across the line (m) and their headings differ by less than [`LINE_HEADING_GATE_DEG`].
+pub const LINE_LATERAL_GATE_M: f64 = 2.0;
+
+/// Heading difference (deg, modulo 180) under which two lines may be one.
+pub const LINE_HEADING_GATE_DEG: f64 = 10.0;
+
+/// Floor on a line's lateral standard deviation (m), as [`MIN_BUOY_VARIANCE_M2`] for buoys.
+pub const MIN_LINE_STD_M: f64 = 0.05;
+
+/// One vehicle's estimate that went into a fused one.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct Source {
+    pub vehicle_id: String,
+    /// The estimate's id in that vehicle's map.
+    pub id: usize,
+    /// Detections behind it (for a line: those of its buoys).
+    pub detections: usize,
+}
+
+/// A buoy of the fused map, with where it came from.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct FusedBuoy {
+    /// The fused estimate; `count` is the detections of every source together.
+    pub estimate: BuoyEstimate,
+    pub sources: Vec<Source>,
+}
+
+/// A line of the fused map, with where it came from.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct FusedLine {
+    /// The fused estimate; `buoy_ids` index the fused map's buoys.
+    pub estimate: LineEstimate,
+    pub sources: Vec<Source>,
+}
+
+/// The farm as the fleet mapped it on one visit.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct FusedFarmMap {
+    /// The newest of the maps fused.
+    pub time_unix_s: f64,
+    /// The vehicles whose maps were fused, sorted.
+    pub vehicles: Vec<String>,
+    pub buoys: Vec<FusedBuoy>,
+    pub lines: Vec<FusedLine>,
+}
+
+/// A buoy being fused: its information (inverse covariance) and information-weighted position.
+struct BuoyCluster {
+    information: Matrix2<f64>,
+    information_position: Vector2<f64>,
+    sources: Vec<Source>,
+}
+
+impl BuoyCluster {
+    fn covariance(&self) -> Matrix2<f64> {
+        self.information
+            .try_inverse()
+            .unwrap_or_else(|| Matrix2::identity() * MIN_BUOY_VARIANCE_M2)
+    }
+
+    fn position(&self) -> Vector2<f64> {
+        self.covariance() * self.information_position
+    }
+
+    fn add(&mut self, position: Vector2<f64>, covariance: Matrix2<f64>, source: Source) {
+        let information = information_of(covariance);
+        self.information += information;
+        self.information_position += information * position;
+        self.sources.push(source);
+    }
+}
+
+/// A line being fused: endpoints accumulated with weights 1/σ², oriented like the first source.
+struct LineCluster {
+    start_weighted: Vector2<f64>,
+    end_weighted: Vector2<f64>,
+    weight: f64,
+    buoys: Vec<usize>,
+    sources: Vec<Source>,
+}
+
+impl LineCluster {
+    fn start(&self) -> Vector2<f64> {
+        self.start_weighted / self.weight
+    }
+
+    fn end(&self) -> Vector2<f64> {
+        self.end_weighted / self.weight
+    }
+}
+
+/// Fuse the maps of one visit into one, in `frame`'s north/east: of each vehicle only its newest
+/// map counts. The result does not depend on the order of `maps` (they are taken in vehicle-id
+/// order).
+pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
+    let mut ordered: Vec<&FarmMap> = maps.iter().collect();
+    ordered.sort_by(|a, b| {
+        a.vehicle_id
+            .cmp(&b.vehicle_id)
+            .then(b.time_unix_s.total_cmp(&a.time_unix_s))
+    });
+    // A vehicle's newer map supersedes its older ones; fusing both would count its detections twice.
+    ordered.dedup_by(|later, first| later.vehicle_id == first.vehicle_id);
+
+    let mut buoys: Vec<BuoyCluster> = Vec::new();
+    // For each map, the fused buoy each of its buoy ids went to.
+    let mut buoy_index: Vec<Vec<(usize, usize)>> = Vec::new();
+    for map in &ordered {
+        buoy_index.push(fuse_buoys_of(map, frame, &mut buoys));
+    }
+
+    let mut lines: Vec<LineCluster> = Vec::new();
+    for (map, index) in ordered.iter().zip(&buoy_index) {
+        for line in &map.lines {
+            fuse_line(map, line, index, frame, &mut lines);
+        }
+    }
+
+    let fused_buoys = buoys
+        .iter()
+        .enumerate()
+        .map(|(id, cluster)| fused_buoy(id, cluster, frame))
+        .collect();
+    let fused_lines = lines
+        .iter()
+        .enumerate()
+        .map(|(id, cluster)| fused_line(id, cluster, frame))
+        .collect();
+    let vehicles: Vec<String> = ordered.iter().map(|m| m.vehicle_id.clone()).collect();
+    FusedFarmMap {
+        time_unix_s: ordered
+            .iter()
+            .map(|m| m.time_unix_s)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(0.0),
+        vehicles,
+        buoys: fused_buoys,
+        lines: fused_lines,
+    }
+}
+
+/// Match one map's buoys to the clusters so far (nearest pair first, inside the gate, at most one
+/// buoy of this map a cluster), start new clusters for the rest; returns (buoy id, cluster).
+fn fuse_buoys_of(
+    map: &FarmMap,
+    frame: &LocalFrame,
+    clusters: &mut Vec<BuoyCluster>,
+) -> Vec<(usize, usize)> {
+    let usable: Vec<(&BuoyEstimate, Vector2<f64>, Matrix2<f64>)> = map
+        .buoys
+        .iter()
+        .filter_map(|b| {
+            let (north_m, east_m) = frame.to_local(b.lat, b.lon);
+            let position = Vector2::new(north_m, east_m);
+            let covariance = sane_covariance(b.cov_ne_m2)?;
+            position
+                .iter()
+                .all(|v| v.is_finite())
+                .then_some((b, position, covariance))
+        })
+        .collect();
+
+    let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, (_, position, covariance)) in usable.iter().enumerate() {
+        for (c, cluster) in clusters.iter().enumerate() {
+            let innovation = position - cluster.position();
+            let nav = Matrix2::identity() * (2.0 * RELATIVE_NAV_STD_M * RELATIVE_NAV_STD_M);
+            let Some(inverse) = (covariance + cluster.covariance() + nav).try_inverse() else {
+                continue;
+            };
+            let d2 = (innovation.transpose() * inverse * innovation)[(0, 0)];
+            if d2 <= BUOY_GATE_CHI2 {
+                candidates.push((d2, i, c));
+            }
+        }
+    }
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+
+    let mut assigned: Vec<Option<usize>> = vec![None; usable.len()];
+    let mut taken = vec![false; clusters.len()];
+    for (_, i, c) in candidates {
+        if assigned[i].is_none() && !taken[c] {
+            assigned[i] = Some(c);
+            taken[c] = true;
+        }
+    }
+
+    let mut index = Vec::with_capacity(usable.len());
+    for ((buoy, position, covariance), cluster) in usable.into_iter().zip(assigned) {
+        let source = Source {
+            vehicle_id: map.vehicle_id.clone(),
+            id: buoy.id,
+            detections: buoy.count,
+        };
+        let c = match cluster {
+            Some(c) => c,
+            None => {
+                clusters.push(BuoyCluster {
+                    information: Matrix2::zeros(),
+                    information_position: Vector2::zeros(),
+                    sources: Vec::new(),
+                });
+                clusters.len() - 1
+            }
+        };
+        clusters[c].add(position, covariance, source);
+        index.push((buoy.id, c));
+    }
+    index
+}
+
+/// Add one vehicle's line to the line it shares a fused buoy with, or one that lies on it, or a
+/// new one.
+fn fuse_line(
+    map: &FarmMap,
+    line: &LineEstimate,
+    buoy_index: &[(usize, usize)],
+    frame: &LocalFrame,
+    clusters: &mut Vec<LineCluster>,
+) {
+    let (sn, se) = frame.to_local(line.start.lat, line.start.lon);
+    let (en, ee) = frame.to_local(line.end.lat, line.end.lon);
+    let (mut start, mut end) = (Vector2::new(sn, se), Vector2::new(en, ee));
+    if !(start.iter().chain(end.iter()).all(|v| v.is_finite())) || (end - start).norm() == 0.0 {
+        return;
+    }
+    let std_m = if line.lateral_std_m.is_finite() {
+        line.lateral_std_m.max(MIN_LINE_STD_M)
+    } else {
+        return;
+    };
+    let buoys: Vec<usize> = line
+        .buoy_ids
+        .iter()
+        .filter_map(|id| buoy_index.iter().find(|(b, _)| b == id).map(|(_, c)| *c))
+        .collect();
+    let detections = map
+        .buoys
+        .iter()
+        .filter(|b| line.buoy_ids.contains(&b.id))
+        .map(|b| b.count)
+        .sum();
+    let source = Source {
+        vehicle_id: map.vehicle_id.clone(),
+        id: line.id,
+        detections,
+    };
+
+    let shares_buoy = |c: &LineCluster| buoys.iter().any(|b| c.buoys.contains(b));
+    let lies_on = |c: &LineCluster| lies_on_line(c.start(), c.end(), start, end);
+    let found = clusters
+        .iter()
+        .position(|c| !c.sources.iter().any(|s| s.vehicle_id == map.vehicle_id) && shares_buoy(c))
+        .or_else(|| {
+            clusters.iter().position(|c| {
+                !c.sources.iter().any(|s| s.vehicle_id == map.vehicle_id) && lies_on(c)
+            })
+        });
+    let weight = 1.0 / (std_m * std_m);
+    match found {
+        Some(c) => {
+            let cluster = &mut clusters[c];
+            if (end - start).dot(&(cluster.end() - cluster.start())) < 0.0 {
+                std::mem::swap(&mut start, &mut end);
+            }
+            cluster.start_weighted += start * weight;
+            cluster.end_weighted += end * weight;
+            cluster.weight += weight;
+            for b in buoys {
+                if !cluster.buoys.contains(&b) {
+                    cluster.buoys.push(b);
+                }
+            }
+            cluster.sources.push(source);
+        }
+        None => clusters.push(LineCluster {
+            start_weighted: start * weight,
+            end_weighted: end * weight,
+            weight,
+            buoys,
+            sources: vec![source],
+        }),
+    }
+}
+
+/// Whether the segment `start`-`end` runs along the line `a`-`b`: close across it at its midpoint
+/// and nearly parallel.
+fn lies_on_line(a: Vector2<f64>, b: Vector2<f64>, start: Vector2<f64>, end: Vector2<f64>) -> bool {
+    let along = b - a;
+    let other = end - start;
+    let (Some(unit), Some(other_unit)) = (along.try_normalize(0.0), other.try_normalize(0.0))
+    else {
+        return false;
+    };
+    let cos = unit.dot(&other_unit).abs().min(1.0);
+    if cos.acos().to_degrees() > LINE_HEADING_GATE_DEG {
+        return false;
+    }
+    let midpoint = (start + end) / 2.0 - a;
+    let across_m = (midpoint.x * unit.y - midpoint.y * unit.x).abs();
+    across_m <= LINE_LATERAL_GATE_M
+}
+
+/// The covariance if it is a finite symmetric positive-definite 2x2, floored; else `None` (the
+/// buoy is left out rather than poisoning the fused map).
+fn sane_covariance(cov: [[f64; 2]; 2]) -> Option<Matrix2<f64>> {
+    let m = Matrix2::new(cov[0][0], cov[0][1], cov[1][0], cov[1][1]);
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let symmetric = (m + m.transpose()) / 2.0;
+    let eigen = symmetric.symmetric_eigen();
+    if eigen.eigenvalues.iter().any(|v| *v < 0.0) {
+        return None;
+    }
+    let floored = eigen.eigenvalues.map(|v| v.max(MIN_BUOY_VARIANCE_M2));
+    Some(eigen.eigenvectors * Matrix2::from_diagonal(&floored) * eigen.eigenvectors.transpose())
+}
+
+fn information_of(covariance: Matrix2<f64>) -> Matrix2<f64> {
+    covariance
+        .try_inverse()
+        .unwrap_or_else(|| Matrix2::identity() / MIN_BUOY_VARIANCE_M2)
+}
+
+fn fused_buoy(id: usize, cluster: &BuoyCluster, frame: &LocalFrame) -> FusedBuoy {
+    let position = cluster.position();
+    let covariance = cluster.covariance();
+    let (lat, lon) = frame.to_geo(position.x, position.y);
+    FusedBuoy {
+        estimate: BuoyEstimate {
+            id,
+            lat,
+            lon,
+            north_m: position.x,
+            east_m: position.y,
+            cov_ne_m2: [
+                [covariance[(0, 0)], covariance[(0, 1)]],
+                [covariance[(1, 0)], covariance[(1, 1)]],
+            ],
+            count: cluster.sources.iter().map(|s| s.detections).sum(),
+        },
+        sources: cluster.sources.clone(),
+    }
+}
+
+fn map_point(point: Vector2<f64>, frame: &LocalFrame) -> MapPoint {
+    let (lat, lon) = frame.to_geo(point.x, point.y);
+    MapPoint {
+        lat,
+        lon,
+        north_m: point.x,
+        east_m: point.y,
+    }
+}
+
+fn fused_line(id: usize, cluster: &LineCluster, frame: &LocalFrame) -> FusedLine {
+    let (start, end) = (cluster.start(), cluster.end());
+    let direction = end - start;
+    let mut buoy_ids = cluster.buoys.clone();
+    buoy_ids.sort_unstable();
+    FusedLine {
+        estimate: LineEstimate {
+            id,
+            start: map_point(start, frame),
+            end: map_point(end, frame),
+            heading_deg: direction
+                .y
+                .atan2(direction.x)
+                .to_degrees()
+                .rem_euclid(360.0),
+            lateral_std_m: 1.0 / cluster.weight.sqrt(),
+            buoy_ids,
+        },
+        sources: cluster.sources.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests;

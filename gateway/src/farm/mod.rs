@@ -1,0 +1,9 @@
+//! The farm as the shore sees it across vehicles and visits: one fused map from every vehicle's
+//! map of a visit, and what that visit found of each buoy against the prior and the previous
+//! visit. Pure functions over `protocol` messages; the store and the API call them.
+
+pub mod fusion;
+pub mod report;
+
+pub use fusion::{fuse, FusedBuoy, FusedFarmMap, FusedLine, Source};
+pub use report::{buoy_report, BuoyReport, PriorBuoyFinding, VisitChange};

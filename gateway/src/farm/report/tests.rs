@@ -1,0 +1,149 @@
+use super::*;
+use crate::farm::fusion::fuse;
+use protocol::{BuoyEstimate, FarmMap};
+
+/// Small algae farm origin (sam-system.md).
+fn frame() -> LocalFrame {
+    LocalFrame::new(58.250833, 11.450283)
+}
+
+/// Two north-running lines 10 m apart, 40 m long, five buoys each, centred on the origin.
+fn prior() -> FarmPrior {
+    FarmPrior {
+        center_lat: 58.250833,
+        center_lon: 11.450283,
+        heading_deg: 0.0,
+        lines: 2,
+        line_length_m: 40.0,
+        spacing_m: 10.0,
+        buoys_per_line: 5,
+        rope_depth_m: 2.0,
+    }
+}
+
+/// A one-vehicle fused map with buoys at `positions` (north, east), 0.2 m standard deviation.
+fn visit(positions: &[(f64, f64)]) -> FusedFarmMap {
+    let buoys = positions
+        .iter()
+        .enumerate()
+        .map(|(id, &(north_m, east_m))| {
+            let (lat, lon) = frame().to_geo(north_m, east_m);
+            BuoyEstimate {
+                id,
+                lat,
+                lon,
+                north_m,
+                east_m,
+                cov_ne_m2: [[0.04, 0.0], [0.0, 0.04]],
+                count: 5,
+            }
+        })
+        .collect();
+    let map = FarmMap {
+        vehicle_id: "sam-1".into(),
+        time_unix_s: 1.0,
+        buoys,
+        lines: vec![],
+        rope_fit: None,
+    };
+    fuse(&[map], &frame())
+}
+
+fn prior_positions() -> Vec<(f64, f64)> {
+    prior()
+        .layout(&frame())
+        .into_iter()
+        .flat_map(|l| l.buoys_ne_m)
+        .collect()
+}
+
+#[test]
+fn every_prior_buoy_found_where_the_farm_is_as_laid() {
+    let shifted: Vec<(f64, f64)> = prior_positions()
+        .iter()
+        .map(|(n, e)| (n + 0.5, e - 0.3))
+        .collect();
+    let report = buoy_report(&visit(&shifted), &prior(), None, &frame());
+    assert_eq!((report.found, report.missing), (10, 0));
+    for finding in &report.prior {
+        let offset = finding.offset_m.expect("found");
+        assert!((offset - 0.5f64.hypot(0.3)).abs() < 1e-6, "{finding:?}");
+    }
+    assert!(report.since_previous.is_empty());
+}
+
+#[test]
+fn a_buoy_the_fleet_did_not_map_is_missing_against_the_prior() {
+    let mut positions = prior_positions();
+    let gone = positions.remove(3);
+    let report = buoy_report(&visit(&positions), &prior(), None, &frame());
+    assert_eq!((report.found, report.missing), (9, 1));
+    let missing: Vec<&PriorBuoyFinding> =
+        report.prior.iter().filter(|f| f.found.is_none()).collect();
+    assert_eq!((missing[0].prior_north_m, missing[0].prior_east_m), gone);
+    assert_eq!((missing[0].line, missing[0].index), (0, 3));
+}
+
+#[test]
+fn a_second_visit_names_the_buoy_moved_3_m_and_the_one_removed() {
+    let first = visit(&prior_positions());
+    let mut positions = prior_positions();
+    positions[2].1 += 3.0; // moved 3 m east
+    let removed = positions.remove(7);
+    let second = visit(&positions);
+    let report = buoy_report(&second, &prior(), Some(&first), &frame());
+
+    let moved: Vec<(f64, f64)> = report
+        .since_previous
+        .iter()
+        .filter_map(|c| match c {
+            VisitChange::Seen {
+                moved: true,
+                moved_m,
+                moved_std_m,
+                ..
+            } => Some((*moved_m, *moved_std_m)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(moved.len(), 1, "{:?}", report.since_previous);
+    assert!((moved[0].0 - 3.0).abs() < 1e-6);
+    assert!(
+        (moved[0].1 - 0.08f64.sqrt()).abs() < 1e-6,
+        "both visits' 0.2 m"
+    );
+
+    let gone: Vec<(f64, f64)> = report
+        .since_previous
+        .iter()
+        .filter_map(|c| match c {
+            VisitChange::Removed {
+                north_m, east_m, ..
+            } => Some((*north_m, *east_m)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(gone.len(), 1);
+    assert!((gone[0].0 - removed.0).abs() < 1e-6 && (gone[0].1 - removed.1).abs() < 1e-6);
+    assert!(!report
+        .since_previous
+        .iter()
+        .any(|c| matches!(c, VisitChange::New { .. })));
+    // Against the prior the moved buoy (3 m, inside half the 10 m spacing) is still found.
+    assert_eq!((report.found, report.missing), (9, 1));
+}
+
+#[test]
+fn buoys_that_stayed_within_their_uncertainty_are_not_reported_moved() {
+    let first = visit(&prior_positions());
+    let jittered: Vec<(f64, f64)> = prior_positions()
+        .iter()
+        .map(|(n, e)| (n + 0.1, e - 0.1))
+        .collect();
+    let report = buoy_report(&visit(&jittered), &prior(), Some(&first), &frame());
+    assert_eq!(report.since_previous.len(), 10);
+    assert!(report
+        .since_previous
+        .iter()
+        .all(|c| matches!(c, VisitChange::Seen { moved: false, .. })));
+}
