@@ -10,6 +10,7 @@
 
 pub mod auth;
 pub mod event_replay;
+pub mod farm;
 pub mod fleet;
 pub mod http;
 pub mod neptus;
