@@ -196,6 +196,8 @@ async fn run(args: &Args, http_port: u16, zenoh: &str, pid: u32) -> anyhow::Resu
                     mode: VehicleMode::Executing,
                     battery_fraction: 0.9,
                     bt_tip: Some("FollowLine".into()),
+                    depth_setpoint_m: Some(2.0),
+                    heading_setpoint_deg: Some(90.0),
                 };
                 let _ = publisher.put(encode(&t)).await;
             }

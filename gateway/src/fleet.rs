@@ -388,6 +388,8 @@ mod tests {
             mode: VehicleMode::Executing,
             battery_fraction: 0.8,
             bt_tip: None,
+            depth_setpoint_m: None,
+            heading_setpoint_deg: None,
         }
     }
 

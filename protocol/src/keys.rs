@@ -54,6 +54,10 @@ pub enum Topic {
     Events,
     Cmd,
     Mission,
+    /// Queryable: the path a plan would be flown along ([`crate::PreviewRequest`]).
+    Preview,
+    /// What the vehicle is: its frame's origin, limits and energy figures.
+    Profile,
 }
 
 impl Topic {
@@ -70,10 +74,12 @@ impl Topic {
             Topic::Events => "events",
             Topic::Cmd => "cmd",
             Topic::Mission => "mission",
+            Topic::Preview => "mission/preview",
+            Topic::Profile => "profile",
         }
     }
 
-    const ALL: [Topic; 10] = [
+    const ALL: [Topic; 12] = [
         Topic::Alive,
         Topic::Telemetry,
         Topic::MissionStatus,
@@ -84,6 +90,8 @@ impl Topic {
         Topic::Events,
         Topic::Cmd,
         Topic::Mission,
+        Topic::Preview,
+        Topic::Profile,
     ];
 }
 

@@ -14,6 +14,12 @@ pub mod geo;
 pub mod keys;
 pub mod messages;
 pub mod mission;
+pub mod preview;
+pub mod profile;
+pub mod sonar;
 
 pub use codec::{decode, encode, DecodeError, Message, SCHEMA_VERSION};
 pub use messages::*;
+pub use preview::*;
+pub use profile::*;
+pub use sonar::*;

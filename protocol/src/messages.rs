@@ -45,6 +45,14 @@ pub struct Telemetry {
     pub battery_fraction: f64,
     /// The name of the deepest running behaviour-tree node, if any.
     pub bt_tip: Option<String>,
+    /// The depth the autopilot is holding or making for; `None` with the controllers off
+    /// (at the surface, idle or surfacing). Absent in telemetry from older vehicles.
+    #[serde(default)]
+    pub depth_setpoint_m: Option<f64>,
+    /// The heading the autopilot is steering, 0-360; `None` when it steers none (holding,
+    /// drifting at the surface).
+    #[serde(default)]
+    pub heading_setpoint_deg: Option<f64>,
 }
 
 impl Message for Telemetry {
@@ -127,6 +135,10 @@ pub struct BuoyEstimate {
     pub cov_ne_m2: [[f64; 2]; 2],
     /// Number of detections supporting it.
     pub count: usize,
+    /// When the sidescan last saw it (the latest detection that lies on it); absent from older
+    /// vehicles.
+    #[serde(default)]
+    pub last_seen_unix_s: Option<f64>,
 }
 
 /// An end of a mapped line.
@@ -423,6 +435,8 @@ mod tests {
             mode: VehicleMode::Executing,
             battery_fraction: 0.9,
             bt_tip: Some("FollowLine".into()),
+            depth_setpoint_m: Some(2.0),
+            heading_setpoint_deg: None,
         }
     }
 
@@ -502,6 +516,7 @@ mod tests {
                 east_m: 4.0,
                 cov_ne_m2: [[0.1, 0.0], [0.0, 0.1]],
                 count: 12,
+                last_seen_unix_s: Some(3.5),
             }],
             ..FarmMap::default()
         };
@@ -549,6 +564,25 @@ mod tests {
         let json = serde_json::to_value(plan()).expect("serializes");
         assert!(json.get("waypoints").is_some(), "{json}");
         assert_eq!(json["plan_id"], "p1");
+    }
+
+    #[test]
+    fn telemetry_and_buoys_from_older_vehicles_have_no_setpoints_or_last_seen() {
+        let mut value: serde_json::Value =
+            serde_json::from_slice(&encode(&telemetry())).expect("json");
+        let fields = value.as_object_mut().expect("object");
+        fields.remove("depth_setpoint_m");
+        fields.remove("heading_setpoint_deg");
+        let bytes = serde_json::to_vec(&value).expect("json");
+        let old = decode::<Telemetry>(&bytes).expect("older telemetry decodes");
+        assert_eq!(old.depth_setpoint_m, None);
+        assert_eq!(old.heading_setpoint_deg, None);
+        let buoy: BuoyEstimate = serde_json::from_str(
+            r#"{"id": 0, "lat": 1, "lon": 2, "north_m": 3, "east_m": 4,
+                "cov_ne_m2": [[1, 0], [0, 1]], "count": 2}"#,
+        )
+        .expect("older buoy parses");
+        assert_eq!(buoy.last_seen_unix_s, None);
     }
 
     #[test]

@@ -10,7 +10,7 @@
 use protocol::geo::LocalFrame;
 use protocol::{
     Command, CommandAck, FarmMap, MissionPlan, MissionPut, MissionReply, MissionState,
-    MissionStatus, PlanBody, Telemetry, VehicleEvent, Waypoint,
+    MissionStatus, PlanBody, Telemetry, VehicleEvent, VehicleProfile, Waypoint,
 };
 
 use autonomy::mission::{
@@ -227,6 +227,9 @@ impl Onboard for KinematicVehicle {
             mode: self.manager.mode(),
             battery_fraction: 1.0,
             bt_tip: Some("KinematicWaypoints".into()),
+            // It flies no autopilot whose set-points could be shown.
+            depth_setpoint_m: None,
+            heading_setpoint_deg: None,
         }
     }
 
@@ -261,6 +264,16 @@ impl Onboard for KinematicVehicle {
             };
         }
         self.manager.handle_put(put, self.t_s)
+    }
+
+    fn profile(&self) -> VehicleProfile {
+        VehicleProfile {
+            vehicle_id: self.id.clone(),
+            origin: self.frame,
+            limits: self.manager.config().limits.clone(),
+            // A point with no battery model.
+            energy: None,
+        }
     }
 }
 

@@ -2,9 +2,12 @@
 //! a fixed control period. Behind `onboard::Onboard` it replaces the kinematic stand-in for
 //! `vehicle-agent run` and `gateway --sim`. Time is the caller's `t_s`; no clock of its own.
 
+use std::collections::BTreeMap;
+
 use protocol::geo::LocalFrame;
 use protocol::{
-    Command, CommandAck, FarmMap, MissionPut, MissionReply, MissionStatus, Telemetry, VehicleEvent,
+    Command, CommandAck, Detections, EnergyFigures, FarmMap, MissionPut, MissionReply,
+    MissionStatus, SonarFrame, Telemetry, VehicleEvent, VehicleProfile,
 };
 
 use crate::onboard::Onboard;
@@ -14,8 +17,10 @@ use sim::SimWorld;
 /// The simulated world a vehicle is composed with (re-exported for the shore's `--sim` vehicles).
 pub use sim::Scenario;
 
+use autonomy::brain::preview::Planner;
 use autonomy::brain::Autonomy;
 use autonomy::brain::AutonomyConfig;
+use sim::world::{BATTERY_CAPACITY_WH, HOTEL_POWER_W, PROPULSION_EFFICIENCY, SONAR_POWER_W};
 
 /// The brain's control period, s (20 Hz; the physics runs at 100 Hz underneath).
 pub const CONTROL_STEP_S: f64 = 0.05;
@@ -70,6 +75,23 @@ impl SimulatedVehicle {
     pub fn last_command(&self) -> ActuatorCommand {
         self.last_command
     }
+
+    /// The simulated hardware's energy budget: its battery, hotel and sonar load, and drag.
+    pub fn energy(&self) -> EnergyFigures {
+        let params = self.world.vehicle_params();
+        EnergyFigures {
+            battery_capacity_wh: BATTERY_CAPACITY_WH,
+            hotel_power_w: HOTEL_POWER_W,
+            // The simulated camera draws nothing of its own.
+            sensor_power_w: BTreeMap::from([
+                ("sidescan".to_string(), SONAR_POWER_W),
+                ("camera".to_string(), 0.0),
+            ]),
+            drag_quadratic_n_per_mps2: params.drag_surge_quadratic,
+            drag_linear_n_per_mps: params.drag_surge_linear,
+            propulsion_efficiency: PROPULSION_EFFICIENCY,
+        }
+    }
 }
 
 impl Onboard for SimulatedVehicle {
@@ -95,5 +117,23 @@ impl Onboard for SimulatedVehicle {
     }
     fn put_plan(&mut self, put: &MissionPut) -> MissionReply {
         self.autonomy.put_plan(put)
+    }
+    fn profile(&self) -> VehicleProfile {
+        let cfg = self.autonomy.config();
+        VehicleProfile {
+            vehicle_id: cfg.vehicle_id.clone(),
+            origin: self.autonomy.frame(),
+            limits: cfg.limits.clone(),
+            energy: Some(self.energy()),
+        }
+    }
+    fn sonar_frame(&mut self) -> Option<SonarFrame> {
+        self.autonomy.sonar_frame()
+    }
+    fn drain_detections(&mut self, max: usize) -> Option<Detections> {
+        self.autonomy.drain_detections(max)
+    }
+    fn planner(&self) -> Option<Planner> {
+        Some(self.autonomy.planner())
     }
 }

@@ -465,6 +465,7 @@ mod tests {
                 east_m: 2.0,
                 cov_ne_m2: [[0.04, 0.0], [0.0, 0.09]],
                 count: 17,
+                last_seen_unix_s: None,
             }],
             lines: vec![LineEstimate {
                 id: 0,

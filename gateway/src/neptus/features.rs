@@ -81,6 +81,7 @@ pub(crate) mod tests {
                 east_m: 0.0,
                 cov_ne_m2: [[0.1, 0.0], [0.0, 0.1]],
                 count: 9,
+                last_seen_unix_s: None,
             }],
             lines: vec![LineEstimate {
                 id: 0,

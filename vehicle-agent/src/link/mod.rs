@@ -7,7 +7,9 @@
 //! the core is never touched from two places at once.
 
 mod clock;
+mod preview;
 mod schedule;
+mod streams;
 mod vehicle;
 mod zenoh_config;
 
@@ -116,6 +118,8 @@ fn env_filter() -> tracing_subscriber::EnvFilter {
 enum Request {
     Command(Command, oneshot::Sender<CommandAck>),
     Plan(MissionPut, oneshot::Sender<MissionReply>),
+    /// A copy of what the plan preview needs, taken between two control steps.
+    Planner(oneshot::Sender<Option<autonomy::brain::preview::Planner>>),
 }
 
 /// Drive `onboard` on `session` as vehicle `id` until `stop` turns true, its clock running
@@ -170,6 +174,16 @@ pub async fn serve(
         .await
         .map_err(zerr("mission queryable"))?;
     let vehicle_id = id.to_string();
+    let preview_queryable = session
+        .declare_queryable(key(Topic::Preview)?)
+        .await
+        .map_err(zerr("preview queryable"))?;
+    let preview_task = tokio::spawn(preview::serve(
+        preview_queryable,
+        vehicle_id.clone(),
+        req_tx.clone(),
+    ));
+    let mut streams = streams::Streams::declare(session, id).await?;
 
     let cmd_tx = req_tx.clone();
     let cmd_id = vehicle_id.clone();
@@ -261,6 +275,7 @@ pub async fn serve(
                 match request {
                     Request::Command(command, reply) => { let _ = reply.send(onboard.command(&command)); }
                     Request::Plan(put, reply) => { let _ = reply.send(onboard.put_plan(&put)); }
+                    Request::Planner(reply) => { let _ = reply.send(onboard.planner()); }
                 }
             }
         }
@@ -293,14 +308,19 @@ pub async fn serve(
         if let Some(mut map) = onboard.farm_map() {
             if schedule.map_due(wall_s, &map) {
                 map.time_unix_s = stamp;
+                for buoy in &mut map.buoys {
+                    buoy.last_seen_unix_s = buoy.last_seen_unix_s.map(|t| clock.unix_s(t));
+                }
                 if let Err(e) = map_pub.put(encode(&map)).await {
                     tracing::debug!("map dropped: {e}");
                 }
             }
         }
+        streams.publish(onboard.as_mut(), wall_s, &clock).await;
     }
     cmd_task.abort();
     mission_task.abort();
+    preview_task.abort();
     Ok(())
 }
 

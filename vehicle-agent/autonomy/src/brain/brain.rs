@@ -4,43 +4,41 @@
 
 use protocol::geo::LocalFrame;
 use protocol::{
-    BtSnapshot, BuoyEstimate, Command, CommandAck, CommandKind, FarmMap, LineEstimate, MapPoint,
-    MissionPut, MissionReply, MissionState, MissionStatus, PlanPoint, RopeFit, Telemetry,
-    VehicleEvent, VehicleMode,
+    BtSnapshot, BuoyEstimate, Command, CommandAck, CommandKind, Detections, FarmMap, LineEstimate,
+    MapPoint, MissionPut, MissionReply, MissionState, MissionStatus, RawDetection, RopeFit,
+    SonarFrame, Telemetry, VehicleEvent, VehicleMode,
 };
 
 use crate::bt::{TickClock, Tree};
 use crate::control::LosGuidance;
-use crate::mission::{
-    ArrivalTolerance, LocalPlan, MissionConfig, MissionManager, NedPosition, WaypointExecutor,
-};
+use crate::mission::{LocalPlan, MissionConfig, MissionManager};
 use crate::nav::Ekf;
 use hardware::pose::PoseEstimate;
 use hardware::{ActuatorCommand, SensorKind, SensorReading, Stamped};
 
 use super::config::AutonomyConfig;
+use super::detection_log::{ChainCounts, DetectionLog};
 use super::inspection::{Inspection, SURFACED_DEPTH_M};
 use super::perceive::Sidescan;
 use super::safety::{SafetyInputs, SafetyMonitor, SafetyStatus};
 use super::steer::{Helm, Steer};
 use super::tree::kelpie_tree;
 use super::watchdog::Watchdogs;
+use super::waterfall_tap::WaterfallTap;
+use super::waypoint_run::WaypointRun;
 
 /// The DVL must deliver below this depth (above it, at the surface, it may lose lock in the waves).
 pub const DVL_ARM_DEPTH_M: f64 = 0.8;
 /// ... and within this pitch, rad (the DVL loses lock beyond about 0.5 rad).
 pub const DVL_ARM_PITCH_RAD: f64 = 0.35;
 
-/// Waypoint arrival radius, m: SAM's configured 1.5 m is smaller than this vehicle's turning
-/// circle (about 3.3 m radius at 1 m/s, more in a current), which makes it orbit a missed
-/// waypoint; SAM's default tolerance, 5 m, does not.
-pub const WAYPOINT_ARRIVAL_M: f64 = 5.0;
+pub use super::waypoint_run::WAYPOINT_ARRIVAL_M;
 /// Propellers at this speed or more drive the vehicle (SAM cruises at about 600 rpm), rpm.
 pub const PROPELLED_MIN_RPM: f64 = 100.0;
 
 /// The mission being flown.
 pub(crate) enum Run {
-    Waypoints(WaypointExecutor),
+    Waypoints(Box<WaypointRun>),
     Inspection(Box<Inspection>),
 }
 
@@ -57,15 +55,16 @@ pub struct Brain {
     pub(crate) inputs: SafetyInputs,
     pub(crate) pose: PoseEstimate,
     pub(crate) sss: Sidescan,
+    /// What the sidescan placed, for the shore.
+    pub(crate) detections: DetectionLog,
+    /// The newest ping of each side, for the shore's waterfall.
+    pub(crate) waterfall: WaterfallTap,
     pub(crate) run: Option<(u64, Run)>,
     pub(crate) steer: Steer,
     pub(crate) hold_depth_m: Option<f64>,
     /// Emergencies raised on board or by abort: (t_s, reason).
     pub(crate) emergencies: Vec<(f64, String)>,
     pub(crate) t_s: f64,
-    /// A waypoint run dives only once the estimate has a good GPS fix.
-    nav_ready: bool,
-    surface_since_s: Option<f64>,
     los: LosGuidance,
 }
 
@@ -91,22 +90,27 @@ impl Autonomy {
         let clock = TickClock::new(cfg.bt_rate_hz)
             .or_else(|_| TickClock::new(3.0))
             .unwrap_or_else(|_| unreachable_clock());
+        let ekf = Ekf::new(cfg.nav.clone(), frame, None);
+        // The filter's own belief from the start: its initial uncertainty is large, so nothing
+        // shows the vehicle sure of a position before a step has run (a default pose would
+        // claim the farm origin with no uncertainty at all).
+        let pose = ekf.estimate();
         let brain = Brain {
-            ekf: Ekf::new(cfg.nav.clone(), frame, None),
+            ekf,
             helm: Helm::new(cfg.autopilot.clone()),
             watchdogs: Watchdogs::new(&cfg.watches),
             safety: SafetyMonitor::new(cfg.safety.clone()),
             status: SafetyStatus::default(),
             inputs: SafetyInputs::default(),
-            pose: PoseEstimate::default(),
+            pose,
             sss: Sidescan::new(),
+            detections: DetectionLog::new(),
+            waterfall: WaterfallTap::new(),
             run: None,
             steer: Steer::Surface,
             hold_depth_m: None,
             emergencies: Vec::new(),
             t_s: 0.0,
-            nav_ready: false,
-            surface_since_s: None,
             los: LosGuidance {
                 lookahead_m: cfg.inspection.lookahead_m,
             },
@@ -131,7 +135,12 @@ impl Autonomy {
                 SensorReading::Sonar(ping) => {
                     b.ekf.predict_to(r.t_s);
                     let pose = b.ekf.estimate();
+                    let before = ChainCounts::of(&b.sss);
                     b.sss.ping(ping, &pose);
+                    let found = b
+                        .detections
+                        .note_ping(r.t_s, ping.side, &pose, before, &b.sss);
+                    b.waterfall.note(r.t_s, ping, &found);
                     continue;
                 }
                 SensorReading::Leak(l) => b.inputs.leak = l.leak,
@@ -154,6 +163,15 @@ impl Autonomy {
             self.tree.tick(&mut self.brain, t_s);
         }
         let b = &mut self.brain;
+        if let Some((_, Run::Inspection(insp))) = &b.run {
+            let mapped: Vec<_> = insp
+                .mapped_buoys()
+                .unwrap_or(&[])
+                .iter()
+                .map(|(m, _)| *m)
+                .collect();
+            b.detections.refresh_last_seen(&mapped, b.sss.buoy_points());
+        }
         let cmd = b.helm.command(t_s, &b.pose, b.steer);
         b.inputs.commanded_rpm = cmd.rpm;
         b.ekf.set_propelled(cmd.rpm.abs() >= PROPELLED_MIN_RPM);
@@ -193,6 +211,7 @@ impl Autonomy {
         let b = &self.brain;
         let p = &b.pose;
         let (lat, lon) = b.frame.to_geo(p.north_m, p.east_m);
+        let (depth_setpoint_m, heading_setpoint_rad) = b.steer.setpoints();
         Telemetry {
             vehicle_id: b.cfg.vehicle_id.clone(),
             time_unix_s: b.t_s,
@@ -209,6 +228,8 @@ impl Autonomy {
             mode: self.mode(),
             battery_fraction: b.inputs.battery_fraction.unwrap_or(0.0),
             bt_tip: self.tree.tip().map(str::to_string),
+            depth_setpoint_m,
+            heading_setpoint_deg: heading_setpoint_rad.map(|h| h.to_degrees().rem_euclid(360.0)),
         }
     }
 
@@ -219,6 +240,28 @@ impl Autonomy {
 
     pub fn mission_status(&self) -> MissionStatus {
         self.brain.mission.status(self.brain.t_s)
+    }
+
+    /// What the plan preview needs of this vehicle now: its plan checks, how it flies and where
+    /// it is. A copy, so a preview can be worked out away from the control loop.
+    pub fn planner(&self) -> super::preview::Planner {
+        let b = &self.brain;
+        super::preview::Planner {
+            mission: b.mission.config().clone(),
+            tuning: b.cfg.inspection,
+            tick_s: 1.0 / b.cfg.bt_rate_hz.max(1.0),
+            start: b.pose,
+        }
+    }
+
+    /// The frame's origin, the plan limits and the vehicle's id, as configured.
+    pub fn config(&self) -> &AutonomyConfig {
+        &self.brain.cfg
+    }
+
+    /// The local frame the estimate is in (its origin is the farm's).
+    pub fn frame(&self) -> LocalFrame {
+        self.brain.frame
     }
 
     /// The mission manager, for state queries.
@@ -265,6 +308,7 @@ impl Autonomy {
                     east_m: m.east_m,
                     cov_ne_m2: [[var, 0.0], [0.0, var]],
                     count: *count,
+                    last_seen_unix_s: b.detections.last_seen_s(id),
                 }
             })
             .collect();
@@ -293,6 +337,48 @@ impl Autonomy {
             buoys,
             lines,
             rope_fit,
+        })
+    }
+
+    /// The newest sidescan row of both sides, once per new ping (`time_unix_s` in vehicle
+    /// seconds, for the shell to stamp); `None` when the sonar has not pinged since.
+    pub fn sonar_frame(&mut self) -> Option<SonarFrame> {
+        let row = self.brain.waterfall.take()?;
+        Some(SonarFrame {
+            vehicle_id: self.brain.cfg.vehicle_id.clone(),
+            time_unix_s: row.t_s,
+            range_m: row.range_m,
+            port: row.port,
+            starboard: row.starboard,
+            detections: row.marks,
+        })
+    }
+
+    /// Up to `max` of the detections placed since the last call, oldest first (times in vehicle
+    /// seconds); `None` when there are none.
+    pub fn drain_detections(&mut self, max: usize) -> Option<Detections> {
+        let b = &mut self.brain;
+        let found = b.detections.drain(max);
+        let last = found.last()?.t_s;
+        let detections = found
+            .iter()
+            .map(|s| {
+                let (lat, lon) = b.frame.to_geo(s.north_m, s.east_m);
+                RawDetection {
+                    kind: s.kind,
+                    side: s.side,
+                    lat,
+                    lon,
+                    north_m: s.north_m,
+                    east_m: s.east_m,
+                    time_unix_s: s.t_s,
+                }
+            })
+            .collect();
+        Some(Detections {
+            vehicle_id: b.cfg.vehicle_id.clone(),
+            time_unix_s: last,
+            detections,
         })
     }
 
@@ -415,20 +501,11 @@ impl Brain {
             return true;
         }
         self.sss = Sidescan::new();
-        self.nav_ready = false;
-        self.surface_since_s = None;
         let run = match self.mission.local_plan() {
             Some(LocalPlan::Waypoints(legs)) => {
-                let tolerance = ArrivalTolerance {
-                    horizontal_m: WAYPOINT_ARRIVAL_M,
-                    ..ArrivalTolerance::default()
-                };
                 let plan = self.mission.plan().map(|p| p.plan());
-                match WaypointExecutor::new(legs.clone(), tolerance).and_then(|e| match plan {
-                    Some(plan) => e.with_holds_from(plan),
-                    None => Ok(e),
-                }) {
-                    Ok(e) => Run::Waypoints(e),
+                match WaypointRun::for_legs(legs, plan) {
+                    Ok(run) => Run::Waypoints(Box::new(run)),
                     Err(_) => return false,
                 }
             }
@@ -456,48 +533,16 @@ impl Brain {
             return Status::Failure;
         };
         let (point, progress, complete, steer) = match run {
-            Run::Waypoints(exec) => {
-                if !self.nav_ready {
-                    // GPS fix at the surface first (dead reckoning from a bad start never recovers).
-                    let since = *self.surface_since_s.get_or_insert(t_s);
-                    self.nav_ready = pose.position_std_m() <= self.cfg.inspection.gps_good_std_m
-                        && t_s - since >= self.cfg.inspection.gps_min_wait_s;
-                    self.steer = Steer::Surface;
-                    return Status::Running;
-                }
-                let Ok(step) = exec.step_at(t_s, &NedPosition::from(&pose), &current) else {
+            Run::Waypoints(run) => {
+                let tuning = self.cfg.inspection;
+                let Ok(step) = run.step(t_s, &pose, &current, &self.los, &tuning) else {
                     return Status::Failure;
                 };
-                let leg = &exec.legs()[step.leg];
-                let heading = match leg.from {
-                    Some(from) if step.leg == leg_of(&current) && step.hold.is_none() => {
-                        let los = self.los.segment(
-                            (from.north_m, from.east_m),
-                            (leg.to.north_m, leg.to.east_m),
-                            pose.north_m,
-                            pose.east_m,
-                        );
-                        los.heading_setpoint_rad
-                    }
-                    _ => (leg.to.east_m - pose.east_m).atan2(leg.to.north_m - pose.north_m),
+                let Some(point) = step.point else {
+                    self.steer = step.steer;
+                    return Status::Running;
                 };
-                let on_station = step.hold.is_some_and(|h| !h.returning);
-                let steer = if step.complete || (on_station && leg.depth_m <= SURFACED_DEPTH_M) {
-                    Steer::Surface
-                } else if on_station {
-                    Steer::Hold {
-                        depth_m: leg.depth_m,
-                    }
-                } else {
-                    Steer::Go {
-                        heading_rad: heading,
-                        depth_m: leg.depth_m,
-                        speed_mps: leg.speed_mps,
-                        sonar_on: leg.sensors.iter().any(|s| s == "sidescan"),
-                        turn_rate_radps: 0.0,
-                    }
-                };
-                (step.point, step.progress, step.complete, steer)
+                (point, step.progress, step.complete, step.steer)
             }
             Run::Inspection(insp) => {
                 let s = insp.step(t_s, &pose, &mut self.sss);
@@ -526,12 +571,5 @@ impl Brain {
     /// Whether the inspection follows a detected rope.
     pub(crate) fn rope_in_sight(&self) -> bool {
         matches!(&self.run, Some((_, Run::Inspection(i))) if i.on_rope())
-    }
-}
-
-fn leg_of(point: &PlanPoint) -> usize {
-    match point {
-        PlanPoint::Waypoint { leg, .. } => *leg,
-        _ => usize::MAX,
     }
 }

@@ -5,13 +5,17 @@
 
 pub mod brain;
 pub mod config;
+pub mod detection_log;
 pub mod inspection;
 pub mod perceive;
+pub mod preview;
 pub mod safety;
 pub mod steer;
 pub mod survey_map;
 pub mod tree;
 pub mod watchdog;
+pub mod waterfall_tap;
+pub mod waypoint_run;
 
 pub use brain::Autonomy;
 pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch};

@@ -23,6 +23,22 @@ pub enum Steer {
     Surface,
 }
 
+impl Steer {
+    /// The depth (m) and heading (rad) the autopilot is asked to hold; `None` for what it does
+    /// not control (no heading while holding, nothing with the controllers off at the surface).
+    pub fn setpoints(&self) -> (Option<f64>, Option<f64>) {
+        match *self {
+            Steer::Go {
+                heading_rad,
+                depth_m,
+                ..
+            } => (Some(depth_m), Some(heading_rad)),
+            Steer::Hold { depth_m } => (Some(depth_m), None),
+            Steer::Surface => (None, None),
+        }
+    }
+}
+
 /// The autopilot behind [`Steer`].
 #[derive(Debug, Clone)]
 pub struct Helm {
@@ -86,5 +102,24 @@ impl Helm {
     /// The command given last.
     pub fn last(&self) -> ActuatorCommand {
         self.last
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn setpoints_are_what_the_autopilot_controls() {
+        let go = Steer::Go {
+            heading_rad: 1.0,
+            depth_m: 2.0,
+            speed_mps: 1.0,
+            sonar_on: true,
+            turn_rate_radps: 0.0,
+        };
+        assert_eq!(go.setpoints(), (Some(2.0), Some(1.0)));
+        assert_eq!(Steer::Hold { depth_m: 3.0 }.setpoints(), (Some(3.0), None));
+        assert_eq!(Steer::Surface.setpoints(), (None, None));
     }
 }

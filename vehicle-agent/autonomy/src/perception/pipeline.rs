@@ -179,6 +179,8 @@ pub fn map_message(
                 east_m: c.mean[1],
                 cov_ne_m2: c.mean_covariance(),
                 count: c.count.round().max(0.0) as usize,
+                // The mixture keeps no times.
+                last_seen_unix_s: None,
             }
         })
         .collect();

@@ -15,7 +15,7 @@ mod homing;
 mod passes;
 mod survey;
 
-use protocol::PlanPoint;
+use protocol::{PathSegmentKind, PlanPoint};
 
 use crate::control::{LosGuidance, PathFollower};
 use crate::mission::LocalInspection;
@@ -194,6 +194,24 @@ impl Inspection {
             .zip(&self.followed)
             .map(|(l, f)| f.unwrap_or(*l))
             .collect()
+    }
+
+    /// What the run is doing now, in the plan preview's terms (surface fixes under way count as
+    /// fixes, run-ins and rejoins as transit).
+    pub fn segment(&self) -> PathSegmentKind {
+        match self.phase {
+            Phase::GpsFix { .. } | Phase::FarmFix { .. } | Phase::LineFix { .. } => {
+                PathSegmentKind::GpsFix
+            }
+            Phase::Transit { .. } | Phase::Approach { .. } | Phase::Rejoin { .. } => {
+                PathSegmentKind::Transit
+            }
+            Phase::Survey { .. } => PathSegmentKind::Survey,
+            Phase::Follow { .. } => PathSegmentKind::Line,
+            Phase::Turn { .. } => PathSegmentKind::Turn,
+            Phase::Return => PathSegmentKind::Return,
+            Phase::Surface | Phase::Done => PathSegmentKind::Surface,
+        }
     }
 
     /// Whether the run is following a detected rope.

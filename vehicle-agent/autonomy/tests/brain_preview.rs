@@ -1,0 +1,243 @@
+//! The plan preview: the inspection state machine and the waypoint run flown by the ideal
+//! follower, from where the vehicle is, with the plan checks of an upload.
+
+use autonomy::brain::config::InspectionTuning;
+use autonomy::brain::preview::Planner;
+use autonomy::mission::MissionConfig;
+use hardware::pose::PoseEstimate;
+use protocol::geo::LocalFrame;
+use protocol::mission::{OperatingArea, VehicleLimits};
+use protocol::{
+    FarmPrior, InspectionPlan, MissionPlan, PathSegmentKind, PlanBody, RefusalKind, Side,
+    StationHold, Waypoint,
+};
+
+fn frame() -> LocalFrame {
+    LocalFrame::new(58.249721, 11.44624)
+}
+
+/// A vehicle 100 m north and 250 m east of the origin, as `gateway --sim` starts `sim-1`.
+fn planner() -> Planner {
+    Planner {
+        mission: MissionConfig {
+            limits: VehicleLimits::sam(),
+            area: OperatingArea::radius(frame(), 2000.0).ok(),
+            frame: frame(),
+        },
+        tuning: InspectionTuning::default(),
+        tick_s: 0.1,
+        start: PoseEstimate {
+            north_m: 100.0,
+            east_m: 250.0,
+            heading_rad: 1.0,
+            ..Default::default()
+        },
+    }
+}
+
+/// The Kristineberg farm of the README's inspection.
+fn inspection(lines: usize) -> MissionPlan {
+    MissionPlan {
+        plan_id: "inspect".into(),
+        body: PlanBody::Inspection(InspectionPlan {
+            farm: FarmPrior {
+                center_lat: 58.250798,
+                center_lon: 11.450549,
+                heading_deg: 6.0,
+                lines,
+                line_length_m: 28.0,
+                spacing_m: 10.0,
+                buoys_per_line: 3,
+                rope_depth_m: 2.0,
+            },
+            depth_m: 1.0,
+            speed_mps: 1.0,
+            standoff_m: 3.0,
+        }),
+    }
+}
+
+fn local(lat: f64, lon: f64) -> (f64, f64) {
+    frame().to_local(lat, lon)
+}
+
+#[test]
+fn an_inspection_previews_its_phases_in_order_with_a_pass_on_each_side_of_each_line() {
+    for lines in [1, 2, 3] {
+        let plan = inspection(lines);
+        let preview = planner()
+            .preview(&plan)
+            .expect("a valid inspection previews");
+        assert_eq!(preview.hash, plan.content_hash());
+        let kinds: Vec<PathSegmentKind> = preview.pieces.iter().map(|p| p.segment).collect();
+        let first = |k| kinds.iter().position(|x| *x == k).unwrap_or(usize::MAX);
+        let order = [
+            PathSegmentKind::Transit,
+            PathSegmentKind::Survey,
+            PathSegmentKind::Line,
+            PathSegmentKind::Return,
+        ];
+        let at: Vec<usize> = order.iter().map(|k| first(*k)).collect();
+        assert!(
+            at.windows(2).all(|w| w[0] < w[1]),
+            "{lines} lines: {kinds:?}"
+        );
+        let passes: Vec<(usize, Side)> = preview
+            .pieces
+            .iter()
+            .filter(|p| p.segment == PathSegmentKind::Line)
+            .map(|p| (p.line.expect("a line"), p.side.expect("a side")))
+            .collect();
+        assert_eq!(passes.len(), 2 * lines, "{passes:?}");
+        for line in 0..lines {
+            for side in [Side::Port, Side::Starboard] {
+                assert!(
+                    passes.contains(&(line, side)),
+                    "line {line} {side:?}: {passes:?}"
+                );
+            }
+        }
+        let turns = kinds
+            .iter()
+            .filter(|k| **k == PathSegmentKind::Turn)
+            .count();
+        assert_eq!(turns, 2 * lines - 1, "{kinds:?}");
+        let names: Vec<&str> = preview.fixes.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names, ["home fix", "fix by the farm"]);
+        // From 270 m away, round the farm and along every line twice: several hundred metres, at
+        // 1 m/s with a standing fix of 20 s at home (the fix by the farm is under way).
+        assert!(preview.length_m > 500.0, "{}", preview.length_m);
+        assert!(
+            preview.estimated_duration_s > preview.length_m + 20.0,
+            "{} s for {} m",
+            preview.estimated_duration_s,
+            preview.length_m
+        );
+    }
+}
+
+#[test]
+fn with_nothing_detected_the_passes_run_along_the_priors_lines_at_the_standoff() {
+    let plan = inspection(2);
+    let preview = planner().preview(&plan).expect("previews");
+    let (cn, ce) = local(58.250798, 11.450549);
+    let h = 6f64.to_radians();
+    for piece in preview
+        .pieces
+        .iter()
+        .filter(|p| p.segment == PathSegmentKind::Line)
+    {
+        let line = piece.line.expect("line") as f64;
+        let side = if piece.side == Some(Side::Starboard) {
+            1.0
+        } else {
+            -1.0
+        };
+        // Across the farm (positive to starboard of its heading), where the pass should run.
+        let expected = (line - 0.5) * 10.0 + side * 3.0;
+        // Where the pass crosses the farm's middle (along 0), between two of its points.
+        let at: Vec<(f64, f64)> = piece
+            .points
+            .iter()
+            .map(|p| {
+                let (n, e) = local(p.lat, p.lon);
+                let along = (n - cn) * h.cos() + (e - ce) * h.sin();
+                (along, -(n - cn) * h.sin() + (e - ce) * h.cos())
+            })
+            .collect();
+        let crossing = at
+            .windows(2)
+            .find(|w| w[0].0.signum() != w[1].0.signum())
+            .expect("the pass crosses the farm's middle");
+        let (a, b) = (crossing[0], crossing[1]);
+        let across = a.1 + (b.1 - a.1) * (0.0 - a.0) / (b.0 - a.0);
+        assert!(
+            (across - expected).abs() < 1.0,
+            "line {line} {:?}: {across:.2} m across, expected {expected}",
+            piece.side
+        );
+    }
+}
+
+fn waypoint(north_m: f64, east_m: f64, hold: Option<StationHold>) -> Waypoint {
+    let (lat, lon) = frame().to_geo(north_m, east_m);
+    Waypoint {
+        lat,
+        lon,
+        depth_m: 2.0,
+        speed_mps: 1.0,
+        sensors: vec!["sidescan".into()],
+        hold,
+    }
+}
+
+#[test]
+fn a_waypoint_plan_previews_its_legs_from_the_vehicle_and_an_endless_hold_ends_it() {
+    let plan = MissionPlan {
+        plan_id: "square".into(),
+        body: PlanBody::Waypoints(vec![
+            waypoint(100.0, 300.0, None),
+            waypoint(150.0, 300.0, None),
+            waypoint(150.0, 250.0, None),
+        ]),
+    };
+    let preview = planner().preview(&plan).expect("previews");
+    let legs: Vec<usize> = preview.pieces.iter().filter_map(|p| p.leg).collect();
+    assert_eq!(legs, [0, 1, 2]);
+    assert_eq!(preview.fixes[0].name, "home fix");
+    // 50 m to the first waypoint, then 50 and 50, less the 5 m arrival circles, plus turns.
+    assert!(
+        (120.0..175.0).contains(&preview.length_m),
+        "{}",
+        preview.length_m
+    );
+    let mut held = plan.clone();
+    if let PlanBody::Waypoints(w) = &mut held.body {
+        w[1].hold = Some(StationHold {
+            duration_s: None,
+            radius_m: 10.0,
+        });
+    }
+    let until_hold = planner().preview(&held).expect("previews");
+    let legs: Vec<usize> = until_hold.pieces.iter().filter_map(|p| p.leg).collect();
+    assert_eq!(legs, [0, 1], "the path stops at the endless hold");
+    let mut timed = held.clone();
+    if let PlanBody::Waypoints(w) = &mut timed.body {
+        w[1].hold = Some(StationHold {
+            duration_s: Some(60.0),
+            radius_m: 10.0,
+        });
+    }
+    let with_hold = planner().preview(&timed).expect("previews");
+    assert!(
+        with_hold.estimated_duration_s >= preview.estimated_duration_s + 55.0,
+        "{} vs {}",
+        with_hold.estimated_duration_s,
+        preview.estimated_duration_s
+    );
+}
+
+#[test]
+fn a_plan_the_vehicle_would_refuse_is_refused_naming_the_field() {
+    let mut plan = inspection(2);
+    if let PlanBody::Inspection(i) = &mut plan.body {
+        i.depth_m = 25.0;
+    }
+    let refusal = planner().preview(&plan).expect_err("too deep");
+    assert_eq!(refusal.kind, RefusalKind::Invalid);
+    assert_eq!(refusal.field.as_deref(), Some("inspection.depth_m"));
+    assert!(refusal.reason.contains("25"), "{}", refusal.reason);
+    let far = MissionPlan {
+        plan_id: "far".into(),
+        body: PlanBody::Waypoints(vec![waypoint(5000.0, 0.0, None)]),
+    };
+    let refusal = planner().preview(&far).expect_err("outside the area");
+    assert_eq!(refusal.field.as_deref(), Some("waypoints[0]"));
+}
+
+#[test]
+fn the_preview_is_the_same_every_time() {
+    let a = planner().preview(&inspection(2)).expect("previews");
+    let b = planner().preview(&inspection(2)).expect("previews");
+    assert_eq!(a, b);
+}
