@@ -1,24 +1,37 @@
 //! The Neptus bridge: each vehicle of the fleet appears to Neptus as its own IMC system over UDP.
 //!
-//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `plandb`, `features`
-//! and `addresses` as its plain-data parts); `shell` owns the UDP sockets, the clock and the Zenoh
+//! `core` is the sans-IO state machine of one vehicle's bridge (with `plan`, `export`, `actions`,
+//! `plandb`, `progress`, `features`, `addresses`, `allow` and `vehicle_def` as its plain-data
+//! parts); `shell` owns the UDP sockets, the clock, the store, the Neptus directory and the Zenoh
 //! queries. Nothing outside `shell` and `vehicle_client` does IO.
 
+pub mod actions;
 pub mod addresses;
+pub mod allow;
 pub mod core;
+pub mod export;
 pub mod features;
 pub mod plan;
 pub mod plandb;
+pub mod progress;
 pub mod shell;
 pub mod vehicle_client;
+pub mod vehicle_def;
 
 #[cfg(test)]
+mod core_plan_tests;
+#[cfg(test)]
 mod core_tests;
+#[cfg(test)]
+mod core_trust_tests;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
 
+pub use self::allow::{AllowList, AllowedNet};
 pub use self::core::{
-    BridgeConfig, BridgeStats, Output, VehicleAnswer, VehicleBridge, VehicleRequest,
+    AuditRecord, BridgeConfig, BridgeStats, ConsoleRef, Output, VehicleAnswer, VehicleBridge,
+    VehicleRequest,
 };
 pub use self::shell::{start, start_with_store};
 
@@ -67,9 +80,18 @@ pub struct NeptusArgs {
     /// Do not start the Neptus (IMC over UDP) bridge.
     #[arg(long)]
     pub no_neptus: bool,
-    /// Address the vehicles' IMC sockets bind to.
+    /// Address the vehicles' IMC sockets bind to (loopback: consoles on this machine only).
     #[arg(long, default_value = "127.0.0.1")]
     pub neptus_bind: IpAddr,
+    /// A console address (IP or IP/PREFIX) allowed to command the vehicles: plans, start, stop,
+    /// abort, text commands (repeat for several; default: this machine only). Anyone who can
+    /// reach the sockets may watch.
+    #[arg(long = "neptus-allow", value_name = "IP[/PREFIX]")]
+    pub neptus_allow: Vec<AllowedNet>,
+    /// Write a Neptus vehicle definition of every bridged vehicle into this Neptus directory
+    /// (`vehicles-defs/<id>.nvcl`, `conf/params/<id>.en_US.xml`); restart Neptus to load them.
+    #[arg(long, value_name = "NEPTUS_DIR")]
+    pub neptus_vehicle_defs: Option<PathBuf>,
     /// UDP port of the first vehicle's IMC socket; the next vehicles take the next free ports.
     /// 0 gives every vehicle an ephemeral port.
     #[arg(long, default_value_t = 6002)]
@@ -90,6 +112,11 @@ pub struct NeptusArgs {
 }
 
 impl NeptusArgs {
+    /// The consoles allowed to command.
+    pub fn allow_list(&self) -> AllowList {
+        AllowList::new(self.neptus_allow.clone())
+    }
+
     /// Where Announce goes: every announce port of 127.0.0.1 and of each console (and of the
     /// multicast group when enabled), without duplicates.
     pub fn announce_targets(&self) -> Vec<SocketAddr> {
@@ -162,5 +189,27 @@ mod tests {
             cli.neptus.advertised("0.0.0.0:6002".parse().unwrap()),
             "127.0.0.1:6002".parse().unwrap()
         );
+    }
+
+    #[test]
+    fn only_loopback_consoles_command_unless_others_are_allowed() {
+        let cli = Cli::parse_from(["x"]);
+        assert!(cli.neptus.neptus_bind.is_loopback());
+        let allow = cli.neptus.allow_list();
+        assert!(allow.allows("127.0.0.1".parse().unwrap()));
+        assert!(!allow.allows("192.168.1.20".parse().unwrap()));
+        let cli = Cli::parse_from([
+            "x",
+            "--neptus-allow",
+            "192.168.1.20",
+            "--neptus-allow",
+            "10.1.0.0/16",
+        ]);
+        let allow = cli.neptus.allow_list();
+        assert!(allow.allows("192.168.1.20".parse().unwrap()));
+        assert!(allow.allows("10.1.2.3".parse().unwrap()));
+        assert!(!allow.allows("127.0.0.1".parse().unwrap()));
+        let err = Cli::try_parse_from(["x", "--neptus-allow", "10.0.0.0/40"]).unwrap_err();
+        assert!(err.to_string().contains("--neptus-allow"), "{err}");
     }
 }

@@ -3,7 +3,7 @@
 //! Functional core: readings and `t_s` in, actuator commands out; it never reads the simulator's
 //! truth, a clock or a socket.
 
-pub mod brain;
+pub mod autonomy;
 pub mod config;
 pub mod detection_log;
 pub mod inspection;
@@ -17,5 +17,5 @@ pub mod watchdog;
 pub mod waterfall_tap;
 pub mod waypoint_run;
 
-pub use brain::Autonomy;
+pub use autonomy::Autonomy;
 pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch};
