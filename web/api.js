@@ -58,6 +58,7 @@ export function createApi({ session }) {
     tiles: () => request('GET', '/api/tiles'),
     farmVisits: (id) => request('GET', `${vehicle(id)}/farm/visits`),
     detections: (id) => request('GET', `${vehicle(id)}/detections`),
+    limits: (id) => request('GET', `${vehicle(id)}/limits`),
     sonarUrl(id) {
       const proto = window.location.protocol === 'https:' ? 'wss' : 'ws';
       return `${proto}://${window.location.host}${vehicle(id)}/sonar`;

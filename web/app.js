@@ -44,7 +44,7 @@ mountCommands({ root: $('commands'), fleet, api, session, confirm, onDone: () =>
 let sync = null;
 const planChanged = () => sync?.planChanged();
 const editors = {
-  waypoints: mountPlanEditor({ root: $('plan-editor'), map, fleet, tools, onChange: planChanged }),
+  waypoints: mountPlanEditor({ root: $('plan-editor'), map, fleet, api, tools, onChange: planChanged }),
   inspection: mountFarmEditor({ root: $('farm-editor'), map, fleet, api, tools, onChange: planChanged }),
 };
 const planner = mountPlanner({ tabsEl: $('planner-tabs'), panes: { waypoints: $('plan-editor'), inspection: $('farm-editor') }, editors, onChange: planChanged });

@@ -11,7 +11,11 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::anyhow;
 use protocol::keys::{parse_vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
-use protocol::{decode, FarmMap, MissionStatus, Telemetry, VehicleEvent, VehicleMode};
+use protocol::geo::LocalFrame;
+use protocol::{
+    decode, Detections, FarmMap, MissionStatus, RawDetection, SonarFrame, Telemetry, VehicleEvent,
+    VehicleMode, VehicleProfile,
+};
 use serde::Serialize;
 use tokio::sync::broadcast;
 use zenoh::sample::SampleKind;
@@ -30,6 +34,11 @@ pub const TRACK_MAX_STD_M: f64 = 20.0;
 pub const STORED_TRACK_PERIOD_S: f64 = 5.0;
 /// Messages buffered for each WebSocket client before it is made to skip.
 const FANOUT_CAPACITY: usize = 1024;
+/// Waterfall rows buffered for each sonar client before it is made to skip (a few seconds).
+const SONAR_FANOUT_CAPACITY: usize = 16;
+/// Raw detections kept per vehicle for `GET /api/vehicles/{id}/detections` (the newest; a
+/// whole inspection of a small farm has a few thousand).
+pub const DETECTION_HISTORY: usize = 5_000;
 
 /// What the shore knows of one vehicle.
 #[derive(Debug, Clone, Default)]
@@ -43,6 +52,10 @@ pub struct VehicleRecord {
     pub track: VecDeque<[f64; 2]>,
     /// Vehicle time of the last track point written to the store.
     pub last_stored_track_s: Option<f64>,
+    /// What the vehicle says it is (origin, limits, energy figures), once it has said so.
+    pub profile: Option<VehicleProfile>,
+    /// The newest raw sidescan detections, oldest first, at most [`DETECTION_HISTORY`].
+    pub detections: VecDeque<RawDetection>,
 }
 
 /// A vehicle as the HTTP API shows it.
@@ -63,6 +76,12 @@ pub struct VehicleView {
     pub battery_fraction: Option<f64>,
     pub mode: VehicleMode,
     pub bt_tip: Option<String>,
+    /// The depth the autopilot holds or makes for; `None` with the controllers off.
+    pub depth_setpoint_m: Option<f64>,
+    /// The heading the autopilot steers, 0-360; `None` when it steers none.
+    pub heading_setpoint_deg: Option<f64>,
+    /// The origin of the vehicle's local frame (the farm's), once it has said.
+    pub origin: Option<LocalFrame>,
     pub mission: Option<MissionStatus>,
 }
 
@@ -73,12 +92,21 @@ pub enum FleetUpdate {
     Vehicle { vehicle: Box<VehicleView> },
     Map { map: FarmMap },
     Event { event: VehicleEvent },
+    /// New raw sidescan detections of one vehicle.
+    Detections {
+        vehicle_id: String,
+        detections: Vec<RawDetection>,
+    },
+    /// An audit entry written or completed (the same id again when its outcome is known).
+    Audit { entry: crate::store::AuditEntry },
 }
 
 /// The registry of all vehicles.
 pub struct Fleet {
     vehicles: Mutex<BTreeMap<String, VehicleRecord>>,
     updates: broadcast::Sender<Arc<str>>,
+    /// Waterfall rows as JSON text, with the vehicle they are of.
+    sonar: broadcast::Sender<(Arc<str>, Arc<str>)>,
     /// Messages dropped because the vehicle id inside differed from the key's.
     mismatched: AtomicU64,
 }
@@ -106,6 +134,7 @@ impl Fleet {
         Self {
             vehicles: Mutex::new(BTreeMap::new()),
             updates: broadcast::channel(FANOUT_CAPACITY).0,
+            sonar: broadcast::channel(SONAR_FANOUT_CAPACITY).0,
             mismatched: AtomicU64::new(0),
         }
     }
@@ -128,7 +157,13 @@ impl Fleet {
         self.updates.subscribe()
     }
 
-    fn publish(&self, update: &FleetUpdate) {
+    /// Receive every waterfall row from now on: (vehicle id, the row as JSON text).
+    pub fn subscribe_sonar(&self) -> broadcast::Receiver<(Arc<str>, Arc<str>)> {
+        self.sonar.subscribe()
+    }
+
+    /// Fan `update` out to the WebSocket clients.
+    pub fn publish(&self, update: &FleetUpdate) {
         if let Ok(text) = serde_json::to_string(update) {
             let _ = self.updates.send(text.into());
         }
@@ -157,6 +192,19 @@ impl Fleet {
     /// The vehicle's latest farm map.
     pub fn map(&self, id: &str) -> Option<FarmMap> {
         self.lock().get(id).and_then(|r| r.map.clone())
+    }
+
+    /// What the vehicle said it is, if it has.
+    pub fn profile(&self, id: &str) -> Option<VehicleProfile> {
+        self.lock().get(id).and_then(|r| r.profile.clone())
+    }
+
+    /// The vehicle's newest raw detections, oldest first, at most `max`.
+    pub fn detections(&self, id: &str, max: usize) -> Vec<RawDetection> {
+        self.lock().get(id).map_or_else(Vec::new, |r| {
+            let skip = r.detections.len().saturating_sub(max);
+            r.detections.iter().skip(skip).copied().collect()
+        })
     }
 
     /// Every vehicle's track, (lat, lon) points oldest first.
@@ -262,6 +310,53 @@ impl Fleet {
     pub fn apply_event(&self, event: VehicleEvent) {
         self.publish(&FleetUpdate::Event { event });
     }
+
+    /// Merge the vehicle's description of itself; clients hear of it when its origin is new.
+    pub fn apply_profile(&self, id: &str, profile: VehicleProfile) {
+        let changed = {
+            let mut vehicles = self.lock();
+            let record = vehicles.entry(id.to_string()).or_default();
+            let changed = record.profile.as_ref() != Some(&profile);
+            record.profile = Some(profile);
+            changed.then(|| view(id, record))
+        };
+        if let Some(view) = changed {
+            self.publish(&FleetUpdate::Vehicle {
+                vehicle: Box::new(view),
+            });
+        }
+    }
+
+    /// Keep a batch of raw detections (the newest [`DETECTION_HISTORY`]) and pass it on.
+    pub fn apply_detections(&self, id: &str, mut batch: Detections) {
+        // A vehicle sends at most this many at once; more is cut to the newest.
+        let over = batch
+            .detections
+            .len()
+            .saturating_sub(protocol::MAX_DETECTIONS_PER_BATCH);
+        batch.detections.drain(..over);
+        {
+            let mut vehicles = self.lock();
+            let record = vehicles.entry(id.to_string()).or_default();
+            record.detections.extend(batch.detections.iter().copied());
+            let excess = record.detections.len().saturating_sub(DETECTION_HISTORY);
+            record.detections.drain(..excess);
+        }
+        self.publish(&FleetUpdate::Detections {
+            vehicle_id: batch.vehicle_id,
+            detections: batch.detections,
+        });
+    }
+
+    /// Pass a waterfall row on to the vehicle's sonar clients (nothing is kept).
+    pub fn apply_sonar(&self, id: &str, frame: &SonarFrame) {
+        if self.sonar.receiver_count() == 0 {
+            return;
+        }
+        if let Ok(text) = serde_json::to_string(frame) {
+            let _ = self.sonar.send((id.into(), text.into()));
+        }
+    }
 }
 
 fn view(id: &str, record: &VehicleRecord) -> VehicleView {
@@ -281,6 +376,9 @@ fn view(id: &str, record: &VehicleRecord) -> VehicleView {
         battery_fraction: t.map(|t| t.battery_fraction),
         mode: t.map(|t| t.mode).unwrap_or_default(),
         bt_tip: t.and_then(|t| t.bt_tip.clone()),
+        depth_setpoint_m: t.and_then(|t| t.depth_setpoint_m),
+        heading_setpoint_deg: t.and_then(|t| t.heading_setpoint_deg),
+        origin: record.profile.as_ref().map(|p| p.origin),
         mission: record.mission.clone(),
     }
 }
@@ -380,6 +478,21 @@ fn apply(fleet: &Fleet, id: &str, topic: Topic, bytes: &[u8]) -> Result<(), Appl
             let event: VehicleEvent = decode(bytes)?;
             check(&event.vehicle_id)?;
             fleet.apply_event(event);
+        }
+        Topic::Profile => {
+            let profile: VehicleProfile = decode(bytes)?;
+            check(&profile.vehicle_id)?;
+            fleet.apply_profile(id, profile);
+        }
+        Topic::Detections => {
+            let batch: Detections = decode(bytes)?;
+            check(&batch.vehicle_id)?;
+            fleet.apply_detections(id, batch);
+        }
+        Topic::Sonar => {
+            let frame: SonarFrame = decode(bytes)?;
+            check(&frame.vehicle_id)?;
+            fleet.apply_sonar(id, &frame);
         }
         _ => {}
     }

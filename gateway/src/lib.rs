@@ -8,6 +8,7 @@
 //! one exception is `simulated`, which hosts `--sim` vehicles through the `vehicle-agent`
 //! composition exactly as separate processes would run.
 
+pub mod audit_feed;
 pub mod auth;
 pub mod fleet;
 pub mod http;
@@ -15,6 +16,7 @@ pub mod neptus;
 pub mod router;
 pub mod simulated;
 pub mod store;
+pub mod tiles;
 pub mod vehicle_query;
 
 use std::net::SocketAddr;
@@ -70,6 +72,10 @@ pub struct Args {
     /// gateway's own address; repeat for more.
     #[arg(long = "allow-origin", value_name = "ORIGIN")]
     pub allow_origin: Vec<String>,
+    /// An MBTiles file of map tiles (PNG, JPEG or WebP) the page offers as a base layer, for
+    /// operators with no internet.
+    #[arg(long, value_name = "FILE")]
+    pub tiles: Option<PathBuf>,
     #[command(flatten)]
     pub neptus: neptus::NeptusArgs,
 }
@@ -89,9 +95,16 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     let store = Arc::new(
         store::Store::open(&db_path).with_context(|| format!("opening {}", db_path.display()))?,
     );
+    let tiles = match &args.tiles {
+        Some(path) => Some(Arc::new(
+            tiles::Tiles::open(path, http::TILE_URL).context("--tiles")?,
+        )),
+        None => None,
+    };
     let fleet = Arc::new(fleet::Fleet::new());
     fleet.remember(&store.known_vehicles()?);
     let watcher = fleet::watch(session.clone(), fleet.clone(), Some(store.clone())).await?;
+    let audit_feed = audit_feed::forward(store.clone(), fleet.clone());
 
     let (stop_tx, stop_rx) = watch::channel(false);
     let sim_options = simulated::SimOptions {
@@ -128,15 +141,16 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         gateway_name: Arc::new(args.name.clone()),
         origins: Arc::new(http::origin::AllowedOrigins::new(local, &args.allow_origin)),
         unauthorized: Arc::new(http::UnauthorizedLog::default()),
+        tiles,
     };
     let app = http::router(state, &args.web_dir);
-    println!("Kelpie shore station: open http://{local}/ in a browser");
+    // The token in the fragment signs the page in; a fragment never reaches a server or a log.
+    println!(
+        "Kelpie shore station: open {} in a browser",
+        page_address(local, &token.value)
+    );
     if token.generated {
-        println!(
-            "Operator token (kept in {}): {}",
-            token.path.display(),
-            token.value
-        );
+        println!("Operator token (kept in {})", token.path.display());
     }
     let mut shutdown = stop_rx.clone();
     let server = axum::serve(listener, app).with_graceful_shutdown(async move {
@@ -155,14 +169,49 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         let _ = neptus.await;
     }
     watcher.abort();
+    audit_feed.abort();
     let _ = session.close().await;
     Ok(())
+}
+
+/// The page's address on `local` with the operator token in its fragment (`#token=`), which the
+/// page takes and then removes from the address bar.
+pub fn page_address(local: SocketAddr, token: &str) -> String {
+    let host = if local.ip().is_unspecified() {
+        // Bound to every interface: loopback reaches it from this machine.
+        SocketAddr::new(std::net::Ipv4Addr::LOCALHOST.into(), local.port())
+    } else {
+        local
+    };
+    let token: String = url_fragment(token);
+    format!("http://{host}/#token={token}")
+}
+
+/// `text` percent-encoded for a URL fragment value (letters, digits and `-._~` kept).
+fn url_fragment(text: &str) -> String {
+    text.bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use clap::Parser;
+
+    #[test]
+    fn the_page_address_carries_the_token_in_its_fragment() {
+        let local: SocketAddr = "127.0.0.1:8080".parse().expect("addr");
+        assert_eq!(page_address(local, "abc123"), "http://127.0.0.1:8080/#token=abc123");
+        let any: SocketAddr = "0.0.0.0:9000".parse().expect("addr");
+        assert_eq!(page_address(any, "a b&c"), "http://127.0.0.1:9000/#token=a%20b%26c");
+    }
 
     #[test]
     fn sim_flags_default_to_kristineberg_in_real_time() {

@@ -234,7 +234,12 @@ pub struct NeptusPlanDb {
 /// The database, behind a mutex (SQLite serialises writers anyway; every call is short).
 pub struct Store {
     conn: Mutex<Connection>,
+    /// The id of each audit entry written or completed, for the live stream.
+    audit_changes: tokio::sync::broadcast::Sender<i64>,
 }
+
+/// Audit ids buffered for a listener that has not read them (it catches up from the store).
+const AUDIT_CHANGES_CAPACITY: usize = 256;
 
 impl Store {
     /// Open (creating and migrating) the database at `path`.
@@ -244,18 +249,39 @@ impl Store {
         conn.pragma_update(None, "synchronous", "NORMAL")?;
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         migrate(&conn)?;
-        Ok(Self {
-            conn: Mutex::new(conn),
-        })
+        Ok(Self::with(conn))
     }
 
     /// An in-memory store, for tests.
     pub fn in_memory() -> Result<Self, StoreError> {
         let conn = Connection::open_in_memory()?;
         migrate(&conn)?;
-        Ok(Self {
+        Ok(Self::with(conn))
+    }
+
+    fn with(conn: Connection) -> Self {
+        Self {
             conn: Mutex::new(conn),
-        })
+            audit_changes: tokio::sync::broadcast::channel(AUDIT_CHANGES_CAPACITY).0,
+        }
+    }
+
+    /// Hear the id of every audit entry written or completed from now on (an id may come twice:
+    /// when a command is sent and when its answer is recorded).
+    pub fn subscribe_audit(&self) -> tokio::sync::broadcast::Receiver<i64> {
+        self.audit_changes.subscribe()
+    }
+
+    fn audit_changed(&self, id: i64) {
+        let _ = self.audit_changes.send(id);
+    }
+
+    /// One audit entry by id.
+    pub fn audit_entry(&self, id: i64) -> Result<Option<AuditEntry>, StoreError> {
+        Ok(self
+            .audit_trail(None, id.saturating_sub(1), 1)?
+            .into_iter()
+            .find(|e| e.id == id))
     }
 
     fn lock(&self) -> MutexGuard<'_, Connection> {
@@ -283,7 +309,9 @@ impl Store {
 
     /// Append to the audit trail; returns the entry's id.
     pub fn audit(&self, entry: &NewAudit<'_>) -> Result<i64, StoreError> {
-        insert_audit(&self.lock(), entry)
+        let id = insert_audit(&self.lock(), entry)?;
+        self.audit_changed(id);
+        Ok(id)
     }
 
     /// What is known of idempotency key `key` for the request of `fingerprint`.
@@ -315,6 +343,8 @@ impl Store {
             )?;
         }
         tx.commit()?;
+        drop(conn);
+        self.audit_changed(audit_id);
         Ok(Ok(audit_id))
     }
 
@@ -342,6 +372,8 @@ impl Store {
             )?;
         }
         tx.commit()?;
+        drop(conn);
+        self.audit_changed(finish.audit_id);
         Ok(())
     }
 

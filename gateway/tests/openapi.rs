@@ -126,7 +126,11 @@ async fn every_documented_operation_is_served_and_nothing_else_is() {
     let doc = document();
     let mut served = BTreeSet::new();
     for (path, method, _) in operations(&doc) {
-        let uri = path.replace("{id}", "v1");
+        let uri = path
+            .replace("{id}", "v1")
+            .replace("{z}", "1")
+            .replace("{x}", "0")
+            .replace("{y}", "0");
         let request = Request::builder()
             .method(method.to_uppercase().as_str())
             .uri(uri.as_str())
@@ -146,7 +150,7 @@ async fn every_documented_operation_is_served_and_nothing_else_is() {
         );
         served.insert(format!("{method} {path}"));
     }
-    assert_eq!(served.len(), 11, "{served:?}");
+    assert_eq!(served.len(), 18, "{served:?}");
     for (method, uri) in [
         ("GET", "/api/vehicle"),
         ("GET", "/api/vehicles/v1/secrets"),

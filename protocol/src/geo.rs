@@ -12,6 +12,7 @@ const WGS84_E2: f64 = 6.694_379_990_14e-3;
 
 /// A local NED tangent plane anchored at `lat`, `lon` (degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct LocalFrame {
     pub lat: f64,
     pub lon: f64,

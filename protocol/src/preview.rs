@@ -8,6 +8,7 @@ use crate::messages::{MissionPlan, Side};
 
 /// A preview query: the plan exactly as it would be uploaded.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PreviewRequest {
     pub plan: MissionPlan,
     /// Chosen by the sender; echoed in the reply.
@@ -20,6 +21,7 @@ impl Message for PreviewRequest {
 
 /// What the vehicle is doing along a stretch of its path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum PathSegmentKind {
     /// Going somewhere (to the farm, a waypoint, a run-in onto a line).
@@ -40,6 +42,7 @@ pub enum PathSegmentKind {
 
 /// A WGS-84 position, degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct LatLon {
     pub lat: f64,
     pub lon: f64,
@@ -47,6 +50,7 @@ pub struct LatLon {
 
 /// One stretch of the previewed path, all of one kind.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PathPiece {
     pub segment: PathSegmentKind,
     /// The farm line of a `line` stretch.
@@ -63,6 +67,7 @@ pub struct PathPiece {
 
 /// Where the path stops for a surface fix, with a name for the operator (`home fix`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PathFix {
     pub name: String,
     pub lat: f64,
@@ -71,6 +76,7 @@ pub struct PathFix {
 
 /// The path a plan would be flown along from where the vehicle is now.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PlanPreview {
     pub plan_id: String,
     /// [`MissionPlan::content_hash`] of the previewed plan, so the page can tell the preview
@@ -86,6 +92,7 @@ pub struct PlanPreview {
 
 /// Why a vehicle gave no preview.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum RefusalKind {
     /// The plan is not one the vehicle would accept (the reason names the field).
@@ -98,6 +105,7 @@ pub enum RefusalKind {
 
 /// A preview refused, with the reason.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PreviewRefusal {
     pub kind: RefusalKind,
     /// The plan field at fault, as the upload's validation names it.
@@ -108,6 +116,7 @@ pub struct PreviewRefusal {
 
 /// The vehicle's answer to a [`PreviewRequest`]: a preview or a refusal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct PreviewReply {
     pub vehicle_id: String,
     pub request_id: String,

@@ -12,6 +12,7 @@ use crate::mission::VehicleLimits;
 
 /// The vehicle's energy budget as its configuration describes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct EnergyFigures {
     /// Usable battery energy, Wh.
     pub battery_capacity_wh: f64,
@@ -28,6 +29,7 @@ pub struct EnergyFigures {
 
 /// A vehicle's description of itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct VehicleProfile {
     pub vehicle_id: String,
     /// The origin of the local frame its `north_m`/`east_m` are measured from.

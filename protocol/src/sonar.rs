@@ -13,6 +13,7 @@ pub const MAX_DETECTIONS_PER_BATCH: usize = 400;
 
 /// What the sidescan saw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum DetectionKind {
     Rope,
@@ -21,6 +22,7 @@ pub enum DetectionKind {
 
 /// A detection on a waterfall row: its side and slant range.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct SonarMark {
     pub side: Side,
     pub range_m: f64,
@@ -30,6 +32,7 @@ pub struct SonarMark {
 /// `kelpie/v/{id}/sonar`: one ping of each side, each [`WATERFALL_SAMPLES`] intensities 0-255
 /// from near to far, with what the detector found in them. Droppable: a lost row is nothing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct SonarFrame {
     pub vehicle_id: String,
     pub time_unix_s: f64,
@@ -46,6 +49,7 @@ impl Message for SonarFrame {
 
 /// One detection placed in the local frame through the vehicle's estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RawDetection {
     pub kind: DetectionKind,
     pub side: Side,
@@ -59,6 +63,7 @@ pub struct RawDetection {
 /// `kelpie/v/{id}/detections`: the detections since the last batch, at most
 /// [`MAX_DETECTIONS_PER_BATCH`]. Droppable: the farm map, not this, is the record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Detections {
     pub vehicle_id: String,
     pub time_unix_s: f64,

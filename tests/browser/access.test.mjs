@@ -1,7 +1,8 @@
 // What the page refuses and what it says it cannot do: read-only without the token (the gateway
 // refuses a direct attempt too), a refused token asked for again, a waypoint deeper than the
-// vehicle's limit shown at its field with nothing uploaded; files in and out, the map's tools; and
-// the sidescan and set-points, which need gateway streams.
+// vehicle's limit shown at its field with nothing uploaded; files in and out, the map's tools; what
+// the gateway does not offer. The sidescan and the set-points are shown under way in
+// inspection.test.mjs.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
@@ -171,7 +172,7 @@ test('plans go out as GeoJSON and come back, a QGroundControl plan and a farm ar
   await ui.context.close();
 });
 
-test('what the gateway does not offer is said on the page, without console errors', async () => {
+test('what the gateway does not offer or has not got is said on the page, without console errors', async () => {
   const ui = await openPage(browser, gateway, { token: TOKEN });
   const { page } = ui;
   const notes = { waterfall: '/api/vehicles/{id}/sonar', 'map-notes': '/api/tiles', 'farm-layers-notes': '/api/vehicles/{id}/farm/visits' };
@@ -179,35 +180,8 @@ test('what the gateway does not offer is said on the page, without console error
     if (!(await gatewayOffers(gateway, 'get', path))) await waitText(page, testid === 'waterfall' ? 'waterfall-note' : testid, /not available from this gateway/);
   }
   await waitText(page, 'plots-note', /Set-points: not available|^$/);
-  assert.deepEqual(ui.errors, []);
-  await ui.context.close();
-});
-
-test('the waterfall shows the selected vehicle\'s pings with its detections', async (t) => {
-  if (!(await gatewayOffers(gateway, 'get', '/api/vehicles/{id}/sonar'))) {
-    t.skip('needs the decimated sidescan stream GET /api/vehicles/{id}/sonar (WebSocket)');
-    return;
-  }
-  const ui = await openPage(browser, gateway, { token: TOKEN });
-  const { page } = ui;
-  await page.getByTestId(`vehicle-${ID}`).click();
-  await page.waitForFunction(() => Number(document.querySelector('[data-testid="waterfall"]').dataset.pings) >= 10, null, { timeout: 30000 });
-  await ui.shot('waterfall');
-  assert.deepEqual(ui.errors, []);
-  await ui.context.close();
-});
-
-test('the depth plot draws the depth set-point beside the depth', async (t) => {
-  const v = (await getJson(gateway, `/api/vehicles/${ID}`)).body;
-  if (!('depth_setpoint_m' in v)) {
-    t.skip('needs depth_setpoint_m and heading_setpoint_deg in the vehicle view (telemetry set-points)');
-    return;
-  }
-  const ui = await openPage(browser, gateway, { token: TOKEN });
-  const { page } = ui;
-  await page.getByTestId(`vehicle-${ID}`).click();
-  await page.waitForFunction(() => Number(document.querySelector('[data-testid="depth-plot"]').dataset.setpointPoints) >= 10, null, { timeout: 30000 });
-  await ui.shot('plots');
+  // This gateway was started without --tiles: the page says so and keeps its offline grid.
+  await waitText(page, 'map-notes', /no tile file/);
   assert.deepEqual(ui.errors, []);
   await ui.context.close();
 });

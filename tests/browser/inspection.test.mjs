@@ -1,6 +1,8 @@
 // An inspection planned from the farm itself: the operator places the first line's end buoys on the
-// map, gives the prior's fields, previews, uploads and starts it; the page shows the phases in order,
-// the mapped buoys with their ellipses and the lines, until the mission completes.
+// map, gives the prior's fields, previews the path the vehicle's own planning code lays out, uploads
+// and starts it; the page shows the phases in order, the sidescan waterfall, the depth set-point,
+// the raw detections and the mapped buoys with their ellipses and the lines, until the mission
+// completes; flown again, the first flight's map is an earlier visit.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import {
@@ -74,18 +76,16 @@ test('an inspection described by its end buoys is flown through its phases to co
     await ui.shot('inspection-described');
   });
 
-  await t.test('the path the vehicle will fly is previewed before upload', async (st) => {
-    if (!(await gatewayOffers(gateway, 'post', '/api/plans/preview'))) {
-      await page.getByTestId('preview-button').click();
-      await waitText(page, 'preview-note', /not available from this gateway/);
-      st.skip('needs POST /api/plans/preview (the vehicle\'s planning code behind the gateway)');
-      return;
-    }
+  await t.test('the path the vehicle will fly is previewed before upload', async () => {
+    assert.ok(await gatewayOffers(gateway, 'post', '/api/plans/preview'));
     await page.getByTestId('preview-button').click();
-    await page.waitForFunction(() => document.querySelector('[data-testid="preview-note"]')?.dataset.state === 'shown', null, { timeout: 15000 });
+    await page.waitForFunction(() => document.querySelector('[data-testid="preview-note"]')?.dataset.state === 'shown', null, { timeout: 30000 });
+    assert.match(await page.getByTestId('preview-note').textContent(), /Preview: \d+ m, about/);
     assert.ok(await page.locator('path.preview-line').count() >= 2 * FARM.lines, 'a pass on each side of each line');
+    assert.ok(await page.locator('path.preview-survey').count() >= 1, 'the circuit');
     assert.ok(await page.locator('path.preview-turn').count() >= 1, 'the turns');
     assert.ok(await page.locator('path.preview-return').count() >= 1, 'the return');
+    assert.ok(await page.locator('path.preview-fix').count() >= 1, 'the home fix');
     await ui.shot('inspection-preview');
   });
 
@@ -98,6 +98,10 @@ test('an inspection described by its end buoys is flown through its phases to co
     await waitOutcome(page, 'command-result', 'accepted');
     await page.waitForFunction(() => window.seenPhases.includes('survey'), null, { timeout: 120000 });
     await ui.shot('inspection-survey');
+    // Under way with the sidescan on: the waterfall fills and the depth plot has its set-point.
+    await page.waitForFunction(() => Number(document.querySelector('[data-testid="waterfall"]').dataset.pings) >= 10, null, { timeout: 60000 });
+    await page.waitForFunction(() => Number(document.querySelector('[data-testid="depth-plot"]').dataset.setpointPoints) >= 10, null, { timeout: 60000 });
+    await ui.shot('inspection-waterfall-and-setpoint');
     await page.waitForFunction(() => window.seenPhases.includes('line'), null, { timeout: MISSION_TIMEOUT_MS });
     await ui.shot('inspection-line');
   });
@@ -113,8 +117,23 @@ test('an inspection described by its end buoys is flown through its phases to co
     assert.ok(await page.locator('path.farm-prior-buoy').count() === FARM.lines * FARM.buoys_per_line, 'the prior is drawn beside the estimate');
     const { body: farm } = await getJson(gateway, `/api/vehicles/${ID}/farm`);
     assert.equal(await page.locator('path.farm-buoy-ellipse').count(), farm.buoys.length + (await getJson(gateway, '/api/vehicles/sim-2/farm')).body.buoys.length);
+    assert.ok(farm.buoys.every((b) => Number.isFinite(b.last_seen_unix_s)), 'each buoy says when it was last seen');
+    assert.ok(Number(await page.getByTestId('waterfall').getAttribute('data-detections')) > 0, 'detections marked on the waterfall');
+    await page.getByTestId('layer-detections').check();
+    await page.waitForFunction(() => document.querySelectorAll('path.farm-detection').length > 0, null, { timeout: 20000 });
     await ui.shot('inspection-completed');
     assert.deepEqual(await seriousAxeViolations(page), []);
+    assert.deepEqual(ui.errors, []);
+  });
+
+  await t.test('flown again, the first flight\'s map is shown as an earlier visit', async () => {
+    await page.getByTestId('layer-visit').check();
+    await page.getByTestId('inspection-name').fill('kristineberg-again');
+    await page.getByTestId('inspection-name').press('Tab');
+    await page.getByTestId('upload-button').click();
+    await waitOutcome(page, 'upload-result', 'accepted');
+    await page.waitForFunction(() => document.querySelectorAll('path.farm-visit-buoy').length > 0, null, { timeout: 30000 });
+    await ui.shot('inspection-earlier-visit');
     assert.deepEqual(ui.errors, []);
   });
   await ui.context.close();

@@ -1,5 +1,6 @@
-// What the page assumes of a vehicle the gateway gives no figures for: SAM's limits and the energy
-// model of Kelpie's simulator (vehicle-agent sim/world.rs, sim/dynamics.rs). Data and pure functions.
+// The vehicle as the page's estimates see it: its own figures from the gateway
+// (GET /api/vehicles/{id}/limits) where it gave them, else SAM's limits and the energy model of
+// Kelpie's simulator (vehicle-agent sim/world.rs, sim/dynamics.rs). Data and pure functions.
 
 /** SAM as Kelpie flies and simulates it. */
 export const SAM = Object.freeze({
@@ -22,6 +23,28 @@ export const SAM = Object.freeze({
   /** sim/world.rs PROPULSION_EFFICIENCY, shaft to water. */
   propulsion_efficiency: 0.35,
 });
+
+/** The figures of the page's model a vehicle's limits may give. */
+const MODEL_FIELDS = Object.freeze(['max_depth_m', 'max_speed_mps', 'min_speed_mps', 'min_hold_radius_m', 'battery_capacity_wh',
+  'hotel_power_w', 'drag_quadratic_n_per_mps2', 'drag_linear_n_per_mps', 'propulsion_efficiency']);
+
+/**
+ * The model of a vehicle from its reported limits (the gateway's `/limits` answer): each figure it
+ * gives (a finite number; a positive one for the battery) replaces SAM's, the rest stay SAM's.
+ */
+export function modelFrom(limits) {
+  if (!limits || typeof limits !== 'object') return SAM;
+  const model = { ...SAM };
+  for (const key of MODEL_FIELDS) {
+    if (Number.isFinite(limits[key])) model[key] = limits[key];
+  }
+  if (!(model.battery_capacity_wh > 0)) model.battery_capacity_wh = SAM.battery_capacity_wh;
+  if (Array.isArray(limits.sensors) && limits.sensors.every((s) => typeof s === 'string')) model.sensors = Object.freeze([...limits.sensors]);
+  if (limits.sensor_power_w && typeof limits.sensor_power_w === 'object') {
+    model.sensor_power_w = Object.freeze(Object.fromEntries(Object.entries(limits.sensor_power_w).filter(([, w]) => Number.isFinite(w))));
+  }
+  return Object.freeze(model);
+}
 
 /** Speed assumed while holding station (slow circles back to the station), m/s. */
 export const HOLD_SPEED_MPS = 0.5;

@@ -3,7 +3,7 @@
 import { h, fmtClock } from '../dom.js';
 import { fromAudit, fromVehicle, filterEvents, SEVERITIES } from '../model/events.js';
 
-/** How often the audit trail is polled, ms (it has no live stream). */
+/** How often the audit trail is polled, ms (the live stream brings entries sooner). */
 const POLL_MS = 3000;
 /** Events kept on the page. */
 const KEPT = 2000;
@@ -34,7 +34,18 @@ export function mountEvents({ root, fleet, api }) {
       h('span', { class: 'event-vehicle' }, e.vehicle_id || 'gateway'), ' ', e.text)));
   }
 
+  /** An entry seen before, now with its outcome (a command is streamed when sent and when answered). */
+  function updateAudit(entry) {
+    const key = fromAudit(entry).key;
+    const i = events.findIndex((e) => e.key === key);
+    if (i < 0) return false;
+    events[i] = fromAudit(entry);
+    render();
+    return true;
+  }
+
   function addAudit(entries) {
+    for (const entry of entries.filter((e) => e.id <= afterId)) updateAudit(entry);
     const fresh = entries.filter((entry) => entry.id > afterId);
     if (!fresh.length) return;
     for (const entry of fresh) add(fromAudit(entry));
@@ -49,7 +60,13 @@ export function mountEvents({ root, fleet, api }) {
 
   // A gateway that streams its audit trail ({type: "audit", entry}) spares the polling its wait.
   // An entry that does not follow the last one seen means some were missed: fetch them.
-  fleet.on('audit', (msg) => (msg.entry?.id === afterId + 1 ? addAudit([msg.entry]) : poll()));
+  fleet.on('audit', (msg) => {
+    const id = msg.entry?.id;
+    if (!Number.isInteger(id)) return;
+    if (id <= afterId) updateAudit(msg.entry);
+    else if (id === afterId + 1) addAudit([msg.entry]);
+    else poll();
+  });
   fleet.on('event', ({ event, seq }) => {
     add(fromVehicle(event, seq));
     render();

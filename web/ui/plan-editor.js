@@ -10,7 +10,7 @@ import {
 } from '../model/plan.js';
 import { planToGeoJson, planFromGeoJson, planFromQgc } from '../model/plan-files.js';
 import { createHistory, push, undo, redo, canUndo, canRedo } from '../model/history.js';
-import { SAM, BATTERY_RESERVE_FRACTION } from '../model/vehicle.js';
+import { SAM, BATTERY_RESERVE_FRACTION, modelFrom } from '../model/vehicle.js';
 
 /** Inputs of a waypoint row: key, the plan field it edits, label, unit. */
 const NUMBER_FIELDS = [
@@ -22,7 +22,16 @@ const ERROR_SLOT = { depth_m: 'depth', speed_mps: 'speed', sensors: 'sensors', h
 
 const parseNumber = (text) => (String(text).trim() === '' ? NaN : Number(text));
 
-export function mountPlanEditor({ root, map, fleet, tools, onChange }) {
+export function mountPlanEditor({ root, map, fleet, api, tools, onChange }) {
+  /** Each vehicle's own figures (GET /api/vehicles/{id}/limits), once the gateway gave them. */
+  const models = new Map();
+  async function loadModel(id) {
+    if (!id || models.has(id) || !api?.offers('get', '/api/vehicles/{id}/limits')) return;
+    const res = await api.limits(id);
+    if (!res.ok) return;
+    models.set(id, modelFrom(res.body));
+    if (fleet.selectedId() === id) renderStats();
+  }
   let history = createHistory(emptyPlan());
   let selected = null;
   let errors = new Map(); // "index:slot" -> message, or "plan" -> message
@@ -278,7 +287,9 @@ export function mountPlanEditor({ root, map, fleet, tools, onChange }) {
   function renderStats() {
     const v = fleet.selected();
     const start = v && Number.isFinite(v.lat) ? { lat: v.lat, lon: v.lon } : null;
-    const b = planBudget(plan(), { start, model: SAM, batteryFraction: v?.battery_fraction });
+    const model = (v && models.get(v.id)) ?? SAM;
+    stats.dataset.model = model === SAM ? 'sam' : v.id;
+    const b = planBudget(plan(), { start, model, batteryFraction: v?.battery_fraction });
     const battery = Number.isFinite(b.battery_left_fraction)
       ? `${(b.battery_used_fraction * 100).toFixed(1)} % of the battery; ${(b.battery_left_fraction * 100).toFixed(0)} % left after`
       : `${(b.battery_used_fraction * 100).toFixed(1)} % of a full battery`;
@@ -371,9 +382,13 @@ export function mountPlanEditor({ root, map, fleet, tools, onChange }) {
     fileInput.value = '';
   }
 
-  fleet.on('select', render);
+  fleet.on('select', (id) => {
+    render();
+    loadModel(id);
+  });
   fleet.on('vehicle', (v) => {
     if (v.id === fleet.selectedId()) {
+      loadModel(v.id);
       renderStats();
       transit.setLatLngs(Number.isFinite(v.lat) && plan().waypoints.length ? [[v.lat, v.lon], [plan().waypoints[0].lat, plan().waypoints[0].lon]] : []);
     }

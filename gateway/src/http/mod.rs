@@ -13,7 +13,11 @@ mod guard;
 mod idempotency;
 pub mod openapi;
 pub mod origin;
+mod preview;
 mod routes;
+mod sonar;
+mod tiles;
+mod vehicle_feeds;
 mod vehicle_id;
 mod ws;
 
@@ -28,6 +32,7 @@ use tower_http::services::ServeDir;
 
 pub use error::ApiError;
 pub use guard::UnauthorizedLog;
+pub use tiles::TILE_URL;
 
 use crate::fleet::Fleet;
 use crate::store::Store;
@@ -47,6 +52,8 @@ pub struct AppState {
     pub origins: Arc<origin::AllowedOrigins>,
     /// Counts unauthenticated requests and bounds their audit rows.
     pub unauthorized: Arc<UnauthorizedLog>,
+    /// The map tiles of `--tiles`, if given.
+    pub tiles: Option<Arc<crate::tiles::Tiles>>,
 }
 
 /// The whole HTTP application.

@@ -29,6 +29,7 @@ pub const API_PREFIX: &str = "/api";
         (name = "fleet", description = "What the vehicles report"),
         (name = "commands", description = "Commanding a vehicle (bearer token, audited)"),
         (name = "audit", description = "The audit trail"),
+        (name = "map", description = "Map tiles for a browser with no internet (--tiles)"),
         (name = "meta", description = "This document"),
     ),
     modifiers(&BearerScheme)

@@ -6,7 +6,7 @@ use utoipa::openapi::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::{api, commands, openapi, ws, AppState};
+use super::{api, commands, openapi, preview, sonar, tiles, vehicle_feeds, ws, AppState};
 
 /// The API's routes (relative to `/api`) and their OpenAPI paths (relative too).
 pub fn api() -> (Router<AppState>, OpenApi) {
@@ -20,6 +20,13 @@ pub fn api() -> (Router<AppState>, OpenApi) {
         .routes(routes!(api::get_stored_track))
         .routes(routes!(api::get_tracks))
         .routes(routes!(api::get_events))
+        .routes(routes!(preview::post_preview))
+        .routes(routes!(vehicle_feeds::get_detections))
+        .routes(routes!(vehicle_feeds::get_visits))
+        .routes(routes!(vehicle_feeds::get_limits))
+        .routes(routes!(sonar::upgrade))
+        .routes(routes!(tiles::get_tiles))
+        .routes(routes!(tiles::get_tile))
         .routes(routes!(openapi::get_openapi))
         .routes(routes!(ws::upgrade))
         .split_for_parts()

@@ -25,7 +25,7 @@ pub const SEND_TIMEOUT: Duration = Duration::from_secs(2);
     params(("Origin" = Option<String>, Header,
         description = "A browser's page origin: the gateway's own address or one given with --allow-origin")),
     responses(
-        (status = 101, description = "WebSocket: a `snapshot` (vehicles, tracks), then `vehicle`, `map` and `event` messages"),
+        (status = 101, description = "WebSocket: a `snapshot` (vehicles, tracks), then `vehicle`, `map`, `event`, `detections` and `audit` messages"),
         (status = 400, description = "Not a WebSocket handshake"),
         (status = 403, description = "Origin not allowed", body = ErrorBody),
     ))]

@@ -52,6 +52,9 @@ pub(super) fn view(mode: VehicleMode, mission: Option<MissionStatus>) -> Vehicle
         battery_fraction: Some(0.9),
         mode,
         bt_tip: None,
+        depth_setpoint_m: None,
+        heading_setpoint_deg: None,
+        origin: None,
         mission,
     }
 }

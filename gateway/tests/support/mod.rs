@@ -88,9 +88,17 @@ impl Gateway {
             gateway_name: Arc::new("shore-test".to_string()),
             origins: Arc::new(AllowedOrigins::new(LOCAL.parse().expect("addr"), &[])),
             unauthorized: Arc::new(UnauthorizedLog::default()),
+            tiles: None,
         };
         let app = gateway::http::router(state.clone(), Path::new("/nonexistent-web-dir"));
         Self { state, app }
+    }
+
+    /// The same gateway serving the map tiles `tiles`.
+    pub fn with_tiles(mut self, tiles: gateway::tiles::Tiles) -> Self {
+        self.state.tiles = Some(Arc::new(tiles));
+        self.app = gateway::http::router(self.state.clone(), Path::new("/nonexistent-web-dir"));
+        self
     }
 
     /// A gateway on a fresh in-memory store.

@@ -25,6 +25,7 @@ pub const MAX_HOLD_DURATION_S: f64 = 65_535.0;
 
 /// The vehicle's limits a plan must respect.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct VehicleLimits {
     pub max_depth_m: f64,
     pub max_speed_mps: f64,
