@@ -10,8 +10,8 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::anyhow;
-use protocol::keys::{parse_vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
 use protocol::geo::LocalFrame;
+use protocol::keys::{parse_vehicle_key, Topic, ALIVE_ALL, VEHICLE_ALL};
 use protocol::{
     decode, Detections, FarmMap, MissionStatus, RawDetection, SonarFrame, Telemetry, VehicleEvent,
     VehicleMode, VehicleProfile,
@@ -89,16 +89,24 @@ pub struct VehicleView {
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum FleetUpdate {
-    Vehicle { vehicle: Box<VehicleView> },
-    Map { map: FarmMap },
-    Event { event: VehicleEvent },
+    Vehicle {
+        vehicle: Box<VehicleView>,
+    },
+    Map {
+        map: FarmMap,
+    },
+    Event {
+        event: VehicleEvent,
+    },
     /// New raw sidescan detections of one vehicle.
     Detections {
         vehicle_id: String,
         detections: Vec<RawDetection>,
     },
     /// An audit entry written or completed (the same id again when its outcome is known).
-    Audit { entry: crate::store::AuditEntry },
+    Audit {
+        entry: crate::store::AuditEntry,
+    },
 }
 
 /// The registry of all vehicles.

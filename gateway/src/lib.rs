@@ -208,9 +208,15 @@ mod tests {
     #[test]
     fn the_page_address_carries_the_token_in_its_fragment() {
         let local: SocketAddr = "127.0.0.1:8080".parse().expect("addr");
-        assert_eq!(page_address(local, "abc123"), "http://127.0.0.1:8080/#token=abc123");
+        assert_eq!(
+            page_address(local, "abc123"),
+            "http://127.0.0.1:8080/#token=abc123"
+        );
         let any: SocketAddr = "0.0.0.0:9000".parse().expect("addr");
-        assert_eq!(page_address(any, "a b&c"), "http://127.0.0.1:9000/#token=a%20b%26c");
+        assert_eq!(
+            page_address(any, "a b&c"),
+            "http://127.0.0.1:9000/#token=a%20b%26c"
+        );
     }
 
     #[test]

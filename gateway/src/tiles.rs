@@ -60,11 +60,9 @@ impl Tiles {
             OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
         )?;
         let meta = |name: &str| -> Result<Option<String>, TilesError> {
-            conn.query_row(
-                "SELECT value FROM metadata WHERE name = ?1",
-                [name],
-                |r| r.get::<_, String>(0),
-            )
+            conn.query_row("SELECT value FROM metadata WHERE name = ?1", [name], |r| {
+                r.get::<_, String>(0)
+            })
             .optional()
             .map_err(|e| not(format!("no MBTiles metadata table ({e})")))
         };

@@ -12,7 +12,7 @@ use axum::http::Request;
 use futures::StreamExt;
 use gateway::fleet::Fleet;
 use protocol::{
-    Detections, DetectionKind, MissionPlan, PlanBody, RawDetection, Side, SonarFrame, Waypoint,
+    DetectionKind, Detections, MissionPlan, PlanBody, RawDetection, Side, SonarFrame, Waypoint,
 };
 use serde_json::{json, Value};
 use support::{authed, with_body, Gateway, TempDir};
@@ -45,7 +45,9 @@ async fn with_vehicle() -> (Gateway, tokio::sync::watch::Sender<bool>) {
         .await
         .expect("watch");
     let scenario = Scenario::builtin("kristineberg").expect("scenario");
-    let onboard = Box::new(vehicle_agent::link::simulated_vehicle("sim-1", &scenario, 1));
+    let onboard = Box::new(vehicle_agent::link::simulated_vehicle(
+        "sim-1", &scenario, 1,
+    ));
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let scale = TimeScale::parse("5", "scale").expect("scale");
     tokio::spawn(async move {
@@ -70,7 +72,10 @@ fn segments(body: &Value) -> Vec<String> {
         if f["geometry"]["type"] != "LineString" {
             continue;
         }
-        let s = f["properties"]["segment"].as_str().expect("segment").to_string();
+        let s = f["properties"]["segment"]
+            .as_str()
+            .expect("segment")
+            .to_string();
         if out.last() != Some(&s) {
             out.push(s);
         }
@@ -92,11 +97,22 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
     assert_eq!(status, 200, "{body}");
     assert_eq!(body["plan_id"], plan.plan_id);
     assert_eq!(body["hash"], plan.content_hash());
-    assert!(body["length_m"].as_f64().expect("length") > 100.0, "{}", body["length_m"]);
+    assert!(
+        body["length_m"].as_f64().expect("length") > 100.0,
+        "{}",
+        body["length_m"]
+    );
     assert!(body["estimated_duration_s"].as_f64().expect("duration") > 60.0);
     let seen = segments(&body);
-    let at = |s: &str| seen.iter().position(|x| x == s).unwrap_or_else(|| panic!("{s} in {seen:?}"));
-    assert!(at("survey") < at("line") && at("line") < at("turn") && at("turn") < at("return"), "{seen:?}");
+    let at = |s: &str| {
+        seen.iter()
+            .position(|x| x == s)
+            .unwrap_or_else(|| panic!("{s} in {seen:?}"))
+    };
+    assert!(
+        at("survey") < at("line") && at("line") < at("turn") && at("turn") < at("return"),
+        "{seen:?}"
+    );
     let features = body["path"]["features"].as_array().expect("features");
     let lines: Vec<&Value> = features
         .iter()
@@ -114,10 +130,16 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
     }
     let deep = serde_json::to_string(&deep).expect("json");
     let (status, preview, _) = gw
-        .send(with_body(authed("POST", "/api/plans/preview?vehicle=sim-1", &deep), deep.clone()))
+        .send(with_body(
+            authed("POST", "/api/plans/preview?vehicle=sim-1", &deep),
+            deep.clone(),
+        ))
         .await;
     let (upload_status, upload, _) = gw
-        .send(with_body(authed("PUT", "/api/vehicles/sim-1/mission", &deep), deep.clone()))
+        .send(with_body(
+            authed("PUT", "/api/vehicles/sim-1/mission", &deep),
+            deep.clone(),
+        ))
         .await;
     assert_eq!((status.as_u16(), upload_status.as_u16()), (422, 422));
     assert_eq!(preview["field"], upload["field"], "{preview} vs {upload}");
@@ -128,17 +150,28 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
         ("/api/plans/preview?vehicle=bad%20id", 400, "not valid"),
         ("/api/plans/preview?vehicle=nobody", 404, "unknown vehicle"),
     ] {
-        let (status, body, _) = gw.send(with_body(authed("POST", path, &text), text.clone())).await;
+        let (status, body, _) = gw
+            .send(with_body(authed("POST", path, &text), text.clone()))
+            .await;
         assert_eq!(status.as_u16(), want, "{path}: {body}");
-        assert!(body["error"].as_str().unwrap_or("").contains(mention), "{path}: {body}");
+        assert!(
+            body["error"].as_str().unwrap_or("").contains(mention),
+            "{path}: {body}"
+        );
     }
     let (status, body, _) = gw
-        .send(with_body(authed("POST", "/api/plans/preview?vehicle=sim-1", "[1]"), "[1]"))
+        .send(with_body(
+            authed("POST", "/api/plans/preview?vehicle=sim-1", "[1]"),
+            "[1]",
+        ))
         .await;
     assert_eq!(status, 422, "{body}");
     gw.state.fleet.remember(&["ghost".to_string()]);
     let (status, body, _) = gw
-        .send(with_body(authed("POST", "/api/plans/preview?vehicle=ghost", &text), text.clone()))
+        .send(with_body(
+            authed("POST", "/api/plans/preview?vehicle=ghost", &text),
+            text.clone(),
+        ))
         .await;
     assert_eq!(status, 409, "{body}");
     let (status, _, _) = gw
@@ -174,19 +207,31 @@ async fn a_waypoint_preview_starts_where_the_vehicle_is() {
     };
     let text = serde_json::to_string(&plan).expect("json");
     let (status, body, _) = gw
-        .send(with_body(authed("POST", "/api/plans/preview?vehicle=sim-1", &text), text.clone()))
+        .send(with_body(
+            authed("POST", "/api/plans/preview?vehicle=sim-1", &text),
+            text.clone(),
+        ))
         .await;
     assert_eq!(status, 200, "{body}");
     let features = body["path"]["features"].as_array().expect("features");
-    let legs: Vec<&Value> = features.iter().filter(|f| f["properties"]["leg"] == 0).collect();
+    let legs: Vec<&Value> = features
+        .iter()
+        .filter(|f| f["properties"]["leg"] == 0)
+        .collect();
     assert!(!legs.is_empty(), "{body}");
     let last = legs[legs.len() - 1]["geometry"]["coordinates"]
         .as_array()
         .and_then(|c| c.last())
         .cloned()
         .expect("points");
-    let (n, e) = frame.to_local(last[1].as_f64().expect("lat"), last[0].as_f64().expect("lon"));
-    assert!((n - 60.0).hypot(e - 40.0) < 6.0, "ends at the waypoint: {n:.1}, {e:.1}");
+    let (n, e) = frame.to_local(
+        last[1].as_f64().expect("lat"),
+        last[0].as_f64().expect("lon"),
+    );
+    assert!(
+        (n - 60.0).hypot(e - 40.0) < 6.0,
+        "ends at the waypoint: {n:.1}, {e:.1}"
+    );
     let _ = stop.send(true);
 }
 
@@ -197,13 +242,21 @@ async fn the_view_has_origin_and_setpoints_and_the_limits_are_the_vehicles() {
     assert_eq!(status, 200);
     let scenario = Scenario::builtin("kristineberg").expect("scenario");
     assert_eq!(view["origin"]["lat"], scenario.origin.lat, "{view}");
-    assert!(view.get("depth_setpoint_m").is_some() && view.get("heading_setpoint_deg").is_some(), "{view}");
+    assert!(
+        view.get("depth_setpoint_m").is_some() && view.get("heading_setpoint_deg").is_some(),
+        "{view}"
+    );
     let (status, limits, _) = gw.send(get("/api/vehicles/sim-1/limits")).await;
     assert_eq!(status, 200, "{limits}");
     assert_eq!(limits["max_depth_m"], 20.0);
     assert_eq!(limits["sensors"], json!(["sidescan", "camera"]));
     assert!(limits["battery_capacity_wh"].as_f64().expect("battery") > 0.0);
-    assert!(limits["sensor_power_w"]["sidescan"].as_f64().expect("sonar power") > 0.0);
+    assert!(
+        limits["sensor_power_w"]["sidescan"]
+            .as_f64()
+            .expect("sonar power")
+            > 0.0
+    );
     let (status, _, _) = gw.send(get("/api/vehicles/nobody/limits")).await;
     assert_eq!(status, 404);
     let (status, _, _) = gw.send(get("/api/vehicles/bad%20id/limits")).await;
@@ -211,7 +264,13 @@ async fn the_view_has_origin_and_setpoints_and_the_limits_are_the_vehicles() {
     gw.state.fleet.remember(&["quiet".to_string()]);
     let (status, body, _) = gw.send(get("/api/vehicles/quiet/limits")).await;
     assert_eq!(status, 404);
-    assert!(body["error"].as_str().unwrap_or("").contains("not reported"), "{body}");
+    assert!(
+        body["error"]
+            .as_str()
+            .unwrap_or("")
+            .contains("not reported"),
+        "{body}"
+    );
     let _ = stop.send(true);
 }
 
@@ -227,7 +286,7 @@ fn detection(t: f64) -> RawDetection {
     }
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn detections_are_kept_bounded_and_visits_are_read_from_the_store() {
     let gw = Gateway::in_memory().await;
     let fleet = &gw.state.fleet;
@@ -238,7 +297,9 @@ async fn detections_are_kept_bounded_and_visits_are_read_from_the_store() {
             Detections {
                 vehicle_id: "v1".into(),
                 time_unix_s: k as f64,
-                detections: (0..300).map(|i| detection(k as f64 * 1000.0 + i as f64)).collect(),
+                detections: (0..300)
+                    .map(|i| detection(k as f64 * 1000.0 + i as f64))
+                    .collect(),
             },
         );
     }
@@ -246,7 +307,11 @@ async fn detections_are_kept_bounded_and_visits_are_read_from_the_store() {
     assert_eq!(status, 200);
     let list = body.as_array().expect("list");
     assert_eq!(list.len(), gateway::fleet::DETECTION_HISTORY);
-    assert_eq!(list.last().expect("last")["time_unix_s"], 29_299.0, "the newest kept");
+    assert_eq!(
+        list.last().expect("last")["time_unix_s"],
+        29_299.0,
+        "the newest kept"
+    );
     assert_eq!(list[0]["kind"], "rope");
     let (status, _, _) = gw.send(get("/api/vehicles/nobody/detections")).await;
     assert_eq!(status, 404);
@@ -258,12 +323,21 @@ async fn detections_are_kept_bounded_and_visits_are_read_from_the_store() {
     };
     gw.state
         .store
-        .record_farm_map("v1", Some("p1"), Some(3), 5.0, &serde_json::to_value(&map).expect("json"))
+        .record_farm_map(
+            "v1",
+            Some("p1"),
+            Some(3),
+            5.0,
+            &serde_json::to_value(&map).expect("json"),
+        )
         .expect("store");
     let (status, body, _) = gw.send(get("/api/vehicles/v1/farm/visits")).await;
     assert_eq!(status, 200);
-    assert_eq!(body, json!([{"plan_id": "p1", "revision": 3, "time_unix_s": 5.0,
-        "map": serde_json::to_value(&map).expect("json")}]));
+    assert_eq!(
+        body,
+        json!([{"plan_id": "p1", "revision": 3, "time_unix_s": 5.0,
+        "map": serde_json::to_value(&map).expect("json")}])
+    );
     let (status, _, _) = gw.send(get("/api/vehicles/bad%20id/farm/visits")).await;
     assert_eq!(status, 400);
 }
@@ -288,25 +362,31 @@ fn mbtiles(dir: &Path, tile: &[u8]) -> std::path::PathBuf {
     path
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
     let gw = Gateway::in_memory().await;
     let (status, _, _) = gw.send(get("/api/tiles")).await;
     assert_eq!(status, 204, "no --tiles: nothing to describe");
     let (status, body, _) = gw.send(get("/api/tiles/0/0/0")).await;
     assert_eq!(status, 404, "no --tiles");
-    assert!(body["error"].as_str().unwrap_or("").contains("--tiles"), "{body}");
+    assert!(
+        body["error"].as_str().unwrap_or("").contains("--tiles"),
+        "{body}"
+    );
 
     let dir = TempDir::new("tiles");
     let png = b"\x89PNG\r\n\x1a\nfake".to_vec();
-    let tiles = gateway::tiles::Tiles::open(&mbtiles(&dir.0, &png), gateway::http::TILE_URL)
-        .expect("open");
+    let tiles =
+        gateway::tiles::Tiles::open(&mbtiles(&dir.0, &png), gateway::http::TILE_URL).expect("open");
     let gw = gw.with_tiles(tiles);
     let (status, body, _) = gw.send(get("/api/tiles")).await;
     assert_eq!(status, 200);
-    assert_eq!(body, json!({"url": "/api/tiles/{z}/{x}/{y}", "format": "png", "minzoom": 0,
+    assert_eq!(
+        body,
+        json!({"url": "/api/tiles/{z}/{x}/{y}", "format": "png", "minzoom": 0,
         "maxzoom": 1, "bounds": [11.4, 58.2, 11.5, 58.3], "name": "Gullmarsfjorden",
-        "attribution": "test tiles"}));
+        "attribution": "test tiles"})
+    );
     let response = tower::ServiceExt::oneshot(gw.app.clone(), get("/api/tiles/1/0/0"))
         .await
         .expect("infallible");
@@ -316,7 +396,11 @@ async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
         .await
         .expect("body")
         .to_bytes();
-    assert_eq!(bytes.as_ref(), png.as_slice(), "the TMS row 1 tile is XYZ y 0");
+    assert_eq!(
+        bytes.as_ref(),
+        png.as_slice(),
+        "the TMS row 1 tile is XYZ y 0"
+    );
     for (path, want) in [
         ("/api/tiles/1/0/1", 404),
         ("/api/tiles/1/5/0", 404),
@@ -329,14 +413,18 @@ async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
     }
     let not = dir.0.join("not.mbtiles");
     std::fs::write(&not, b"not a database").expect("write");
-    let err = gateway::tiles::Tiles::open(&not, "/t").err().expect("refused");
+    let err = gateway::tiles::Tiles::open(&not, "/t")
+        .err()
+        .expect("refused");
     assert!(err.to_string().contains("not.mbtiles"), "{err}");
     assert!(gateway::tiles::Tiles::open(&dir.0.join("missing"), "/t").is_err());
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_sonar_stream_carries_only_its_vehicles_rows() {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.expect("bind");
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .expect("bind");
     let local = listener.local_addr().expect("addr");
     let mut gw = Gateway::in_memory().await;
     gw.state.origins = Arc::new(gateway::http::origin::AllowedOrigins::new(local, &[]));
@@ -345,9 +433,10 @@ async fn the_sonar_stream_carries_only_its_vehicles_rows() {
     fleet.set_online("b", true);
     let app = gateway::http::router(gw.state.clone(), Path::new("/nonexistent-web-dir"));
     let server = tokio::spawn(async move { axum::serve(listener, app).await });
-    let (mut socket, _) = tokio_tungstenite::connect_async(format!("ws://{local}/api/vehicles/a/sonar"))
-        .await
-        .expect("connect");
+    let (mut socket, _) =
+        tokio_tungstenite::connect_async(format!("ws://{local}/api/vehicles/a/sonar"))
+            .await
+            .expect("connect");
     let row = |id: &str, t: f64| SonarFrame {
         vehicle_id: id.into(),
         time_unix_s: t,
@@ -375,17 +464,21 @@ async fn the_sonar_stream_carries_only_its_vehicles_rows() {
             .expect("ok");
         let row: Value = serde_json::from_str(&message.into_text().expect("text")).expect("json");
         assert_eq!(row["vehicle_id"], "a");
-        assert_eq!(row["port"].as_array().map(Vec::len), Some(protocol::WATERFALL_SAMPLES));
+        assert_eq!(
+            row["port"].as_array().map(Vec::len),
+            Some(protocol::WATERFALL_SAMPLES)
+        );
     }
     sender.abort();
-    match tokio_tungstenite::connect_async(format!("ws://{local}/api/vehicles/nobody/sonar")).await {
+    match tokio_tungstenite::connect_async(format!("ws://{local}/api/vehicles/nobody/sonar")).await
+    {
         Err(tokio_tungstenite::tungstenite::Error::Http(r)) => assert_eq!(r.status(), 404),
         other => panic!("expected 404, got {other:?}"),
     }
     server.abort();
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn audit_entries_go_live_when_written_and_again_when_answered() {
     let gw = Gateway::in_memory().await;
     let mut updates = gw.state.fleet.subscribe();
@@ -393,7 +486,10 @@ async fn audit_entries_go_live_when_written_and_again_when_answered() {
     let text = r#"{"command": "start"}"#;
     // No such vehicle: refused and audited, once.
     let (status, _, _) = gw
-        .send(with_body(authed("POST", "/api/vehicles/v9/commands", text), text))
+        .send(with_body(
+            authed("POST", "/api/vehicles/v9/commands", text),
+            text,
+        ))
         .await;
     assert_eq!(status, 404);
     let message = tokio::time::timeout(WAIT, updates.recv())

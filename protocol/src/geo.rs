@@ -80,4 +80,3 @@ mod tests {
         assert_eq!(e, 0.0);
     }
 }
-

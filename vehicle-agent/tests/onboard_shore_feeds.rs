@@ -55,7 +55,10 @@ fn before_its_first_fix_the_vehicle_never_claims_a_position_it_does_not_have() {
                 );
             }
         }
-        assert!(v.telemetry().position_std_m < 5.0, "seed {seed}: fixed in 30 s");
+        assert!(
+            v.telemetry().position_std_m < 5.0,
+            "seed {seed}: fixed in 30 s"
+        );
     }
 }
 
@@ -111,9 +114,19 @@ fn under_way_the_vehicle_feeds_waterfall_rows_detections_and_setpoints() {
     for seed in [1, 2] {
         let mut v = simulated_vehicle("sim-1", &scenario, seed);
         start_inspection(&mut v, &scenario);
-        let feeds = fly(&mut v, 900.0, |f| !f.passes.is_empty() && f.detections.len() > 50);
-        assert!(!feeds.passes.is_empty(), "seed {seed}: on a line by {} s", feeds.t_s);
-        assert!(feeds.frames.len() > 20, "seed {seed}: {} rows", feeds.frames.len());
+        let feeds = fly(&mut v, 900.0, |f| {
+            !f.passes.is_empty() && f.detections.len() > 50
+        });
+        assert!(
+            !feeds.passes.is_empty(),
+            "seed {seed}: on a line by {} s",
+            feeds.t_s
+        );
+        assert!(
+            feeds.frames.len() > 20,
+            "seed {seed}: {} rows",
+            feeds.frames.len()
+        );
         for f in &feeds.frames {
             assert_eq!(f.port.len(), WATERFALL_SAMPLES);
             assert_eq!(f.starboard.len(), WATERFALL_SAMPLES);
@@ -123,7 +136,11 @@ fn under_way_the_vehicle_feeds_waterfall_rows_detections_and_setpoints() {
             feeds.frames.iter().any(|f| f.port.iter().any(|s| *s > 50)),
             "seed {seed}: the rows show returns"
         );
-        let marked = feeds.frames.iter().filter(|f| !f.detections.is_empty()).count();
+        let marked = feeds
+            .frames
+            .iter()
+            .filter(|f| !f.detections.is_empty())
+            .count();
         assert!(marked > 0, "seed {seed}: rows carry their detections");
         for f in &feeds.frames {
             for m in &f.detections {
@@ -135,7 +152,11 @@ fn under_way_the_vehicle_feeds_waterfall_rows_detections_and_setpoints() {
             .iter()
             .filter(|d| d.kind == DetectionKind::Rope)
             .collect();
-        assert!(ropes.len() > 20, "seed {seed}: {} rope detections", ropes.len());
+        assert!(
+            ropes.len() > 20,
+            "seed {seed}: {} rope detections",
+            ropes.len()
+        );
         // Ropes are placed on the farm: within its half-length and the survey margin.
         let on_farm = ropes
             .iter()
@@ -146,7 +167,10 @@ fn under_way_the_vehicle_feeds_waterfall_rows_detections_and_setpoints() {
             "seed {seed}: {on_farm} of {} ropes by the farm",
             ropes.len()
         );
-        assert!(feeds.detections.windows(2).all(|w| w[0].time_unix_s <= w[1].time_unix_s));
+        assert!(feeds
+            .detections
+            .windows(2)
+            .all(|w| w[0].time_unix_s <= w[1].time_unix_s));
         assert!(feeds.depth_setpoints > 100, "seed {seed}");
         assert!(feeds.heading_setpoints > 100, "seed {seed}");
     }

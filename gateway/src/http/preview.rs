@@ -227,8 +227,14 @@ mod tests {
                 side: Some(Side::Starboard),
                 leg: None,
                 points: vec![
-                    LatLon { lat: 58.0, lon: 11.0 },
-                    LatLon { lat: 58.1, lon: 11.1 },
+                    LatLon {
+                        lat: 58.0,
+                        lon: 11.0,
+                    },
+                    LatLon {
+                        lat: 58.1,
+                        lon: 11.1,
+                    },
                 ],
             }],
             fixes: vec![PathFix {

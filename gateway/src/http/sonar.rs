@@ -15,7 +15,7 @@ use super::ws::SEND_TIMEOUT;
 use super::{ApiError, AppState};
 
 /// Upgrade to the vehicle's waterfall stream.
-#[utoipa::path(get, path = "/vehicles/{id}/sonar", tag = "fleet",
+#[utoipa::path(get, path = "/vehicles/{id}/sonar", tag = "fleet", operation_id = "sonar_stream",
     params(
         ("id" = String, Path, description = "Vehicle id: 1-64 of [A-Za-z0-9_-]"),
         ("Origin" = Option<String>, Header,

@@ -62,7 +62,10 @@ pub async fn get_tile(
     let Path((z, x, y)) = address.map_err(|e| {
         ApiError::new(
             StatusCode::BAD_REQUEST,
-            format!("tile address: {} (z 0-255, x and y whole numbers)", e.body_text()),
+            format!(
+                "tile address: {} (z 0-255, x and y whole numbers)",
+                e.body_text()
+            ),
         )
     })?;
     match tiles.tile(z, x, y) {

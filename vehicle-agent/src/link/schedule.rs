@@ -130,6 +130,7 @@ mod tests {
                     east_m: 0.0,
                     cov_ne_m2: [[1.0, 0.0], [0.0, 1.0]],
                     count: 1,
+                    last_seen_unix_s: None,
                 })
                 .collect(),
             lines: vec![],

@@ -7,8 +7,8 @@ use imc::{
     ActivationState, EntityActivationState, EntityState, EstimatedState, HealthState, OpMode,
     PlanControlState, PlanOutcome, PlanState, VehicleState,
 };
-use protocol::{MissionState, MissionStatus, PlanPoint, VehicleMode};
 use kelpie_imc::{plan_control_state, plan_point_label};
+use protocol::{MissionState, MissionStatus, PlanPoint, VehicleMode};
 
 use super::super::actions::PAYLOADS;
 use super::discovery::{due, Console};
