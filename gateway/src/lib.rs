@@ -10,6 +10,7 @@
 
 pub mod audit_feed;
 pub mod auth;
+pub mod farm;
 pub mod fleet;
 pub mod http;
 pub mod neptus;

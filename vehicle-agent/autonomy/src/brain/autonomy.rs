@@ -11,7 +11,7 @@ use protocol::{
 
 use crate::bt::{TickClock, Tree};
 use crate::control::LosGuidance;
-use crate::mission::{LocalPlan, MissionConfig, MissionManager};
+use crate::mission::{LocalPlan, LocalPoint, MissionConfig, MissionManager};
 use crate::nav::Ekf;
 use hardware::pose::PoseEstimate;
 use hardware::{ActuatorCommand, SensorKind, SensorReading, Stamped};
@@ -504,7 +504,9 @@ impl Brain {
         let run = match self.mission.local_plan() {
             Some(LocalPlan::Waypoints(legs)) => {
                 let plan = self.mission.plan().map(|p| p.plan());
-                match WaypointRun::for_legs(legs, plan) {
+                // The first leg is measured from where the vehicle is as the plan begins.
+                let here = LocalPoint::new(self.pose.north_m, self.pose.east_m);
+                match WaypointRun::for_legs(legs, plan, here) {
                     Ok(run) => Run::Waypoints(Box::new(run)),
                     Err(_) => return false,
                 }

@@ -6,7 +6,9 @@
 use protocol::{MissionPlan, PlanPoint};
 
 use crate::control::LosGuidance;
-use crate::mission::{ArrivalTolerance, ExecutorError, Leg, NedPosition, WaypointExecutor};
+use crate::mission::{
+    ArrivalTolerance, ExecutorError, Leg, LocalPoint, NedPosition, WaypointExecutor,
+};
 use hardware::pose::PoseEstimate;
 
 use super::config::InspectionTuning;
@@ -50,13 +52,18 @@ impl WaypointRun {
     }
 
     /// A run of `legs` with the holds of `plan` (the plan they came from), arriving within
-    /// [`WAYPOINT_ARRIVAL_M`].
-    pub fn for_legs(legs: &[Leg], plan: Option<&MissionPlan>) -> Result<Self, ExecutorError> {
+    /// [`WAYPOINT_ARRIVAL_M`], the first leg measured from `start` (where the vehicle is as the
+    /// plan begins).
+    pub fn for_legs(
+        legs: &[Leg],
+        plan: Option<&MissionPlan>,
+        start: LocalPoint,
+    ) -> Result<Self, ExecutorError> {
         let tolerance = ArrivalTolerance {
             horizontal_m: WAYPOINT_ARRIVAL_M,
             ..ArrivalTolerance::default()
         };
-        let exec = WaypointExecutor::new(legs.to_vec(), tolerance)?;
+        let exec = WaypointExecutor::new(legs.to_vec(), tolerance)?.with_transit_start(start);
         let exec = match plan {
             Some(plan) => exec.with_holds_from(plan)?,
             None => exec,

@@ -14,7 +14,7 @@ use protocol::{
 };
 
 use crate::control::LosGuidance;
-use crate::mission::{LocalPlan, MissionConfig};
+use crate::mission::{LocalPlan, LocalPoint, MissionConfig};
 use hardware::pose::PoseEstimate;
 
 use super::config::InspectionTuning;
@@ -80,7 +80,11 @@ impl Planner {
                 })
             }
             LocalPlan::Waypoints(legs) => {
-                let mut run = WaypointRun::for_legs(&legs, Some(valid.plan()))
+                let mut run = WaypointRun::for_legs(
+                    &legs,
+                    Some(valid.plan()),
+                    LocalPoint::new(start.north_m, start.east_m),
+                )
                     .map_err(|e| invalid("waypoints", e.to_string()))?;
                 let los = LosGuidance {
                     lookahead_m: self.tuning.lookahead_m,
