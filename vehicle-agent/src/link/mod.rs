@@ -4,13 +4,17 @@
 //! it on a fixed interval and hands telemetry (10 Hz wall time), mission status and map (on
 //! change and 1 Hz; see `schedule`) and events to the publishers of `publish`, which never make
 //! it wait: the newest of each stream goes out when the link takes it, events are numbered and
-//! kept for replay (`event_log`). It holds the liveliness token and answers the `cmd` and
-//! `mission` queryables through the same loop, so the core is never touched from two places.
+//! kept for replay (`event_log`); the waterfall, raw detections and profile go out best effort at
+//! the lowest priorities (`streams`). It holds the liveliness token and answers the `cmd`,
+//! `mission` and `preview` queryables through the same loop, so the core is never touched from
+//! two places.
 
 mod clock;
 mod event_log;
+mod preview;
 mod publish;
 mod schedule;
+mod streams;
 mod vehicle;
 mod zenoh_config;
 
@@ -125,6 +129,8 @@ fn env_filter() -> tracing_subscriber::EnvFilter {
 enum Request {
     Command(Command, oneshot::Sender<CommandAck>),
     Plan(MissionPut, oneshot::Sender<MissionReply>),
+    /// A copy of what the plan preview needs, taken between two control steps.
+    Planner(oneshot::Sender<Option<autonomy::brain::preview::Planner>>),
 }
 
 /// Drive `onboard` on `session` as vehicle `id` until `stop` turns true, its clock running
@@ -154,6 +160,16 @@ pub async fn serve(
         .await
         .map_err(zerr("mission queryable"))?;
     let vehicle_id = id.to_string();
+    let preview_queryable = session
+        .declare_queryable(key(Topic::Preview)?)
+        .await
+        .map_err(zerr("preview queryable"))?;
+    let preview_task = tokio::spawn(preview::serve(
+        preview_queryable,
+        vehicle_id.clone(),
+        req_tx.clone(),
+    ));
+    let mut background = streams::Streams::declare(session, id).await?;
 
     let cmd_tx = req_tx.clone();
     let cmd_id = vehicle_id.clone();
@@ -245,6 +261,7 @@ pub async fn serve(
                 match request {
                     Request::Command(command, reply) => { let _ = reply.send(onboard.command(&command)); }
                     Request::Plan(put, reply) => { let _ = reply.send(onboard.put_plan(&put)); }
+                    Request::Planner(reply) => { let _ = reply.send(onboard.planner()); }
                 }
             }
         }
@@ -270,13 +287,18 @@ pub async fn serve(
         if let Some(mut map) = onboard.farm_map() {
             if schedule.map_due(wall_s, &map) {
                 map.time_unix_s = stamp;
+                for buoy in &mut map.buoys {
+                    buoy.last_seen_unix_s = buoy.last_seen_unix_s.map(|t| clock.unix_s(t));
+                }
                 streams.map(&map);
             }
         }
+        background.publish(onboard.as_mut(), wall_s, &clock).await;
     }
     streams.close();
     cmd_task.abort();
     mission_task.abort();
+    preview_task.abort();
     Ok(())
 }
 
