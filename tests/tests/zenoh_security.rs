@@ -106,6 +106,8 @@ fn telemetry(id: &str, lat: f64) -> Telemetry {
         mode: VehicleMode::Idle,
         battery_fraction: 1.0,
         bt_tip: None,
+        depth_setpoint_m: None,
+        heading_setpoint_deg: None,
     }
 }
 

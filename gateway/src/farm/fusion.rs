@@ -78,6 +78,8 @@ struct BuoyCluster {
     information: Matrix2<f64>,
     information_position: Vector2<f64>,
     sources: Vec<Source>,
+    /// The latest any source saw it.
+    last_seen_unix_s: Option<f64>,
 }
 
 impl BuoyCluster {
@@ -91,7 +93,17 @@ impl BuoyCluster {
         self.covariance() * self.information_position
     }
 
-    fn add(&mut self, position: Vector2<f64>, covariance: Matrix2<f64>, source: Source) {
+    fn add(
+        &mut self,
+        position: Vector2<f64>,
+        covariance: Matrix2<f64>,
+        source: Source,
+        last_seen_unix_s: Option<f64>,
+    ) {
+        self.last_seen_unix_s = match (self.last_seen_unix_s, last_seen_unix_s) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
         let information = information_of(covariance);
         self.information += information;
         self.information_position += information * position;
@@ -228,11 +240,17 @@ fn fuse_buoys_of(
                     information: Matrix2::zeros(),
                     information_position: Vector2::zeros(),
                     sources: Vec::new(),
+                    last_seen_unix_s: None,
                 });
                 clusters.len() - 1
             }
         };
-        clusters[c].add(position, covariance, source);
+        clusters[c].add(
+            position,
+            covariance,
+            source,
+            buoy.last_seen_unix_s.filter(|t| t.is_finite()),
+        );
         index.push((buoy.id, c));
     }
     index
@@ -368,6 +386,7 @@ fn fused_buoy(id: usize, cluster: &BuoyCluster, frame: &LocalFrame) -> FusedBuoy
                 [covariance[(1, 0)], covariance[(1, 1)]],
             ],
             count: cluster.sources.iter().map(|s| s.detections).sum(),
+            last_seen_unix_s: cluster.last_seen_unix_s,
         },
         sources: cluster.sources.clone(),
     }

@@ -26,6 +26,7 @@ fn buoy(id: usize, north_m: f64, east_m: f64, variance_m2: f64, count: usize) ->
         east_m,
         cov_ne_m2: [[variance_m2, 0.0], [0.0, variance_m2]],
         count,
+        last_seen_unix_s: None,
     }
 }
 
@@ -127,6 +128,24 @@ fn a_buoy_seen_by_two_vehicles_is_one_buoy_with_both_sources_and_a_smaller_covar
         assert!((line.estimate.lateral_std_m - 0.3 / 2f64.sqrt()).abs() < 1e-9);
         assert!(line.estimate.heading_deg < 5.0 || line.estimate.heading_deg > 355.0);
     }
+}
+
+#[test]
+fn a_fused_buoy_was_last_seen_when_its_latest_source_saw_it() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut a = vehicle_map("sam-1", (0.0, 0.0), 0.5, &mut rng);
+    let mut b = vehicle_map("sam-2", (0.0, 0.0), 0.5, &mut rng);
+    a.buoys[0].last_seen_unix_s = Some(100.0);
+    b.buoys[0].last_seen_unix_s = Some(250.0);
+    b.buoys[1].last_seen_unix_s = Some(f64::NAN);
+    let fused = fuse(&[a, b], &frame());
+    let seen: Vec<Option<f64>> = fused
+        .buoys
+        .iter()
+        .map(|b| b.estimate.last_seen_unix_s)
+        .collect();
+    assert!(seen.contains(&Some(250.0)), "{seen:?}");
+    assert_eq!(seen.iter().filter(|s| s.is_some()).count(), 1, "{seen:?}");
 }
 
 #[test]

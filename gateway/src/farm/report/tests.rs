@@ -36,6 +36,7 @@ fn visit(positions: &[(f64, f64)]) -> FusedFarmMap {
                 east_m,
                 cov_ne_m2: [[0.04, 0.0], [0.0, 0.04]],
                 count: 5,
+                last_seen_unix_s: None,
             }
         })
         .collect();
