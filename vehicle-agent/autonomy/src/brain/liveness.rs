@@ -115,8 +115,8 @@ impl Liveness {
                     .zip(first.iter())
                     .all(|(a, b)| (a - b).abs() <= w.resolution)
             });
-            (enough && unchanged && covered_s >= 0.9 * w.window_s && t0 >= moving_since).then(
-                || Stuck {
+            (enough && unchanged && covered_s >= 0.9 * w.window_s && t0 >= moving_since).then_some(
+                Stuck {
                     sensor: w.sensor,
                     unchanged_s: covered_s,
                 },

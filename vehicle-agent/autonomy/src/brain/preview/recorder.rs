@@ -90,7 +90,7 @@ impl PathRecorder {
     }
 
     /// The path, ended at the last point noted: its stretches, fixes and length.
-    pub fn finish(mut self) -> (Vec<LocalPiece>, Vec<(String, [f64; 2])>, f64) {
+    pub fn finish(mut self) -> (Vec<LocalPiece>, Vec<NamedFix>, f64) {
         if let (Some(piece), Some(p)) = (self.pieces.last_mut(), self.last) {
             if piece.points.last() != Some(&p) {
                 piece.points.push(p);
@@ -103,6 +103,9 @@ impl PathRecorder {
         (self.pieces, self.fixes, self.length_m)
     }
 }
+
+/// A GPS fix on the path: what it is for ("home fix", "fix by the farm", ...) and where, north/east m.
+pub type NamedFix = (String, [f64; 2]);
 
 #[cfg(test)]
 mod tests {
