@@ -369,7 +369,8 @@ pub struct FarmPrior {
     pub rope_depth_m: f64,
 }
 
-/// An inspection of a farm: find it from the prior, map it, follow every line on both sides.
+/// An inspection of a farm: find it from the prior, map it, follow its lines (every line, or
+/// the vehicle's share of a fleet inspection) on both sides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct InspectionPlan {
@@ -379,6 +380,12 @@ pub struct InspectionPlan {
     pub speed_mps: f64,
     /// Horizontal distance kept from the rope.
     pub standoff_m: f64,
+    /// Which of the prior's lines (0-based, in `FarmPrior::layout` order) this vehicle follows,
+    /// on both sides; absent means all. A fleet inspection gives each vehicle its share; the
+    /// whole farm is still found and mapped. Absent in single-vehicle plans, whose JSON and
+    /// content hash are unchanged by this field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lines: Option<Vec<usize>>,
 }
 
 /// What a plan asks the vehicle to do.
@@ -696,6 +703,27 @@ mod tests {
         }
         assert_ne!(a.content_hash(), b.content_hash());
         assert_eq!(a.content_hash().len(), 64);
+    }
+
+    /// A single-vehicle inspection written before fleet inspections (no `lines`) parses, and
+    /// writes back byte for byte, so its content hash is what it always was.
+    #[test]
+    fn an_inspection_without_its_share_of_lines_keeps_its_json_and_hash() {
+        let text = r#"{"plan_id":"i","inspection":{"farm":{"center_lat":58.25,"center_lon":11.45,"heading_deg":6.0,"lines":4,"line_length_m":28.0,"spacing_m":10.0,"buoys_per_line":3,"rope_depth_m":2.0},"depth_m":1.5,"speed_mps":1.0,"standoff_m":3.0}}"#;
+        let plan: MissionPlan = serde_json::from_str(text).expect("plan");
+        let PlanBody::Inspection(ins) = &plan.body else {
+            panic!("an inspection");
+        };
+        assert_eq!(ins.lines, None);
+        assert_eq!(serde_json::to_string(&plan).expect("json"), text);
+        let mut share = plan.clone();
+        if let PlanBody::Inspection(ins) = &mut share.body {
+            ins.lines = Some(vec![2, 3]);
+        }
+        let json = serde_json::to_string(&share).expect("json");
+        assert!(json.contains(r#""lines":[2,3]"#), "{json}");
+        assert_eq!(serde_json::from_str::<MissionPlan>(&json).expect("back"), share);
+        assert_ne!(share.content_hash(), plan.content_hash());
     }
 
     /// The page hashes the plan it sends; the vehicle hashes the plan it parsed. A coordinate a

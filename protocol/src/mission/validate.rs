@@ -72,6 +72,10 @@ pub enum PlanProblem {
     UnknownSensor { name: String, known: String },
     #[error("sensor {0:?} is listed twice")]
     DuplicateSensor(String),
+    #[error("line {line} is not a line of the farm (its lines are 0 to {}, {lines} in all)", lines.saturating_sub(1))]
+    NoSuchLine { line: usize, lines: usize },
+    #[error("line {0} is listed twice")]
+    DuplicateLine(usize),
     #[error("{what} is {distance_m:.1} m from the origin, outside the operating area's {radius_m:?} m radius")]
     OutsideRadius {
         what: &'static str,
@@ -319,8 +323,35 @@ fn check_inspection(
         MAX_STANDOFF_M,
         "m",
     )?;
+    if let Some(lines) = &inspection.lines {
+        check_line_share(lines, farm.lines)?;
+    }
     if let Some(area) = area {
         check_farm_in_area(farm, inspection.standoff_m, area)?;
+    }
+    Ok(())
+}
+
+/// A vehicle's share of a fleet inspection names at least one line, each a line of the prior,
+/// none twice (a repeat would fly a line twice and count it once).
+fn check_line_share(lines: &[usize], farm_lines: usize) -> Result<(), PlanError> {
+    if lines.is_empty() {
+        return Err(PlanError::new("inspection.lines", PlanProblem::Empty));
+    }
+    for (i, &line) in lines.iter().enumerate() {
+        let field = format!("inspection.lines[{i}]");
+        if line >= farm_lines {
+            return Err(PlanError::new(
+                field,
+                PlanProblem::NoSuchLine {
+                    line,
+                    lines: farm_lines,
+                },
+            ));
+        }
+        if lines[..i].contains(&line) {
+            return Err(PlanError::new(field, PlanProblem::DuplicateLine(line)));
+        }
     }
     Ok(())
 }

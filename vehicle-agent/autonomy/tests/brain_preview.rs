@@ -53,6 +53,7 @@ fn inspection(lines: usize) -> MissionPlan {
             depth_m: 1.0,
             speed_mps: 1.0,
             standoff_m: 3.0,
+            lines: None,
         }),
     }
 }

@@ -237,6 +237,29 @@ fn every_inspection_field_is_checked_by_name() {
 }
 
 #[test]
+fn a_share_of_the_lines_is_accepted_and_a_bad_one_is_refused_naming_the_entry() {
+    let share = |lines: Vec<usize>| edit_inspection(farm_inspection(), |i| i.lines = Some(lines));
+    for ok in [vec![0], vec![1], vec![1, 0]] {
+        assert!(
+            validate(&share(ok.clone()), &VehicleLimits::sam(), None).is_ok(),
+            "{ok:?}"
+        );
+    }
+    let e = error(&share(vec![]));
+    assert_eq!(e.field, "inspection.lines");
+    assert_eq!(e.problem, PlanProblem::Empty);
+    let e = error(&share(vec![0, 2]));
+    assert_eq!(e.field, "inspection.lines[1]");
+    assert_eq!(e.problem, PlanProblem::NoSuchLine { line: 2, lines: 2 });
+    assert!(e.reason().contains("0 to 1"), "{}", e.reason());
+    let e = error(&share(vec![1, 0, 1]));
+    assert_eq!(e.field, "inspection.lines[2]");
+    assert_eq!(e.problem, PlanProblem::DuplicateLine(1));
+    let e = error(&share(vec![usize::MAX]));
+    assert_eq!(e.field, "inspection.lines[0]");
+}
+
+#[test]
 fn a_farm_that_does_not_fit_the_area_with_its_standoff_is_rejected() {
     // Lines span north 4..14 and east -5..5; with 3 m standoff the far corner (17, 8) is 18.8 m out.
     let fits = OperatingArea::radius(frame(), 19.0).expect("area");

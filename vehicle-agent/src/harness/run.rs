@@ -86,6 +86,7 @@ pub fn inspection_plan(scenario: &Scenario) -> MissionPlan {
             depth_m: LINE_DEPTH_M,
             speed_mps: LINE_SPEED_MPS,
             standoff_m: STANDOFF_M,
+            lines: None,
         }),
     }
 }

@@ -73,6 +73,7 @@ pub fn inspection_plan(frame: &LocalFrame, plan_id: &str, farm: FarmLayout) -> M
             depth_m: 2.0,
             speed_mps: 1.0,
             standoff_m: 3.0,
+            lines: None,
         }),
     }
 }
