@@ -130,8 +130,6 @@ impl Autonomy {
             hold_depth_m: None,
             emergencies: Vec::new(),
             t_s: 0.0,
-            nav_ready: false,
-            surface_since_s: None,
             crab_since_s: None,
             crab_reported_s: None,
             los: LosGuidance {
