@@ -1,6 +1,7 @@
 //! What the simulated vehicle tells the shore besides telemetry and status: no position it does
 //! not have before its first fix, the autopilot's set-points, the sidescan's waterfall rows and
-//! detections, its profile, and a plan preview whose passes are the ones it then flies.
+//! detections, its profile, a plan preview whose passes are the ones it then flies, and a fleet
+//! inspection's share of the lines flown alone.
 
 use protocol::{
     Command, CommandKind, DetectionKind, MissionPut, MissionState, PathSegmentKind, PlanPoint,
@@ -21,8 +22,12 @@ fn kristineberg() -> Scenario {
 }
 
 fn start_inspection(v: &mut SimulatedVehicle, scenario: &Scenario) {
+    start_plan(v, inspection_plan(scenario));
+}
+
+fn start_plan(v: &mut SimulatedVehicle, plan: protocol::MissionPlan) {
     let put = MissionPut {
-        plan: inspection_plan(scenario),
+        plan,
         issued_by: "test".into(),
         request_id: "1".into(),
     };
@@ -216,5 +221,27 @@ fn the_preview_shows_the_passes_the_vehicle_then_flies_in_its_order_and_about_it
             "seed {seed}: previewed {:.0} s, flew {flown_s:.0} s",
             preview.estimated_duration_s
         );
+    }
+}
+
+#[test]
+fn a_share_of_the_lines_is_flown_on_both_sides_and_no_other_line_is() {
+    let scenario = kristineberg();
+    for (seed, share) in [(1, 1), (2, 0)] {
+        let mut v = simulated_vehicle("sim-1", &scenario, seed);
+        let mut plan = inspection_plan(&scenario);
+        if let protocol::PlanBody::Inspection(ins) = &mut plan.body {
+            ins.lines = Some(vec![share]);
+        }
+        start_plan(&mut v, plan);
+        let feeds = fly(&mut v, 3600.0, |f| f.state == MissionState::Completed);
+        assert_eq!(feeds.state, MissionState::Completed, "seed {seed}");
+        assert_eq!(
+            feeds.passes,
+            [(share, Side::Port), (share, Side::Starboard)],
+            "seed {seed}: the circuit maps the farm, the lines are the share's"
+        );
+        let status = v.mission_status();
+        assert!(status.progress >= 0.999, "seed {seed}: {}", status.progress);
     }
 }

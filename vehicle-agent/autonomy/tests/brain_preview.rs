@@ -117,6 +117,61 @@ fn an_inspection_previews_its_phases_in_order_with_a_pass_on_each_side_of_each_l
     }
 }
 
+fn line_passes(plan: &MissionPlan) -> Vec<(usize, Side)> {
+    planner()
+        .preview(plan)
+        .expect("previews")
+        .pieces
+        .iter()
+        .filter(|p| p.segment == PathSegmentKind::Line)
+        .map(|p| (p.line.expect("a line"), p.side.expect("a side")))
+        .collect()
+}
+
+fn share(lines: usize, share: &[usize]) -> MissionPlan {
+    let mut plan = inspection(lines);
+    if let PlanBody::Inspection(i) = &mut plan.body {
+        i.lines = Some(share.to_vec());
+    }
+    plan
+}
+
+#[test]
+fn a_share_of_the_lines_flies_only_those_lines_on_both_sides_swept_from_the_near_end() {
+    // The circuit ends by line 0's start: a share is swept towards starboard from its lowest
+    // line, each line's port side first, whatever order the plan lists it in.
+    assert_eq!(
+        line_passes(&share(4, &[3, 1])),
+        [
+            (1, Side::Port),
+            (1, Side::Starboard),
+            (3, Side::Port),
+            (3, Side::Starboard)
+        ]
+    );
+    assert_eq!(
+        line_passes(&share(3, &[2])),
+        [(2, Side::Port), (2, Side::Starboard)]
+    );
+    // Every line named is the whole farm, flown as a plan without a share flies it.
+    assert_eq!(
+        line_passes(&share(3, &[2, 0, 1])),
+        line_passes(&inspection(3))
+    );
+}
+
+#[test]
+fn a_share_of_the_lines_is_shorter_than_the_whole_farm() {
+    let whole = planner().preview(&inspection(4)).expect("previews");
+    let part = planner().preview(&share(4, &[0])).expect("previews");
+    assert!(
+        part.length_m < whole.length_m - 3.0 * 28.0,
+        "{} m of {} m",
+        part.length_m,
+        whole.length_m
+    );
+}
+
 #[test]
 fn with_nothing_detected_the_passes_run_along_the_priors_lines_at_the_standoff() {
     let plan = inspection(2);

@@ -116,6 +116,9 @@ pub struct LocalInspection {
     pub depth_m: f64,
     pub speed_mps: f64,
     pub standoff_m: f64,
+    /// The lines this vehicle follows (indices into `lines`, ascending, each once): every line,
+    /// or its share of a fleet inspection. The circuit still maps the whole farm.
+    pub assigned: Vec<usize>,
 }
 
 /// A validated plan converted into the local frame.
@@ -153,7 +156,7 @@ impl LocalPlan {
                 let center = LocalPoint::new(north_m, east_m);
                 let heading_rad = farm.heading_deg.to_radians();
                 let point = |(north_m, east_m): (f64, f64)| LocalPoint::new(north_m, east_m);
-                let lines = farm
+                let lines: Vec<FarmLine> = farm
                     .layout(frame)
                     .into_iter()
                     .map(|line| FarmLine {
@@ -163,6 +166,14 @@ impl LocalPlan {
                         buoys: line.buoys_ne_m.into_iter().map(point).collect(),
                     })
                     .collect();
+                // Validation refused shares naming a line the farm lacks or one twice; the
+                // filter and dedup keep a plan that skipped it from indexing out of the farm.
+                let mut assigned: Vec<usize> = match &inspection.lines {
+                    Some(share) => share.iter().copied().filter(|&i| i < lines.len()).collect(),
+                    None => (0..lines.len()).collect(),
+                };
+                assigned.sort_unstable();
+                assigned.dedup();
                 LocalPlan::Inspection(LocalInspection {
                     center,
                     heading_rad,
@@ -173,6 +184,7 @@ impl LocalPlan {
                     depth_m: inspection.depth_m,
                     speed_mps: inspection.speed_mps,
                     standoff_m: inspection.standoff_m,
+                    assigned,
                 })
             }
         }

@@ -47,22 +47,33 @@ impl Pass {
     /// Every line on both sides, in the order flown: line i to port going along the heading,
     /// a 180-degree turn round its end, back on its starboard side, a turn onto line i + 1.
     pub fn all(lines: usize) -> Vec<Pass> {
-        (0..lines)
-            .flat_map(|line| {
-                [
-                    Pass {
-                        line,
-                        starboard: false,
-                        forward: true,
-                    },
-                    Pass {
-                        line,
-                        starboard: true,
-                        forward: false,
-                    },
-                ]
-            })
-            .collect()
+        Pass::sweep(&(0..lines).collect::<Vec<_>>(), true, true)
+    }
+
+    /// Both sides of each of `lines` (ascending), swept across the farm: to starboard
+    /// (`ascending`, each line's port side first) or to port (its starboard side first), so
+    /// every turn is towards the next line; the first side of every line runs along the heading
+    /// when `forward` (the second comes back, so each line starts at the same end).
+    pub fn sweep(lines: &[usize], ascending: bool, forward: bool) -> Vec<Pass> {
+        let line_passes = |line: usize| {
+            [
+                Pass {
+                    line,
+                    starboard: !ascending,
+                    forward,
+                },
+                Pass {
+                    line,
+                    starboard: ascending,
+                    forward: !forward,
+                },
+            ]
+        };
+        if ascending {
+            lines.iter().flat_map(|&l| line_passes(l)).collect()
+        } else {
+            lines.iter().rev().flat_map(|&l| line_passes(l)).collect()
+        }
     }
 
     /// The side of the vehicle the rope is on during this pass.

@@ -162,8 +162,7 @@ impl Inspection {
             .collect();
         let corners = survey_corners(&plan, tuning.survey_margin_m);
         let n = lines.len();
-        let passes = Pass::all(n);
-        Self {
+        let mut run = Self {
             plan,
             tuning,
             phase: Phase::GpsFix { since_s: None },
@@ -171,8 +170,8 @@ impl Inspection {
             corners,
             lines,
             followed: vec![None; n],
-            along_m: vec![0.0; passes.len()],
-            passes,
+            along_m: Vec::new(),
+            passes: Vec::new(),
             mapped: None,
             map_source: MapSource::Prior,
             circuit_lines: None,
@@ -185,7 +184,36 @@ impl Inspection {
             },
             notes: Vec::new(),
             no_fix_reported: false,
+        };
+        // Until the circuit ends where it began (the corner before line 0's start), the order
+        // is the one from there; the circuit's end orders them again from where it is.
+        let circuit_end = run.corners.last().copied().unwrap_or([
+            run.plan.center.north_m,
+            run.plan.center.east_m,
+        ]);
+        run.order_passes(circuit_end);
+        run
+    }
+
+    /// The passes over the assigned lines in the sweep (across the farm either way, starting
+    /// at either end of the lines) whose first track starts nearest `from`: lines between
+    /// the assigned ones cost the same each way, so only the run-in differs. Ties keep the
+    /// whole-farm order (to starboard, along the heading).
+    fn order_passes(&mut self, from: [f64; 2]) {
+        let mut best: Option<(f64, Vec<Pass>)> = None;
+        for (ascending, forward) in [(true, true), (true, false), (false, true), (false, false)] {
+            self.passes = Pass::sweep(&self.plan.assigned, ascending, forward);
+            if self.passes.is_empty() {
+                break;
+            }
+            let (start, _) = self.track(0);
+            let d = (start[0] - from[0]).hypot(start[1] - from[1]);
+            if best.as_ref().is_none_or(|(b, _)| d < *b - 1e-6) {
+                best = Some((d, self.passes.clone()));
+            }
         }
+        self.passes = best.map(|(_, p)| p).unwrap_or_default();
+        self.along_m = vec![0.0; self.passes.len()];
     }
 
     /// Warnings raised since the last call, for the vehicle's events.
@@ -341,7 +369,33 @@ impl Inspection {
 
 #[cfg(test)]
 mod tests {
-    use super::geometry::farm_fix_point;
+    use super::geometry::{farm_fix_point, Pass};
+
+    #[test]
+    fn a_sweep_flies_both_sides_of_each_line_turning_towards_the_next() {
+        let side = |p: &Pass| (p.line, p.starboard, p.forward);
+        let to_starboard: Vec<_> = Pass::sweep(&[1, 3], true, true).iter().map(side).collect();
+        assert_eq!(
+            to_starboard,
+            [
+                (1, false, true),
+                (1, true, false),
+                (3, false, true),
+                (3, true, false)
+            ]
+        );
+        let to_port: Vec<_> = Pass::sweep(&[1, 3], false, false).iter().map(side).collect();
+        assert_eq!(
+            to_port,
+            [
+                (3, true, false),
+                (3, false, true),
+                (1, true, false),
+                (1, false, true)
+            ]
+        );
+        assert_eq!(Pass::all(2), Pass::sweep(&[0, 1], true, true));
+    }
 
     const CORNERS: [[f64; 2]; 5] = [
         [0.0, 0.0],

@@ -154,8 +154,8 @@ impl Inspection {
         None
     }
 
-    /// The believed line `i`: its own rope fit from its first side, else the previous line's rope
-    /// moved by the spacing (fresh, where the circuit's map was made long ago in a drifting
+    /// The believed line `i`: its own rope fit from its first side, else the neighbouring line's
+    /// rope (to port, else to starboard) moved by the spacing (fresh, where the circuit's map was made long ago in a drifting
     /// dead-reckoning frame), else the map's or the prior's.
     pub(super) fn expected(&self, line: usize) -> LineGeom {
         if let Some(own) = self.followed[line] {
@@ -165,6 +165,10 @@ impl Inspection {
             if let Some(prev) = self.followed[line - 1] {
                 return prev.shifted(self.plan.spacing_m);
             }
+        }
+        // A sweep to port follows the line to starboard first.
+        if let Some(Some(next)) = self.followed.get(line + 1) {
+            return next.shifted(-self.plan.spacing_m);
         }
         self.lines[line]
     }
@@ -371,8 +375,9 @@ impl Inspection {
         let (start, end) = self.track(p);
         let heading = (end[1] - start[1]).atan2(end[0] - start[0]);
         // A fix after a line's second side: beyond the line's end, outside the farm.
+        // Passes come in pairs, a line's two sides: odd passes end a line.
         let fix_due = self.tuning.line_fix_every_s.is_some_and(|every| {
-            self.passes[p].starboard && self.last_fix_s.is_none_or(|last| t_s - last >= every)
+            p % 2 == 1 && self.last_fix_s.is_none_or(|last| t_s - last >= every)
         });
         if fix_due {
             self.phase = Phase::LineFix {

@@ -36,7 +36,13 @@ impl Inspection {
                 // Buoys are still collected along the lines: they pass 3 m away
                 // there, and the final map clusters every detection.
                 sss.survey_rope_depth_m = None;
-                self.phase = Phase::Approach { pass: 0 };
+                // The assigned lines in the order nearest from here, on the lines as mapped.
+                self.order_passes([pose.north_m, pose.east_m]);
+                self.phase = if self.passes.is_empty() {
+                    Phase::Return
+                } else {
+                    Phase::Approach { pass: 0 }
+                };
             } else {
                 self.phase = Phase::Survey { corner: corner + 1 };
             }
