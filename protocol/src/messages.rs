@@ -722,7 +722,10 @@ mod tests {
         }
         let json = serde_json::to_string(&share).expect("json");
         assert!(json.contains(r#""lines":[2,3]"#), "{json}");
-        assert_eq!(serde_json::from_str::<MissionPlan>(&json).expect("back"), share);
+        assert_eq!(
+            serde_json::from_str::<MissionPlan>(&json).expect("back"),
+            share
+        );
         assert_ne!(share.content_hash(), plan.content_hash());
     }
 

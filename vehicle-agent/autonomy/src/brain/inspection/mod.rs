@@ -187,10 +187,11 @@ impl Inspection {
         };
         // Until the circuit ends where it began (the corner before line 0's start), the order
         // is the one from there; the circuit's end orders them again from where it is.
-        let circuit_end = run.corners.last().copied().unwrap_or([
-            run.plan.center.north_m,
-            run.plan.center.east_m,
-        ]);
+        let circuit_end = run
+            .corners
+            .last()
+            .copied()
+            .unwrap_or([run.plan.center.north_m, run.plan.center.east_m]);
         run.order_passes(circuit_end);
         run
     }
@@ -384,7 +385,10 @@ mod tests {
                 (3, true, false)
             ]
         );
-        let to_port: Vec<_> = Pass::sweep(&[1, 3], false, false).iter().map(side).collect();
+        let to_port: Vec<_> = Pass::sweep(&[1, 3], false, false)
+            .iter()
+            .map(side)
+            .collect();
         assert_eq!(
             to_port,
             [
