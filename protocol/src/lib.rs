@@ -15,9 +15,9 @@ pub mod geo;
 pub mod keys;
 pub mod messages;
 pub mod mission;
-pub mod replay;
 pub mod preview;
 pub mod profile;
+pub mod replay;
 pub mod sonar;
 
 pub use codec::{decode, encode, DecodeError, Message, SCHEMA_VERSION};

@@ -190,7 +190,10 @@ mod tests {
         let row = tap.take().expect("both sides");
         assert_eq!(row.port.len(), WATERFALL_SAMPLES);
         assert_eq!(row.port[10], REFERENCE_GREY as u8, "the side's usual level");
-        assert_eq!(row.port[128], 192, "sample 500 of 1000 is bin 128, 1.2 x the usual");
+        assert_eq!(
+            row.port[128], 192,
+            "sample 500 of 1000 is bin 128, 1.2 x the usual"
+        );
         assert_eq!(row.starboard[128], 255, "clamped");
         assert_eq!(tap.take(), None, "nothing new");
         tap.note(1.1, &ping(Side::Port, 0.5), &[]);
@@ -202,7 +205,9 @@ mod tests {
         let scaled = |k: f32| {
             let mut tap = WaterfallTap::new();
             for (i, side) in [Side::Port, Side::Starboard].into_iter().enumerate() {
-                let samples = (0..1000).map(|j| k * (0.2 + (j % 7) as f32 * 0.1)).collect();
+                let samples = (0..1000)
+                    .map(|j| k * (0.2 + (j % 7) as f32 * 0.1))
+                    .collect();
                 let p = SonarPing {
                     side,
                     range_m: 40.0,
@@ -214,7 +219,11 @@ mod tests {
         };
         let unit = scaled(1.0);
         let grey = scaled(200.0);
-        let apart = unit.port.iter().zip(&grey.port).map(|(a, b)| a.abs_diff(*b));
+        let apart = unit
+            .port
+            .iter()
+            .zip(&grey.port)
+            .map(|(a, b)| a.abs_diff(*b));
         assert!(apart.max() <= Some(1), "{:?} vs {:?}", unit.port, grey.port);
         assert!(unit.port.iter().any(|v| *v > 100), "not black");
     }
@@ -236,8 +245,14 @@ mod tests {
     #[test]
     fn shrinking_empty_or_bad_input_gives_a_dark_row() {
         assert_eq!(shrink(&[], 1.0, 1.0), vec![0; WATERFALL_SAMPLES]);
-        assert_eq!(shrink(&[f32::NAN; 10], 1.0, 1.0), vec![0; WATERFALL_SAMPLES]);
-        assert_eq!(shrink(&[9.0; 10], f64::NAN, 1.0), vec![0; WATERFALL_SAMPLES]);
+        assert_eq!(
+            shrink(&[f32::NAN; 10], 1.0, 1.0),
+            vec![0; WATERFALL_SAMPLES]
+        );
+        assert_eq!(
+            shrink(&[9.0; 10], f64::NAN, 1.0),
+            vec![0; WATERFALL_SAMPLES]
+        );
         let short = shrink(&[100.0; 512], 0.5, 1.0);
         assert_eq!(short[127], 100);
         assert_eq!(short[128], 0, "beyond the side's own range");

@@ -85,7 +85,7 @@ impl Planner {
                     Some(valid.plan()),
                     LocalPoint::new(start.north_m, start.east_m),
                 )
-                    .map_err(|e| invalid("waypoints", e.to_string()))?;
+                .map_err(|e| invalid("waypoints", e.to_string()))?;
                 let los = LosGuidance {
                     lookahead_m: self.tuning.lookahead_m,
                 };
