@@ -1,9 +1,15 @@
 //! The farm as the shore sees it across vehicles and visits: one fused map from every vehicle's
-//! map of a visit, and what that visit found of each buoy against the prior and the previous
-//! visit. Pure functions over `protocol` messages; the store and the API call them.
+//! map of a visit, what that visit found of each buoy against the prior and the previous
+//! visit, and how a fleet inspection shares the farm's lines among vehicles. Pure functions over
+//! `protocol` messages; the store and the API call them.
 
+pub mod allocation;
 pub mod fusion;
 pub mod report;
 
+pub use allocation::{
+    allocate, conflicts, schedule, Allocation, AllocationError, CorridorConflict, CorridorWindow,
+    FleetVehicle, LineModel, VehicleShare,
+};
 pub use fusion::{fuse, FusedBuoy, FusedFarmMap, FusedLine, Source};
 pub use report::{buoy_report, BuoyReport, PriorBuoyFinding, VisitChange};
