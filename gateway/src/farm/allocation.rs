@@ -172,10 +172,13 @@ pub enum AllocationError {
     CorridorsUnresolved,
 }
 
+/// A line as the model sees it: start and end (north/east m), the unit vector to starboard of its
+/// direction, and its length, m.
+type LineGeometry = ([f64; 2], [f64; 2], [f64; 2], f64);
+
 /// The lines' geometry the model needs, checked once.
 struct Farm {
-    /// Per line: start, end, and the unit vector to starboard of its direction.
-    lines: Vec<([f64; 2], [f64; 2], [f64; 2], f64)>,
+    lines: Vec<LineGeometry>,
     standoff_m: f64,
 }
 
