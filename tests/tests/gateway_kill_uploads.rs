@@ -124,7 +124,7 @@ type Answered = (String, String, u16, String);
 #[test]
 fn killed_mid_upload_the_store_keeps_each_revision_whole_or_not_at_all() {
     let data = TempDir::new("kill-uploads");
-    let gw = GatewayPorts::new(&data.0, "shore-k");
+    let gw = GatewayPorts::new(&data.0, "shore-k").with_vehicles(&["v1"]);
     let mut gateway = gw.start(&["--no-neptus"]);
     let _vehicle = gw.start_vehicle_with("v1", 1, &["--kinematic"]);
     assert!(gw.wait_online("v1", Duration::from_secs(20)), "v1 online");

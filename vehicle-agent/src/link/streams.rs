@@ -89,7 +89,12 @@ fn due(next_s: &mut f64, now_s: f64, period_s: f64) -> bool {
     if now_s < *next_s {
         return false;
     }
-    *next_s = (*next_s + period_s).max(now_s);
+    // After a stall of a whole period or more, the next slot is a period from now.
+    *next_s = if now_s - *next_s >= period_s {
+        now_s + period_s
+    } else {
+        *next_s + period_s
+    };
     true
 }
 

@@ -71,10 +71,11 @@ pub fn client_config(endpoint: &str, credentials: &Credentials) -> anyhow::Resul
     set(&mut config, "connect/exit_on_failure", "false".into())?;
     // After a link loss, try again every second (Zenoh's default backs off to 4 s): the shore
     // shows the vehicle online within a few seconds of its router's return.
+    // (`connect/retry` is absent by default, so it is set whole: a key below it is refused.)
     set(
         &mut config,
-        "connect/retry/period_max_ms",
-        RECONNECT_PERIOD_MS.to_string(),
+        "connect/retry",
+        format!("{{\"period_max_ms\": {RECONNECT_PERIOD_MS}}}"),
     )?;
     set(
         &mut config,
@@ -110,6 +111,8 @@ mod tests {
         };
         let err = client_config("tcp/127.0.0.1:7447", &creds).expect_err("tcp");
         assert!(err.to_string().starts_with("--connect tcp/"), "{err}");
-        assert!(client_config("tls/127.0.0.1:7447", &creds).is_ok());
+        let config = client_config("tls/127.0.0.1:7447", &creds).expect("tls");
+        let retry = config.get_json("connect/retry").expect("retry set");
+        assert!(retry.contains("1000"), "reconnects every second: {retry}");
     }
 }

@@ -142,6 +142,9 @@ mod tests {
             transit.len() <= 5,
             "a straight 50 m in a few points: {transit:?}"
         );
-        assert!((length - 50.5).abs() < 0.01, "50 m north, then 0.5 m east: {length}");
+        assert!(
+            (length - 50.5).abs() < 0.01,
+            "50 m north, then 0.5 m east: {length}"
+        );
     }
 }
