@@ -61,6 +61,17 @@ async fn with_vehicle() -> (Gateway, tokio::sync::watch::Sender<bool>) {
     (gw, stop_tx)
 }
 
+/// `POST /api/plans/preview?vehicle={vehicle}` with `body`, authorised.
+async fn preview(
+    gw: &Gateway,
+    vehicle: &str,
+    body: &str,
+) -> (axum::http::StatusCode, Value, axum::http::HeaderMap) {
+    let path = format!("/api/plans/preview?vehicle={vehicle}");
+    gw.send(with_body(authed("POST", &path, body), body.to_string()))
+        .await
+}
+
 fn inspection() -> MissionPlan {
     let scenario = Scenario::builtin("kristineberg").expect("scenario");
     vehicle_agent::harness::inspection_plan(&scenario)
@@ -88,12 +99,7 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
     let (gw, stop) = with_vehicle().await;
     let plan = inspection();
     let text = serde_json::to_string(&plan).expect("json");
-    let (status, body, _) = gw
-        .send(with_body(
-            authed("POST", "/api/plans/preview?vehicle=sim-1", &text),
-            text.clone(),
-        ))
-        .await;
+    let (status, body, _) = preview(&gw, "sim-1", &text).await;
     assert_eq!(status, 200, "{body}");
     assert_eq!(body["plan_id"], plan.plan_id);
     assert_eq!(body["hash"], plan.content_hash());
@@ -129,12 +135,7 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
         i.depth_m = 500.0;
     }
     let deep = serde_json::to_string(&deep).expect("json");
-    let (status, preview, _) = gw
-        .send(with_body(
-            authed("POST", "/api/plans/preview?vehicle=sim-1", &deep),
-            deep.clone(),
-        ))
-        .await;
+    let (status, refused, _) = preview(&gw, "sim-1", &deep).await;
     let (upload_status, upload, _) = gw
         .send(with_body(
             authed("PUT", "/api/vehicles/sim-1/mission", &deep),
@@ -142,8 +143,8 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
         ))
         .await;
     assert_eq!((status.as_u16(), upload_status.as_u16()), (422, 422));
-    assert_eq!(preview["field"], upload["field"], "{preview} vs {upload}");
-    assert_eq!(preview["error"], upload["error"]);
+    assert_eq!(refused["field"], upload["field"], "{refused} vs {upload}");
+    assert_eq!(refused["error"], upload["error"]);
 
     for (path, want, mention) in [
         ("/api/plans/preview", 400, "vehicle"),
@@ -159,20 +160,10 @@ async fn the_preview_comes_from_the_vehicle_and_is_refused_as_an_upload_would_be
             "{path}: {body}"
         );
     }
-    let (status, body, _) = gw
-        .send(with_body(
-            authed("POST", "/api/plans/preview?vehicle=sim-1", "[1]"),
-            "[1]",
-        ))
-        .await;
+    let (status, body, _) = preview(&gw, "sim-1", "[1]").await;
     assert_eq!(status, 422, "{body}");
     gw.state.fleet.remember(&["ghost".to_string()]);
-    let (status, body, _) = gw
-        .send(with_body(
-            authed("POST", "/api/plans/preview?vehicle=ghost", &text),
-            text.clone(),
-        ))
-        .await;
+    let (status, body, _) = preview(&gw, "ghost", &text).await;
     assert_eq!(status, 409, "{body}");
     let (status, _, _) = gw
         .send(with_body(
@@ -206,12 +197,7 @@ async fn a_waypoint_preview_starts_where_the_vehicle_is() {
         }]),
     };
     let text = serde_json::to_string(&plan).expect("json");
-    let (status, body, _) = gw
-        .send(with_body(
-            authed("POST", "/api/plans/preview?vehicle=sim-1", &text),
-            text.clone(),
-        ))
-        .await;
+    let (status, body, _) = preview(&gw, "sim-1", &text).await;
     assert_eq!(status, 200, "{body}");
     let features = body["path"]["features"].as_array().expect("features");
     let legs: Vec<&Value> = features

@@ -48,6 +48,13 @@ fn logged_events(log: &Path) -> Vec<(u64, f64, String)> {
         .collect()
 }
 
+/// The last `lines` lines of the vehicle's log, for a failure's message.
+fn log_tail(log: &Path, lines: usize) -> String {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    let all: Vec<&str> = text.lines().collect();
+    all[all.len().saturating_sub(lines)..].join("\n")
+}
+
 fn shore_events(gw: &GatewayPorts) -> Vec<(f64, String)> {
     kelpie_tests::http(
         gw.http_port,
@@ -141,7 +148,8 @@ fn a_vehicle_flies_on_through_60_s_without_its_gateway_and_the_shore_gets_every_
     // The vehicle carried on: it raised events while alone and is further along.
     assert!(
         !raised_while_away.is_empty(),
-        "the vehicle raised no event in 60 s without its shore"
+        "the vehicle raised no event in 60 s without its shore; its log ends:\n{}",
+        log_tail(&log_path, 40)
     );
     let after = wait_for(Duration::from_secs(20), || {
         let m = gw.vehicle(ID)?["mission"].clone();

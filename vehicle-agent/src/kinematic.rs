@@ -161,9 +161,13 @@ impl KinematicVehicle {
             }
             return (None, leg.depth_m, 0.0);
         }
-        let _ = self
+        if self
             .manager
-            .report_progress(step.point.clone(), step.progress);
+            .report_progress(step.point.clone(), step.progress)
+            .is_ok()
+        {
+            self.manager.note_stage(self.t_s, &step.point);
+        }
         if let Some(hold) = step.hold {
             // On station: stop and keep depth; drifted out: straight back to the station.
             if !hold.returning {

@@ -13,6 +13,7 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 
 use super::error::ErrorBody;
+use super::lookup::{known, query_of, store_error, unknown_vehicle};
 use super::vehicle_id::VehicleId;
 use super::{ApiError, AppState};
 use crate::fleet::VehicleView;
@@ -90,9 +91,7 @@ pub async fn get_farm(
 ) -> Result<Json<Value>, ApiError> {
     let query = query_of(query)?;
     let id = id.as_str();
-    if !state.fleet.knows(id) {
-        return Err(unknown_vehicle(id));
-    }
+    known(&state, id)?;
     let map = state.fleet.map(id).unwrap_or_else(|| FarmMap {
         vehicle_id: id.to_string(),
         ..Default::default()
@@ -172,9 +171,7 @@ pub async fn get_stored_track(
     query: Result<Query<TrackQuery>, QueryRejection>,
 ) -> Result<Json<Vec<[f64; 4]>>, ApiError> {
     let query = query_of(query)?;
-    if !state.fleet.knows(id.as_str()) {
-        return Err(unknown_vehicle(id.as_str()));
-    }
+    known(&state, id.as_str())?;
     state
         .store
         .track(id.as_str(), query.since.unwrap_or(0.0))
@@ -195,9 +192,7 @@ pub async fn get_missions(
     State(state): State<AppState>,
     id: VehicleId,
 ) -> Result<Json<Vec<MissionRecord>>, ApiError> {
-    if !state.fleet.knows(id.as_str()) {
-        return Err(unknown_vehicle(id.as_str()));
-    }
+    known(&state, id.as_str())?;
     state
         .store
         .missions(Some(id.as_str()))
@@ -245,28 +240,6 @@ pub fn check_plan(plan: &MissionPlan) -> Result<(), ApiError> {
         .map_err(|e| {
             ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, e.to_string()).with_field(e.field)
         })
-}
-
-/// The query string as `T`, or 400 naming what is wrong with it.
-fn query_of<T>(query: Result<Query<T>, QueryRejection>) -> Result<T, ApiError> {
-    query.map(|Query(q)| q).map_err(|e| {
-        ApiError::new(
-            StatusCode::BAD_REQUEST,
-            format!("query string: {}", e.body_text()),
-        )
-    })
-}
-
-fn store_error(e: crate::store::StoreError) -> ApiError {
-    tracing::error!("store: {e}");
-    ApiError::new(
-        StatusCode::SERVICE_UNAVAILABLE,
-        format!("the gateway's store failed: {e}"),
-    )
-}
-
-fn unknown_vehicle(id: &str) -> ApiError {
-    ApiError::new(StatusCode::NOT_FOUND, format!("unknown vehicle {id:?}"))
 }
 
 #[cfg(test)]

@@ -17,6 +17,7 @@ use serde_json::Value;
 
 use super::audit::Audit;
 use super::idempotency::{fingerprint, REPLAYED_HEADER};
+use super::lookup::{known, offline_vehicle};
 use super::{ApiError, AppState};
 use crate::store::{Finish, KeyState, KeyUse, MissionRecord, StoreError};
 use crate::vehicle_query::{ask_vehicle, AskError};
@@ -184,17 +185,9 @@ fn repeat(audit: &Audit<'_>, key: &str, known: KeyState) -> Result<Response, Api
 }
 
 fn check_online(state: &AppState, id: &str) -> Result<(), (&'static str, ApiError)> {
-    if !state.fleet.knows(id) {
-        return Err((
-            "unknown_vehicle",
-            ApiError::new(StatusCode::NOT_FOUND, format!("unknown vehicle {id:?}")),
-        ));
-    }
+    known(state, id).map_err(|e| ("unknown_vehicle", e))?;
     if !state.fleet.is_online(id) {
-        return Err((
-            "offline",
-            ApiError::new(StatusCode::CONFLICT, format!("vehicle {id:?} is offline")),
-        ));
+        return Err(("offline", offline_vehicle(id)));
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ mod dispatch;
 mod error;
 mod guard;
 mod idempotency;
+mod lookup;
 pub mod openapi;
 pub mod origin;
 mod preview;

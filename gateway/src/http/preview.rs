@@ -18,6 +18,7 @@ use serde_json::{json, Value};
 use super::api::check_plan;
 use super::audit::json_error;
 use super::error::ErrorBody;
+use super::lookup::{known, offline_vehicle, query_of};
 use super::vehicle_id::VehicleId;
 use super::{ApiError, AppState};
 use crate::vehicle_query::{ask_vehicle, AskError};
@@ -73,12 +74,7 @@ pub async fn post_preview(
     query: Result<Query<PreviewQuery>, QueryRejection>,
     body: Result<Json<Value>, JsonRejection>,
 ) -> Result<Json<PreviewBody>, ApiError> {
-    let Query(query) = query.map_err(|e| {
-        ApiError::new(
-            StatusCode::BAD_REQUEST,
-            format!("query string: {}", e.body_text()),
-        )
-    })?;
+    let query = query_of(query)?;
     let Some(id) = query.vehicle else {
         return Err(ApiError::new(
             StatusCode::BAD_REQUEST,
@@ -89,17 +85,9 @@ pub async fn post_preview(
     let id = VehicleId::parse(&id).map_err(|e| e.with_field("vehicle"))?;
     let plan = plan_of(body)?;
     check_plan(&plan)?;
-    if !state.fleet.knows(id.as_str()) {
-        return Err(ApiError::new(
-            StatusCode::NOT_FOUND,
-            format!("unknown vehicle {:?}", id.as_str()),
-        ));
-    }
+    known(&state, id.as_str())?;
     if !state.fleet.is_online(id.as_str()) {
-        return Err(ApiError::new(
-            StatusCode::CONFLICT,
-            format!("vehicle {:?} is offline", id.as_str()),
-        ));
+        return Err(offline_vehicle(id.as_str()));
     }
     let request = PreviewRequest {
         plan,

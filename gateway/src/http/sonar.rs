@@ -5,14 +5,15 @@
 use axum::extract::ws::rejection::WebSocketUpgradeRejection;
 use axum::extract::ws::{Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use tokio::sync::broadcast::error::RecvError;
 
 use super::error::ErrorBody;
+use super::lookup::known;
 use super::vehicle_id::VehicleId;
 use super::ws::SEND_TIMEOUT;
-use super::{ApiError, AppState};
+use super::AppState;
 
 /// Upgrade to the vehicle's waterfall stream.
 #[utoipa::path(get, path = "/vehicles/{id}/sonar", tag = "fleet", operation_id = "sonar_stream",
@@ -36,12 +37,8 @@ pub async fn upgrade(
     if let Err(refused) = state.origins.check(&headers) {
         return refused.into_response();
     }
-    if !state.fleet.knows(id.as_str()) {
-        return ApiError::new(
-            StatusCode::NOT_FOUND,
-            format!("unknown vehicle {:?}", id.as_str()),
-        )
-        .into_response();
+    if let Err(unknown) = known(&state, id.as_str()) {
+        return unknown.into_response();
     }
     match ws {
         Ok(ws) => ws.on_upgrade(move |socket| serve(socket, state, id.0)),

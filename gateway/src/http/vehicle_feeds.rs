@@ -10,6 +10,7 @@ use protocol::{FarmMap, RawDetection};
 use serde::Serialize;
 
 use super::error::ErrorBody;
+use super::lookup::{known, store_error};
 use super::vehicle_id::VehicleId;
 use super::{ApiError, AppState};
 use crate::fleet::DETECTION_HISTORY;
@@ -26,7 +27,7 @@ pub async fn get_detections(
     State(state): State<AppState>,
     id: VehicleId,
 ) -> Result<Json<Vec<RawDetection>>, ApiError> {
-    known(&state, &id)?;
+    known(&state, id.as_str())?;
     Ok(Json(state.fleet.detections(id.as_str(), DETECTION_HISTORY)))
 }
 
@@ -53,14 +54,8 @@ pub async fn get_visits(
     State(state): State<AppState>,
     id: VehicleId,
 ) -> Result<Json<Vec<Visit>>, ApiError> {
-    known(&state, &id)?;
-    let visits = state.store.farm_maps(id.as_str()).map_err(|e| {
-        tracing::error!("store: {e}");
-        ApiError::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            format!("the gateway's store failed: {e}"),
-        )
-    })?;
+    known(&state, id.as_str())?;
+    let visits = state.store.farm_maps(id.as_str()).map_err(store_error)?;
     // A map stored by an older gateway that no longer reads as one is left out, not an error.
     Ok(Json(
         visits
@@ -110,7 +105,7 @@ pub async fn get_limits(
     State(state): State<AppState>,
     id: VehicleId,
 ) -> Result<Json<Limits>, ApiError> {
-    known(&state, &id)?;
+    known(&state, id.as_str())?;
     let Some(profile) = state.fleet.profile(id.as_str()) else {
         return Err(ApiError::new(
             StatusCode::NOT_FOUND,
@@ -137,15 +132,4 @@ pub async fn get_limits(
         drag_linear_n_per_mps: e.as_ref().map(|e| e.drag_linear_n_per_mps),
         propulsion_efficiency: e.as_ref().map(|e| e.propulsion_efficiency),
     }))
-}
-
-fn known(state: &AppState, id: &VehicleId) -> Result<(), ApiError> {
-    if state.fleet.knows(id.as_str()) {
-        Ok(())
-    } else {
-        Err(ApiError::new(
-            StatusCode::NOT_FOUND,
-            format!("unknown vehicle {:?}", id.as_str()),
-        ))
-    }
 }

@@ -599,3 +599,38 @@ fn events_that_nobody_takes_are_bounded() {
     }
     assert_eq!(m.take_events().len(), autonomy::mission::MAX_PENDING_EVENTS);
 }
+
+#[test]
+fn each_new_stage_of_a_run_is_told_once_and_again_after_a_restart() {
+    let mut m = manager_in(Setup::Running);
+    let _ = m.take_events();
+    let leg = |leg, along_m| PlanPoint::Waypoint { leg, along_m };
+    for (t, point) in [(1.0, leg(0, 1.0)), (2.0, leg(0, 5.0)), (3.0, leg(1, 0.5))] {
+        m.note_stage(t, &point);
+    }
+    let told: Vec<(f64, String)> = m
+        .take_events()
+        .into_iter()
+        .filter(|e| e.category == "progress")
+        .map(|e| (e.time_unix_s, e.text))
+        .collect();
+    assert_eq!(
+        told,
+        [
+            (1.0, "now on leg 0".to_string()),
+            (3.0, "now on leg 1".to_string())
+        ]
+    );
+    assert!(cmd(&mut m, CommandKind::Stop).0);
+    m.note_stage(4.0, &leg(1, 1.0));
+    assert!(
+        m.take_events().iter().all(|e| e.category != "progress"),
+        "stopped: nothing told"
+    );
+    assert!(cmd(&mut m, CommandKind::Start).0);
+    m.note_stage(5.0, &leg(1, 0.0));
+    assert!(
+        m.take_events().iter().any(|e| e.text == "now on leg 1"),
+        "a restarted run tells its stage again"
+    );
+}

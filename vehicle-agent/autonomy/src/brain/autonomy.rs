@@ -619,7 +619,13 @@ impl Brain {
             let _ = self.mission.complete(t_s);
             return Status::Success;
         }
-        let _ = self.mission.report_progress(point, progress);
+        if self
+            .mission
+            .report_progress(point.clone(), progress)
+            .is_ok()
+        {
+            self.mission.note_stage(t_s, &point);
+        }
         Status::Running
     }
 

@@ -77,6 +77,8 @@ pub struct MissionManager {
     emergency: Option<String>,
     last_change_s: f64,
     events: Vec<VehicleEvent>,
+    /// The stage of the running plan last told in an event (leg, line side or phase).
+    stage: Option<String>,
 }
 
 impl MissionManager {
@@ -94,6 +96,7 @@ impl MissionManager {
             emergency: None,
             last_change_s: 0.0,
             events: Vec::new(),
+            stage: None,
         }
     }
 
@@ -156,6 +159,7 @@ impl MissionManager {
         });
         self.paused_at = None;
         self.progress = 0.0;
+        self.stage = None;
         let reason = if self.state == MissionState::Running {
             self.current = self.first_point();
             format!(
@@ -259,6 +263,7 @@ impl MissionManager {
                     loaded.plan.plan_id(),
                     loaded.revision
                 );
+                self.stage = None;
                 self.state = MissionState::Running;
                 self.progress = 0.0;
                 self.paused_at = None;
@@ -359,6 +364,20 @@ impl MissionManager {
     /// Report a fault the vehicle handles on its own (a fix waited out, ...) as a warning event.
     pub fn note_fault(&mut self, t_s: f64, text: String) {
         self.record(t_s, Severity::Warning, "fault", text);
+    }
+
+    /// Tell, in an event, that the running plan has moved on to another stage: a waypoint leg,
+    /// a line side or a phase of the inspection. The shore's event log then reads as the story
+    /// of the run, and a vehicle out of touch still has that story to replay when it is back.
+    pub fn note_stage(&mut self, t_s: f64, point: &PlanPoint) {
+        if self.state != MissionState::Running {
+            return;
+        }
+        let stage = stage_name(point);
+        if self.stage.as_deref() != Some(stage.as_str()) {
+            self.record(t_s, Severity::Info, "progress", format!("now on {stage}"));
+            self.stage = Some(stage);
+        }
     }
 
     /// The events since the last call (plans accepted or rejected, command outcomes, state
@@ -573,6 +592,21 @@ pub fn describe(point: &PlanPoint) -> String {
                 Side::Starboard => "starboard",
             };
             format!("line {line} {side} side, {along_m:.1} m along")
+        }
+        PlanPoint::Phase { name } => format!("phase {name}"),
+    }
+}
+
+/// The stage a plan point belongs to, without how far along it is.
+fn stage_name(point: &PlanPoint) -> String {
+    match point {
+        PlanPoint::Waypoint { leg, .. } => format!("leg {leg}"),
+        PlanPoint::Line { line, side, .. } => {
+            let side = match side {
+                Side::Port => "port",
+                Side::Starboard => "starboard",
+            };
+            format!("line {line} {side} side")
         }
         PlanPoint::Phase { name } => format!("phase {name}"),
     }
