@@ -1,10 +1,12 @@
-//! Which numbered vehicle events (`protocol::replay`) the shore has: per vehicle, the run (epoch)
-//! and the last number applied, so a repeat is dropped and a gap is asked for again. Pure state;
-//! the queries themselves are made by `fleet::watch`.
+//! Which numbered vehicle messages (`protocol::replay`: events, detection batches) the shore has:
+//! per vehicle and stream, the run (epoch) and the last number applied, so a repeat is dropped
+//! and a gap is asked for again. Pure state; the queries themselves are made by `fleet::watch`.
 
 use std::collections::HashMap;
 
-/// What to do with one numbered event.
+use protocol::keys::Topic;
+
+/// What to do with one numbered message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Arrival {
     /// New and next in line: apply it.
@@ -16,19 +18,19 @@ pub enum Arrival {
     Gap { after: u64 },
 }
 
-/// Per vehicle, the events applied so far.
+/// Per vehicle and stream, the messages applied so far.
 #[derive(Debug, Default)]
 pub struct Cursors {
-    last: HashMap<String, (String, u64)>,
+    last: HashMap<(String, Topic), (String, u64)>,
 }
 
 impl Cursors {
-    /// Decide about event `seq` of run `epoch` of vehicle `id`, and count it applied when it is
-    /// next in line. A new run starts the count again.
-    pub fn arrive(&mut self, id: &str, epoch: &str, seq: u64) -> Arrival {
+    /// Decide about message `seq` of stream `topic` of run `epoch` of vehicle `id`, and count
+    /// it applied when it is next in line. A new run starts the count again.
+    pub fn arrive(&mut self, id: &str, topic: Topic, epoch: &str, seq: u64) -> Arrival {
         let entry = self
             .last
-            .entry(id.to_string())
+            .entry((id.to_string(), topic))
             .or_insert_with(|| (epoch.to_string(), 0));
         if entry.0 != epoch {
             *entry = (epoch.to_string(), 0);
@@ -45,9 +47,12 @@ impl Cursors {
         }
     }
 
-    /// The number to ask vehicle `id`'s replay for events after (0: everything it kept).
-    pub fn replay_from(&self, id: &str) -> u64 {
-        self.last.get(id).map_or(0, |(_, seq)| *seq)
+    /// The number to ask vehicle `id`'s replay of `topic` for messages after (0: everything it
+    /// kept).
+    pub fn replay_from(&self, id: &str, topic: Topic) -> u64 {
+        self.last
+            .get(&(id.to_string(), topic))
+            .map_or(0, |(_, seq)| *seq)
     }
 }
 
@@ -58,37 +63,63 @@ mod tests {
     #[test]
     fn in_order_events_apply_and_repeats_are_dropped() {
         let mut c = Cursors::default();
-        assert_eq!(c.arrive("sam-1", "e1", 1), Arrival::Apply);
-        assert_eq!(c.arrive("sam-1", "e1", 2), Arrival::Apply);
-        assert_eq!(c.arrive("sam-1", "e1", 2), Arrival::Repeat);
-        assert_eq!(c.arrive("sam-1", "e1", 1), Arrival::Repeat);
-        assert_eq!(c.replay_from("sam-1"), 2);
-        assert_eq!(c.replay_from("sam-2"), 0);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 1), Arrival::Apply);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 2), Arrival::Apply);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 2), Arrival::Repeat);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 1), Arrival::Repeat);
+        assert_eq!(c.replay_from("sam-1", Topic::Events), 2);
+        assert_eq!(c.replay_from("sam-2", Topic::Events), 0);
     }
 
     #[test]
     fn a_gap_is_reported_from_the_last_applied_and_filled_by_replay() {
         let mut c = Cursors::default();
-        assert_eq!(c.arrive("sam-1", "e1", 1), Arrival::Apply);
-        assert_eq!(c.arrive("sam-1", "e1", 5), Arrival::Gap { after: 1 });
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 1), Arrival::Apply);
+        assert_eq!(
+            c.arrive("sam-1", Topic::Events, "e1", 5),
+            Arrival::Gap { after: 1 }
+        );
         // The replay brings 2..=5 in order.
         for seq in 2..=5 {
-            assert_eq!(c.arrive("sam-1", "e1", seq), Arrival::Apply, "{seq}");
+            assert_eq!(
+                c.arrive("sam-1", Topic::Events, "e1", seq),
+                Arrival::Apply,
+                "{seq}"
+            );
         }
-        assert_eq!(c.arrive("sam-1", "e1", 5), Arrival::Repeat);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 5), Arrival::Repeat);
     }
 
     #[test]
     fn a_new_run_of_the_vehicle_counts_from_the_start() {
         let mut c = Cursors::default();
-        c.arrive("sam-1", "e1", 1);
-        assert_eq!(c.arrive("sam-1", "e2", 1), Arrival::Apply);
-        assert_eq!(c.replay_from("sam-1"), 1);
+        c.arrive("sam-1", Topic::Events, "e1", 1);
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e2", 1), Arrival::Apply);
+        assert_eq!(c.replay_from("sam-1", Topic::Events), 1);
+    }
+
+    #[test]
+    fn each_stream_of_a_vehicle_is_counted_apart() {
+        let mut c = Cursors::default();
+        assert_eq!(c.arrive("sam-1", Topic::Events, "e1", 1), Arrival::Apply);
+        assert_eq!(
+            c.arrive("sam-1", Topic::Detections, "e1", 1),
+            Arrival::Apply
+        );
+        assert_eq!(
+            c.arrive("sam-1", Topic::Detections, "e1", 2),
+            Arrival::Apply
+        );
+        assert_eq!(c.replay_from("sam-1", Topic::Events), 1);
+        assert_eq!(c.replay_from("sam-1", Topic::Detections), 2);
     }
 
     #[test]
     fn a_shore_that_starts_late_asks_for_everything_and_takes_the_first_it_gets() {
         let mut c = Cursors::default();
-        assert_eq!(c.arrive("sam-1", "e1", 40), Arrival::Gap { after: 0 });
+        assert_eq!(
+            c.arrive("sam-1", Topic::Events, "e1", 40),
+            Arrival::Gap { after: 0 }
+        );
     }
 }

@@ -457,21 +457,23 @@ pub async fn watch(
                         let online = sample.kind() == SampleKind::Put;
                         fleet.set_online(id, online);
                         if online {
-                            // Back (or first seen): ask for the events the shore has not got.
-                            spawn_replay(&session, id, cursors.replay_from(id), &replayed_tx);
+                            // Back (or first seen): ask for what the shore has not got.
+                            for topic in NUMBERED_TOPICS {
+                                spawn_replay(&session, id, topic, cursors.replay_from(id, topic), &replayed_tx);
+                            }
                         }
                     }
                 }
-                Some(event) = replayed.recv() => {
-                    numbered_event(&fleet, &session, &mut cursors, &replayed_tx, event);
+                Some(message) = replayed.recv() => {
+                    numbered(&fleet, store.as_deref(), &session, &mut cursors, &replayed_tx, message);
                 }
                 sample = data.recv_async() => {
                     let Ok(sample) = sample else { break };
                     let Some((id, topic)) = parse_vehicle_key(sample.key_expr().as_str()) else { continue };
                     let bytes = sample.payload().to_bytes();
-                    if topic == Topic::Events {
-                        let event = NumberedEvent::of(id, &sample);
-                        numbered_event(&fleet, &session, &mut cursors, &replayed_tx, event);
+                    if NUMBERED_TOPICS.contains(&topic) {
+                        let message = Numbered::of(id, topic, &sample);
+                        numbered(&fleet, store.as_deref(), &session, &mut cursors, &replayed_tx, message);
                         continue;
                     }
                     if let Err(e) = apply(&fleet, id, topic, &bytes) {
@@ -493,58 +495,77 @@ pub async fn watch(
     }))
 }
 
-/// A vehicle event as it arrived, live or replayed, with its number when it has one.
-struct NumberedEvent {
+/// The streams a vehicle numbers and replays (`protocol::replay`): none of theirs is lost.
+const NUMBERED_TOPICS: [Topic; 2] = [Topic::Events, Topic::Detections];
+
+/// A numbered message (event, detection batch) as it arrived, live or replayed, with its
+/// number when it has one.
+struct Numbered {
     id: String,
+    topic: Topic,
     number: Option<(String, u64)>,
     bytes: Vec<u8>,
 }
 
-impl NumberedEvent {
-    fn of(id: &str, sample: &zenoh::sample::Sample) -> Self {
+impl Numbered {
+    fn of(id: &str, topic: Topic, sample: &zenoh::sample::Sample) -> Self {
         let number = sample
             .attachment()
             .and_then(|a| a.try_to_string().ok())
             .and_then(|a| parse_attachment(&a).map(|(epoch, seq)| (epoch.to_string(), seq)));
         Self {
             id: id.to_string(),
+            topic,
             number,
             bytes: sample.payload().to_bytes().to_vec(),
         }
     }
 }
 
-/// Apply a vehicle event once, in order: a repeat is dropped, a gap asked for again.
-fn numbered_event(
+/// Apply a numbered message once, in order: a repeat is dropped, a gap asked for again.
+fn numbered(
     fleet: &Fleet,
+    store: Option<&Store>,
     session: &Session,
     cursors: &mut Cursors,
-    replayed: &tokio::sync::mpsc::Sender<NumberedEvent>,
-    event: NumberedEvent,
+    replayed: &tokio::sync::mpsc::Sender<Numbered>,
+    message: Numbered,
 ) {
-    if let Some((epoch, seq)) = &event.number {
-        match cursors.arrive(&event.id, epoch, *seq) {
+    let Numbered {
+        id,
+        topic,
+        number,
+        bytes,
+    } = message;
+    if let Some((epoch, seq)) = &number {
+        match cursors.arrive(&id, topic, epoch, *seq) {
             Arrival::Apply => {}
             Arrival::Repeat => return,
             Arrival::Gap { after } => {
-                spawn_replay(session, &event.id, after, replayed);
+                spawn_replay(session, &id, topic, after, replayed);
                 return;
             }
         }
     }
-    if let Err(e) = apply(fleet, &event.id, Topic::Events, &event.bytes) {
-        tracing::warn!(vehicle = event.id, "dropped an event: {e}");
+    if let Err(e) = apply(fleet, &id, topic, &bytes) {
+        tracing::warn!(vehicle = id, "dropped a message on {}: {e}", topic.suffix());
+    } else if let Some(store) = store {
+        if let Err(e) = record(fleet, store, &id, topic, &bytes) {
+            tracing::warn!(vehicle = id, "could not store a message: {e}");
+        }
     }
 }
 
-/// Ask vehicle `id` for its events after `after`; the replies come back through `replayed`.
+/// Ask vehicle `id` for its messages of `topic` after `after`; the replies come back through
+/// `replayed`.
 fn spawn_replay(
     session: &Session,
     id: &str,
+    topic: Topic,
     after: u64,
-    replayed: &tokio::sync::mpsc::Sender<NumberedEvent>,
+    replayed: &tokio::sync::mpsc::Sender<Numbered>,
 ) {
-    let Ok(key) = vehicle_key(id, Topic::Events) else {
+    let Ok(key) = vehicle_key(id, topic) else {
         return;
     };
     let (session, id, replayed) = (session.clone(), id.to_string(), replayed.clone());
@@ -557,13 +578,21 @@ fn spawn_replay(
         {
             Ok(replies) => replies,
             Err(e) => {
-                tracing::warn!(vehicle = id, "asking for events after {after}: {e}");
+                tracing::warn!(
+                    vehicle = id,
+                    "asking for {} after {after}: {e}",
+                    topic.suffix()
+                );
                 return;
             }
         };
         while let Ok(reply) = replies.recv_async().await {
             let Ok(sample) = reply.result() else { continue };
-            if replayed.send(NumberedEvent::of(&id, sample)).await.is_err() {
+            if replayed
+                .send(Numbered::of(&id, topic, sample))
+                .await
+                .is_err()
+            {
                 return;
             }
         }

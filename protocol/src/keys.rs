@@ -42,7 +42,7 @@ pub fn validate_vehicle_id(id: &str) -> Result<(), VehicleIdError> {
 }
 
 /// The topics a vehicle publishes or serves, one per key of the design's key space.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Topic {
     Alive,
     Telemetry,

@@ -61,7 +61,8 @@ pub struct RawDetection {
 }
 
 /// `kelpie/v/{id}/detections`: the detections since the last batch, at most
-/// [`MAX_DETECTIONS_PER_BATCH`]. Droppable: the farm map, not this, is the record.
+/// [`MAX_DETECTIONS_PER_BATCH`]. Numbered like the events (`replay`): a shore that was away
+/// asks for the batches it missed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Detections {

@@ -1,8 +1,9 @@
 //! A 60 s link loss across processes: `vehicle-agent run` flies an inspection; its gateway is
 //! killed (SIGKILL) and, 60 s later, restarted on the same data directory and ports. The vehicle
-//! carries on meanwhile, is shown online within 5 s of the router's return, and every event it
-//! raised while the shore was away reaches the gateway (`GET /api/vehicles/{id}/events`), each
-//! once. What the vehicle raised is read from its own log (`event seq=N ...`).
+//! carries on meanwhile, is shown online within 5 s of the router's return, and every event and
+//! every sidescan detection it raised while the shore was away reaches the gateway
+//! (`GET /api/vehicles/{id}/events`, `.../detections`), each once. What the vehicle raised is read
+//! from its own log (`event seq=N ...`, `detections seq=N count=K ...`).
 
 use std::fs::File;
 use std::path::Path;
@@ -46,6 +47,55 @@ fn logged_events(log: &Path) -> Vec<(u64, f64, String)> {
             ))
         })
         .collect()
+}
+
+/// One detection batch as the vehicle logged it: its number, how many detections, and the
+/// times of its first and last.
+#[derive(Debug, Clone, Copy)]
+struct LoggedBatch {
+    seq: u64,
+    count: usize,
+    first_t: f64,
+    last_t: f64,
+}
+
+fn logged_batches(log: &Path) -> Vec<LoggedBatch> {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    text.lines()
+        .filter(|l| l.contains(" detections "))
+        .filter_map(|l| {
+            let field = |name: &str| {
+                l.split_whitespace()
+                    .find_map(|w| w.strip_prefix(&format!("{name}=")))
+                    .map(str::to_string)
+            };
+            Some(LoggedBatch {
+                seq: field("seq")?.parse().ok()?,
+                count: field("count")?.parse().ok()?,
+                first_t: field("first_t_unix_s")?.parse().ok()?,
+                last_t: field("last_t_unix_s")?.parse().ok()?,
+            })
+        })
+        .collect()
+}
+
+/// The times of the detections the shore holds for the vehicle.
+fn shore_detection_times(gw: &GatewayPorts) -> Vec<f64> {
+    kelpie_tests::http(
+        gw.http_port,
+        "GET",
+        &format!("/api/vehicles/{ID}/detections"),
+        None,
+        None,
+    )
+    .ok()
+    .filter(|r| r.status == 200)
+    .map(|r| r.json())
+    .and_then(|v| v.as_array().cloned())
+    .unwrap_or_default()
+    .iter()
+    .filter_map(|d| d["time_unix_s"].as_f64())
+    .collect()
 }
 
 /// The last `lines` lines of the vehicle's log, for a failure's message.
@@ -95,7 +145,7 @@ fn a_vehicle_flies_on_through_60_s_without_its_gateway_and_the_shore_gets_every_
             1,
             &["--time-scale", TIME_SCALE],
         ))
-        .env("RUST_LOG", "warn,vehicle_agent::link::publish=info")
+        .env("RUST_LOG", "warn,vehicle_agent::link::publish=debug")
         .env("NO_COLOR", "1")
         .stdin(Stdio::null())
         .stdout(log.try_clone().expect("log"))
@@ -128,10 +178,15 @@ fn a_vehicle_flies_on_through_60_s_without_its_gateway_and_the_shore_gets_every_
 
     gateway.kill();
     let last_seq_before = logged_events(&log_path).last().map_or(0, |e| e.0);
+    let last_batch_before = logged_batches(&log_path).last().map_or(0, |b| b.seq);
     std::thread::sleep(LINK_DOWN);
     let raised_while_away: Vec<(u64, f64, String)> = logged_events(&log_path)
         .into_iter()
         .filter(|e| e.0 > last_seq_before)
+        .collect();
+    let batches_while_away: Vec<LoggedBatch> = logged_batches(&log_path)
+        .into_iter()
+        .filter(|b| b.seq > last_batch_before)
         .collect();
 
     let gateway_back = gw.start(&["--no-neptus"]);
@@ -187,6 +242,34 @@ fn a_vehicle_flies_on_through_60_s_without_its_gateway_and_the_shore_gets_every_
     eprintln!(
         "{} events raised during the 60 s without a shore, all delivered once",
         raised_while_away.len()
+    );
+
+    // Every detection placed while the shore was away is there, each once: the shore holds
+    // as many in the batches' time span as the vehicle logged sending.
+    let sent: usize = batches_while_away.iter().map(|b| b.count).sum();
+    assert!(
+        sent > 0,
+        "the vehicle placed no detection in 60 s without its shore; its log ends:\n{}",
+        log_tail(&log_path, 40)
+    );
+    let (from, to) = (
+        batches_while_away[0].first_t,
+        batches_while_away[batches_while_away.len() - 1].last_t,
+    );
+    let in_span = |times: &[f64]| times.iter().filter(|t| (from..=to).contains(*t)).count();
+    let delivered = wait_for(REPLAY_LIMIT, || {
+        let held = in_span(&shore_detection_times(&gw));
+        (held >= sent).then_some(held)
+    });
+    assert_eq!(
+        delivered.unwrap_or_else(|| in_span(&shore_detection_times(&gw))),
+        sent,
+        "detections placed while the link was down ({} batches)",
+        batches_while_away.len()
+    );
+    eprintln!(
+        "{sent} detections in {} batches placed during the 60 s without a shore, all delivered once",
+        batches_while_away.len()
     );
     drop(gateway_back);
 }

@@ -2,15 +2,16 @@
 //!
 //! [`serve`] drives an [`Onboard`] in real time (or X times faster, `--time-scale`): it advances
 //! it on a fixed interval and hands telemetry (10 Hz wall time), mission status and map (on
-//! change and 1 Hz; see `schedule`) and events to the publishers of `publish`, which never make
-//! it wait: the newest of each stream goes out when the link takes it, events are numbered and
-//! kept for replay (`event_log`); the waterfall, raw detections and profile go out best effort at
-//! the lowest priorities (`streams`). It holds the liveliness token and answers the `cmd`,
+//! change and 1 Hz; see `schedule`), events and detection batches to the publishers of `publish`,
+//! which never make it wait: the newest of each stream goes out when the link takes it, events
+//! and detection batches are numbered and kept for replay (`numbered_log`); the waterfall and
+//! profile go out best effort at the lowest priorities (`streams`, which also paces the
+//! detection batches). It holds the liveliness token and answers the `cmd`,
 //! `mission` and `preview` queryables through the same loop, so the core is never touched from
 //! two places.
 
 mod clock;
-mod event_log;
+mod numbered_log;
 mod preview;
 mod publish;
 mod schedule;
@@ -293,7 +294,9 @@ pub async fn serve(
                 streams.map(&map);
             }
         }
-        background.publish(onboard.as_mut(), wall_s, &clock).await;
+        background
+            .publish(onboard.as_mut(), wall_s, &clock, &streams)
+            .await;
     }
     streams.close();
     cmd_task.abort();

@@ -1,6 +1,7 @@
-//! The vehicle's low-priority streams to the shore: the sidescan waterfall (2 rows a second of
-//! wall time), its detections in batches, and the vehicle's profile now and then. All droppable
-//! at the lowest priorities, so they never delay control, telemetry, status or events.
+//! The vehicle's paced streams to the shore: the sidescan waterfall (2 rows a second of wall
+//! time) and the vehicle's profile now and then, droppable at the lowest priorities so they never
+//! delay control, telemetry, status or events; and its detections in batches twice a second,
+//! handed to the numbered (replayed, never lost) stream of `publish`.
 
 use anyhow::anyhow;
 use protocol::keys::{vehicle_key, Topic};
@@ -10,6 +11,7 @@ use zenoh::qos::{CongestionControl, Priority};
 use zenoh::Session;
 
 use super::clock::VehicleClock;
+use super::publish;
 use crate::onboard::Onboard;
 
 /// Period of the waterfall, wall s (2 rows a second: a browser strip, not the full sonar).
@@ -22,7 +24,6 @@ pub const PROFILE_PERIOD_S: f64 = 5.0;
 /// The publishers and when each is next due.
 pub struct Streams {
     sonar: Publisher<'static>,
-    detections: Publisher<'static>,
     profile: Publisher<'static>,
     next_sonar_s: f64,
     next_detections_s: f64,
@@ -45,7 +46,6 @@ impl Streams {
         };
         Ok(Self {
             sonar: declare(Topic::Sonar, Priority::Background).await?,
-            detections: declare(Topic::Detections, Priority::Background).await?,
             profile: declare(Topic::Profile, Priority::DataLow).await?,
             next_sonar_s: 0.0,
             next_detections_s: 0.0,
@@ -53,9 +53,16 @@ impl Streams {
         })
     }
 
-    /// Publish whatever is due at `wall_s`, stamping vehicle times with `clock`. A dropped
-    /// message is not an error: these streams are best effort.
-    pub async fn publish(&mut self, onboard: &mut dyn Onboard, wall_s: f64, clock: &VehicleClock) {
+    /// Publish whatever is due at `wall_s`, stamping vehicle times with `clock`; detection
+    /// batches go to `numbered`. A dropped waterfall row or profile is not an error: those
+    /// streams are best effort.
+    pub async fn publish(
+        &mut self,
+        onboard: &mut dyn Onboard,
+        wall_s: f64,
+        clock: &VehicleClock,
+        numbered: &publish::Streams,
+    ) {
         if due(&mut self.next_sonar_s, wall_s, SONAR_PERIOD_S) {
             if let Some(mut frame) = onboard.sonar_frame() {
                 frame.time_unix_s = clock.unix_s(frame.time_unix_s);
@@ -70,9 +77,7 @@ impl Streams {
                 for d in &mut batch.detections {
                     d.time_unix_s = clock.unix_s(d.time_unix_s);
                 }
-                if let Err(e) = self.detections.put(encode(&batch)).await {
-                    tracing::debug!("detections dropped: {e}");
-                }
+                numbered.detections(&batch);
             }
         }
         if due(&mut self.next_profile_s, wall_s, PROFILE_PERIOD_S) {
