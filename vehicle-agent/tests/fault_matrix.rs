@@ -48,8 +48,9 @@ matrix_tests!(
     battery_reserve,
     entangled,
     link_lost,
+    farm_displaced,
     buoy_missing,
     rope_broken,
     cross_current;
-    failing: farm_displaced, gps_lost_at_surface,
+    failing: gps_lost_at_surface,
 );

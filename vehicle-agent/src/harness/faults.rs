@@ -416,18 +416,25 @@ pub fn cases() -> Vec<Case> {
             name: "farm_displaced",
             fault: "the farm is 20 m from the operator's prior",
             expected: "finds the farm on its circuit, inspects every line, maps the buoys where they are",
-            figure: "buoy RMSE against the truth, m (<= 6)",
+            figure: "buoy error against the truth, m: the map's offset plus its shape RMSE (<= 6)",
             setup: || inspection_with(|s| {
                 s.prior.offset_n_m = DISPLACED_N_M;
                 s.prior.offset_e_m = DISPLACED_E_M;
             }),
+            // Judged on the map laid on the truth: every buoy matched by its shape, and the shift
+            // that lays it there (the navigation's error, a few metres with standalone GPS) plus
+            // the residual within the bound. A map left at the prior would be 20 m off. (The
+            // plain score matches within 3 m only, less than the GPS error it must allow for.)
             judge: |r| {
                 let mut failures = completed_failures(r, r.lines_total);
-                let rmse = r.buoy_rmse_m.unwrap_or(f64::NAN);
-                if rmse.is_nan() || rmse > DISPLACED_BUOY_RMSE_M {
-                    failures.push(format!("buoys {rmse:.1} m off"));
+                if r.buoys_mapped_aligned < r.buoys_total {
+                    failures.push(format!("{} of {} buoys mapped", r.buoys_mapped_aligned, r.buoys_total));
                 }
-                Verdict::new(rmse, failures)
+                let error = r.map_offset_m.unwrap_or(f64::NAN) + r.buoy_rmse_aligned_m.unwrap_or(f64::NAN);
+                if error.is_nan() || error > DISPLACED_BUOY_RMSE_M {
+                    failures.push(format!("buoys {error:.1} m off"));
+                }
+                Verdict::new(error, failures)
             },
         },
         Case {
