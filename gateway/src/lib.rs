@@ -84,8 +84,8 @@ pub struct Args {
     /// gateway's own address; repeat for more.
     #[arg(long = "allow-origin", value_name = "ORIGIN")]
     pub allow_origin: Vec<String>,
-    /// An MBTiles file of map tiles (PNG, JPEG or WebP) the page offers as a base layer, for
-    /// operators with no internet.
+    /// An MBTiles or PMTiles file of map tiles (PNG, JPEG or WebP) the page offers as a base
+    /// layer, for operators with no internet.
     #[arg(long, value_name = "FILE")]
     pub tiles: Option<PathBuf>,
     #[command(flatten)]
@@ -253,7 +253,9 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     );
     let tiles = match &args.tiles {
         Some(path) => Some(Arc::new(
-            tiles::Tiles::open(path, http::TILE_URL).context("--tiles")?,
+            tiles::Tiles::open(path, http::TILE_URL)
+                .await
+                .context("--tiles")?,
         )),
         None => None,
     };

@@ -1,6 +1,7 @@
 //! The endpoints the browser planner reads: the plan preview worked out by a real simulated
 //! vehicle's own planning code, the vehicle's limits, origin and set-points, its detections,
-//! earlier visits, map tiles from an MBTiles file, the sonar stream and the audit trail live.
+//! earlier visits, map tiles from an MBTiles file or a PMTiles archive, the sonar stream and the
+//! audit trail live.
 
 mod support;
 
@@ -362,8 +363,9 @@ async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
 
     let dir = TempDir::new("tiles");
     let png = b"\x89PNG\r\n\x1a\nfake".to_vec();
-    let tiles =
-        gateway::tiles::Tiles::open(&mbtiles(&dir.0, &png), gateway::http::TILE_URL).expect("open");
+    let tiles = gateway::tiles::Tiles::open(&mbtiles(&dir.0, &png), gateway::http::TILE_URL)
+        .await
+        .expect("open");
     let gw = gw.with_tiles(tiles);
     let (status, body, _) = gw.send(get("/api/tiles")).await;
     assert_eq!(status, 200);
@@ -400,10 +402,101 @@ async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
     let not = dir.0.join("not.mbtiles");
     std::fs::write(&not, b"not a database").expect("write");
     let err = gateway::tiles::Tiles::open(&not, "/t")
+        .await
         .err()
         .expect("refused");
     assert!(err.to_string().contains("not.mbtiles"), "{err}");
-    assert!(gateway::tiles::Tiles::open(&dir.0.join("missing"), "/t").is_err());
+    assert!(gateway::tiles::Tiles::open(&dir.0.join("missing"), "/t")
+        .await
+        .is_err());
+}
+
+/// A tile at its XYZ address.
+type AddressedTile<'a> = ((u8, u32, u32), &'a [u8]);
+
+/// A PMTiles archive of `tile_type` with `tiles` at their XYZ addresses, named and attributed
+/// in its metadata.
+fn pmtiles(path: &Path, tile_type: pmtiles::TileType, tiles: &[AddressedTile<'_>]) {
+    let file = std::fs::File::create(path).expect("create");
+    let mut writer = pmtiles::PmTilesWriter::new(tile_type)
+        .min_zoom(0)
+        .max_zoom(2)
+        .bounds(11.4, 58.2, 11.5, 58.3)
+        .metadata(r#"{"name": "Gullmarsfjorden", "attribution": "test tiles"}"#)
+        .create(file)
+        .expect("writer");
+    for ((z, x, y), bytes) in tiles {
+        let coord = pmtiles::TileCoord::new(*z, *x, *y).expect("coord");
+        writer.add_tile(coord, bytes).expect("tile");
+    }
+    writer.finalize().expect("finalize");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn tiles_are_served_from_a_pmtiles_archive_by_xyz_address() {
+    let dir = TempDir::new("pmtiles");
+    let path = dir.0.join("chart.pmtiles");
+    let (low, high) = (
+        b"\x89PNG\r\n\x1a\nz0".to_vec(),
+        b"\x89PNG\r\n\x1a\nz2".to_vec(),
+    );
+    pmtiles(
+        &path,
+        pmtiles::TileType::Png,
+        &[((0, 0, 0), &low), ((2, 1, 3), &high)],
+    );
+    let tiles = gateway::tiles::Tiles::open(&path, gateway::http::TILE_URL)
+        .await
+        .expect("open");
+    let gw = Gateway::in_memory().await.with_tiles(tiles);
+    let (status, body, _) = gw.send(get("/api/tiles")).await;
+    assert_eq!(status, 200);
+    assert_eq!(
+        body,
+        json!({"url": "/api/tiles/{z}/{x}/{y}", "format": "png", "minzoom": 0,
+        "maxzoom": 2, "bounds": [11.4, 58.2, 11.5, 58.3], "name": "Gullmarsfjorden",
+        "attribution": "test tiles"})
+    );
+    for (path, want) in [("/api/tiles/0/0/0", &low), ("/api/tiles/2/1/3", &high)] {
+        let response = tower::ServiceExt::oneshot(gw.app.clone(), get(path))
+            .await
+            .expect("infallible");
+        assert_eq!(response.status(), 200, "{path}");
+        assert_eq!(response.headers()["content-type"], "image/png");
+        let bytes = http_body_util::BodyExt::collect(response.into_body())
+            .await
+            .expect("body")
+            .to_bytes();
+        assert_eq!(bytes.as_ref(), want.as_slice(), "{path}: XYZ, not flipped");
+    }
+    for (path, want) in [
+        ("/api/tiles/2/1/0", 404),
+        ("/api/tiles/2/4/0", 404),
+        ("/api/tiles/31/0/0", 404),
+    ] {
+        let (status, body, _) = gw.send(get(path)).await;
+        assert_eq!(status.as_u16(), want, "{path}: {body}");
+    }
+
+    // An archive of vector tiles cannot be a raster base layer: refused, naming the file.
+    let vector = dir.0.join("vector.pmtiles");
+    pmtiles(&vector, pmtiles::TileType::Mvt, &[((0, 0, 0), b"mvt")]);
+    let err = gateway::tiles::Tiles::open(&vector, "/t")
+        .await
+        .err()
+        .expect("refused");
+    assert!(
+        err.to_string().contains("vector.pmtiles") && err.to_string().contains("Mvt"),
+        "{err}"
+    );
+    // A file that starts like an archive but is cut short is refused too.
+    let cut = dir.0.join("cut.pmtiles");
+    std::fs::write(&cut, b"PMTiles\x03").expect("write");
+    let err = gateway::tiles::Tiles::open(&cut, "/t")
+        .await
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("cut.pmtiles"), "{err}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -1,4 +1,5 @@
-//! `GET /api/tiles` and `GET /api/tiles/{z}/{x}/{y}`: the map tiles of `gateway --tiles FILE`,
+//! `GET /api/tiles` and `GET /api/tiles/{z}/{x}/{y}`: the map tiles of `gateway --tiles FILE`
+//! (MBTiles or PMTiles),
 //! so the page has a chart with no internet. Without a file the description is 204 (nothing to
 //! describe, and no error for the page's console to report) and every tile 404.
 
@@ -20,7 +21,7 @@ const TILE_MAX_AGE_S: u32 = 3600;
 fn no_tiles() -> ApiError {
     ApiError::new(
         StatusCode::NOT_FOUND,
-        "this gateway serves no map tiles (start it with --tiles FILE.mbtiles)",
+        "this gateway serves no map tiles (start it with --tiles FILE, an .mbtiles or .pmtiles file)",
     )
 }
 
@@ -68,7 +69,7 @@ pub async fn get_tile(
             ),
         )
     })?;
-    match tiles.tile(z, x, y) {
+    match tiles.tile(z, x, y).await {
         Ok(Some(bytes)) => Ok((
             [
                 (header::CONTENT_TYPE, tiles.content_type().to_string()),

@@ -1,60 +1,27 @@
-//! Map tiles from an MBTiles file (`gateway --tiles FILE`), for a browser with no internet: the
-//! file's metadata and its tiles by XYZ address (MBTiles rows count from the south, TMS, so the
-//! row is flipped). Read-only; the file is never changed.
+//! An MBTiles file (SQLite): its metadata table and its tiles by XYZ address (MBTiles rows count
+//! from the south, TMS, so the row is flipped). Opened read-only.
 
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
 
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
-use serde::Serialize;
 
-/// Deepest zoom a tile address may have (Web Mercator tiles stop well before this).
-pub const MAX_ZOOM: u8 = 30;
-
-/// Why a tile file cannot be served.
-#[derive(Debug, thiserror::Error)]
-pub enum TilesError {
-    #[error("tile file: {0}")]
-    Sqlite(#[from] rusqlite::Error),
-    #[error("tile file {path}: {reason}")]
-    NotMbtiles { path: String, reason: String },
-}
-
-/// What the page needs to show the tiles: `GET /api/tiles`.
-#[derive(Debug, Clone, Serialize, PartialEq, utoipa::ToSchema)]
-pub struct TileInfo {
-    /// Template of the tile addresses, `{z}/{x}/{y}` XYZ (Leaflet's).
-    pub url: String,
-    /// `png`, `jpg` or `webp`.
-    pub format: String,
-    pub minzoom: u8,
-    pub maxzoom: u8,
-    /// West, south, east, north, degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bounds: Option<[f64; 4]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub attribution: Option<String>,
-}
+use super::{bounds_of, TileInfo, TilesError, IMAGE_FORMATS, MAX_ZOOM};
 
 /// An open MBTiles file.
-pub struct Tiles {
+pub struct Mbtiles {
     conn: Mutex<Connection>,
     info: TileInfo,
 }
 
-impl Tiles {
+impl Mbtiles {
     /// Open `path` read-only and read its metadata; the tiles are served at `url`.
     pub fn open(path: &Path, url: &str) -> Result<Self, TilesError> {
         let shown = path.display().to_string();
-        let not = |reason: String| TilesError::NotMbtiles {
+        let not = |reason: String| TilesError::NotTiles {
             path: shown.clone(),
             reason,
         };
-        if !path.is_file() {
-            return Err(not("no such file".into()));
-        }
         let conn = Connection::open_with_flags(
             path,
             OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
@@ -67,7 +34,7 @@ impl Tiles {
             .map_err(|e| not(format!("no MBTiles metadata table ({e})")))
         };
         let format = meta("format")?.unwrap_or_else(|| "png".into());
-        if !["png", "jpg", "jpeg", "webp"].contains(&format.as_str()) {
+        if !IMAGE_FORMATS.contains(&format.as_str()) {
             return Err(not(format!(
                 "format {format:?} is not an image tile format (png, jpg, webp)"
             )));
@@ -117,15 +84,6 @@ impl Tiles {
         &self.info
     }
 
-    /// The MIME type of the tiles.
-    pub fn content_type(&self) -> &'static str {
-        match self.info.format.as_str() {
-            "jpg" | "jpeg" => "image/jpeg",
-            "webp" => "image/webp",
-            _ => "image/png",
-        }
-    }
-
     /// The tile at XYZ `z`/`x`/`y`, `None` when the file has none there.
     pub fn tile(&self, z: u8, x: u32, y: u32) -> Result<Option<Vec<u8>>, TilesError> {
         let Some(row) = tms_row(z, x, y) else {
@@ -158,20 +116,6 @@ pub fn tms_row(z: u8, x: u32, y: u32) -> Option<u32> {
     u32::try_from(n - 1 - u64::from(y)).ok()
 }
 
-fn bounds_of(text: &str) -> Option<[f64; 4]> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect::<Option<_>>()?;
-    let [w, s, e, n]: [f64; 4] = v.try_into().ok()?;
-    let ok = (-180.0..=180.0).contains(&w)
-        && (-180.0..=180.0).contains(&e)
-        && (-90.0..=90.0).contains(&s)
-        && (-90.0..=90.0).contains(&n)
-        && s <= n;
-    ok.then_some([w, s, e, n])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,16 +129,5 @@ mod tests {
         assert_eq!(tms_row(1, 2, 0), None);
         assert_eq!(tms_row(1, 0, 2), None);
         assert_eq!(tms_row(31, 0, 0), None);
-    }
-
-    #[test]
-    fn bounds_must_be_four_degrees_in_range() {
-        assert_eq!(
-            bounds_of("11.4, 58.2, 11.5, 58.3"),
-            Some([11.4, 58.2, 11.5, 58.3])
-        );
-        assert_eq!(bounds_of("11.4,58.2,11.5"), None);
-        assert_eq!(bounds_of("11.4,95,11.5,96"), None);
-        assert_eq!(bounds_of("a,b,c,d"), None);
     }
 }
