@@ -329,6 +329,23 @@ async fn detections_are_kept_bounded_and_visits_are_read_from_the_store() {
     assert_eq!(status, 400);
 }
 
+/// A tile's raw answer (not JSON): status, content type and body.
+async fn tile(gw: &Gateway, path: &str) -> (u16, String, axum::body::Bytes) {
+    let response = tower::ServiceExt::oneshot(gw.app.clone(), get(path))
+        .await
+        .expect("infallible");
+    let status = response.status().as_u16();
+    let content_type = response.headers()[axum::http::header::CONTENT_TYPE]
+        .to_str()
+        .unwrap_or_default()
+        .to_string();
+    let bytes = http_body_util::BodyExt::collect(response.into_body())
+        .await
+        .expect("body")
+        .to_bytes();
+    (status, content_type, bytes)
+}
+
 /// A minimal MBTiles file: metadata and one tile at z 1, XYZ x 0 y 0 (TMS row 1).
 fn mbtiles(dir: &Path, tile: &[u8]) -> std::path::PathBuf {
     let path = dir.join("test.mbtiles");
@@ -375,15 +392,9 @@ async fn tiles_are_served_from_an_mbtiles_file_by_xyz_address() {
         "maxzoom": 1, "bounds": [11.4, 58.2, 11.5, 58.3], "name": "Gullmarsfjorden",
         "attribution": "test tiles"})
     );
-    let response = tower::ServiceExt::oneshot(gw.app.clone(), get("/api/tiles/1/0/0"))
-        .await
-        .expect("infallible");
-    assert_eq!(response.status(), 200);
-    assert_eq!(response.headers()["content-type"], "image/png");
-    let bytes = http_body_util::BodyExt::collect(response.into_body())
-        .await
-        .expect("body")
-        .to_bytes();
+    let (status, content_type, bytes) = tile(&gw, "/api/tiles/1/0/0").await;
+    assert_eq!(status, 200);
+    assert_eq!(content_type, "image/png");
     assert_eq!(
         bytes.as_ref(),
         png.as_slice(),
@@ -458,15 +469,9 @@ async fn tiles_are_served_from_a_pmtiles_archive_by_xyz_address() {
         "attribution": "test tiles"})
     );
     for (path, want) in [("/api/tiles/0/0/0", &low), ("/api/tiles/2/1/3", &high)] {
-        let response = tower::ServiceExt::oneshot(gw.app.clone(), get(path))
-            .await
-            .expect("infallible");
-        assert_eq!(response.status(), 200, "{path}");
-        assert_eq!(response.headers()["content-type"], "image/png");
-        let bytes = http_body_util::BodyExt::collect(response.into_body())
-            .await
-            .expect("body")
-            .to_bytes();
+        let (status, content_type, bytes) = tile(&gw, path).await;
+        assert_eq!(status, 200, "{path}");
+        assert_eq!(content_type, "image/png");
         assert_eq!(bytes.as_ref(), want.as_slice(), "{path}: XYZ, not flipped");
     }
     for (path, want) in [

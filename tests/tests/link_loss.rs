@@ -5,6 +5,7 @@
 //! (`GET /api/vehicles/{id}/events`, `.../detections`), each once. What the vehicle raised is read
 //! from its own log (`event seq=N ...`, `detections seq=N count=K ...`).
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -29,21 +30,32 @@ const ONLINE_WITHIN: Duration = Duration::from_secs(5);
 /// Longest wait for the replayed events to be applied after the return (loaded machine).
 const REPLAY_LIMIT: Duration = Duration::from_secs(30);
 
-/// One event as the vehicle logged it: (its stamp as text, category).
-fn logged_events(log: &Path) -> Vec<(u64, f64, String)> {
+/// The `name=value` fields of each line of the vehicle's log that holds ` {marker} ` (the first
+/// of a name counts: an event's text comes last and may hold `=` too).
+fn logged(log: &Path, marker: &str) -> Vec<HashMap<String, String>> {
     let text = std::fs::read_to_string(log).unwrap_or_default();
+    let marker = format!(" {marker} ");
     text.lines()
-        .filter(|l| l.contains(" event ") || l.ends_with(" event"))
-        .filter_map(|l| {
-            let field = |name: &str| {
-                l.split_whitespace()
-                    .find_map(|w| w.strip_prefix(&format!("{name}=")))
-                    .map(str::to_string)
-            };
+        .filter(|l| l.contains(&marker))
+        .map(|l| {
+            let mut fields = HashMap::new();
+            for (k, v) in l.split_whitespace().filter_map(|w| w.split_once('=')) {
+                fields.entry(k.to_string()).or_insert_with(|| v.to_string());
+            }
+            fields
+        })
+        .collect()
+}
+
+/// One event as the vehicle logged it: (number, its stamp, category).
+fn logged_events(log: &Path) -> Vec<(u64, f64, String)> {
+    logged(log, "event")
+        .into_iter()
+        .filter_map(|f| {
             Some((
-                field("seq")?.parse().ok()?,
-                field("t_unix_s")?.parse().ok()?,
-                field("category")?,
+                f.get("seq")?.parse().ok()?,
+                f.get("t_unix_s")?.parse().ok()?,
+                f.get("category")?.clone(),
             ))
         })
         .collect()
@@ -60,31 +72,26 @@ struct LoggedBatch {
 }
 
 fn logged_batches(log: &Path) -> Vec<LoggedBatch> {
-    let text = std::fs::read_to_string(log).unwrap_or_default();
-    text.lines()
-        .filter(|l| l.contains(" detections "))
-        .filter_map(|l| {
-            let field = |name: &str| {
-                l.split_whitespace()
-                    .find_map(|w| w.strip_prefix(&format!("{name}=")))
-                    .map(str::to_string)
-            };
+    logged(log, "detections")
+        .into_iter()
+        .filter_map(|f| {
             Some(LoggedBatch {
-                seq: field("seq")?.parse().ok()?,
-                count: field("count")?.parse().ok()?,
-                first_t: field("first_t_unix_s")?.parse().ok()?,
-                last_t: field("last_t_unix_s")?.parse().ok()?,
+                seq: f.get("seq")?.parse().ok()?,
+                count: f.get("count")?.parse().ok()?,
+                first_t: f.get("first_t_unix_s")?.parse().ok()?,
+                last_t: f.get("last_t_unix_s")?.parse().ok()?,
             })
         })
         .collect()
 }
 
-/// The times of the detections the shore holds for the vehicle.
-fn shore_detection_times(gw: &GatewayPorts) -> Vec<f64> {
+/// The JSON array the gateway answers `GET /api/vehicles/{ID}/{feed}` with (empty if it does
+/// not answer).
+fn shore_feed(gw: &GatewayPorts, feed: &str) -> Vec<serde_json::Value> {
     kelpie_tests::http(
         gw.http_port,
         "GET",
-        &format!("/api/vehicles/{ID}/detections"),
+        &format!("/api/vehicles/{ID}/{feed}"),
         None,
         None,
     )
@@ -93,9 +100,14 @@ fn shore_detection_times(gw: &GatewayPorts) -> Vec<f64> {
     .map(|r| r.json())
     .and_then(|v| v.as_array().cloned())
     .unwrap_or_default()
-    .iter()
-    .filter_map(|d| d["time_unix_s"].as_f64())
-    .collect()
+}
+
+/// The times of the detections the shore holds for the vehicle.
+fn shore_detection_times(gw: &GatewayPorts) -> Vec<f64> {
+    shore_feed(gw, "detections")
+        .iter()
+        .filter_map(|d| d["time_unix_s"].as_f64())
+        .collect()
 }
 
 /// The last `lines` lines of the vehicle's log, for a failure's message.
@@ -106,26 +118,15 @@ fn log_tail(log: &Path, lines: usize) -> String {
 }
 
 fn shore_events(gw: &GatewayPorts) -> Vec<(f64, String)> {
-    kelpie_tests::http(
-        gw.http_port,
-        "GET",
-        &format!("/api/vehicles/{ID}/events"),
-        None,
-        None,
-    )
-    .ok()
-    .filter(|r| r.status == 200)
-    .map(|r| r.json())
-    .and_then(|v| v.as_array().cloned())
-    .unwrap_or_default()
-    .iter()
-    .filter_map(|e| {
-        Some((
-            e["time_unix_s"].as_f64()?,
-            e["category"].as_str()?.to_string(),
-        ))
-    })
-    .collect()
+    shore_feed(gw, "events")
+        .iter()
+        .filter_map(|e| {
+            Some((
+                e["time_unix_s"].as_f64()?,
+                e["category"].as_str()?.to_string(),
+            ))
+        })
+        .collect()
 }
 
 #[test]

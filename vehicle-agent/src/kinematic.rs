@@ -166,7 +166,7 @@ impl KinematicVehicle {
             .report_progress(step.point.clone(), step.progress)
             .is_ok()
         {
-            self.manager.note_stage(self.t_s, &step.point);
+            self.manager.note_stage(self.t_s);
         }
         if let Some(hold) = step.hold {
             // On station: stop and keep depth; drifted out: straight back to the station.

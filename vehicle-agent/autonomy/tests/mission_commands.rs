@@ -606,7 +606,8 @@ fn each_new_stage_of_a_run_is_told_once_and_again_after_a_restart() {
     let _ = m.take_events();
     let leg = |leg, along_m| PlanPoint::Waypoint { leg, along_m };
     for (t, point) in [(1.0, leg(0, 1.0)), (2.0, leg(0, 5.0)), (3.0, leg(1, 0.5))] {
-        m.note_stage(t, &point);
+        m.report_progress(point, 0.5).expect("running");
+        m.note_stage(t);
     }
     let told: Vec<(f64, String)> = m
         .take_events()
@@ -622,13 +623,14 @@ fn each_new_stage_of_a_run_is_told_once_and_again_after_a_restart() {
         ]
     );
     assert!(cmd(&mut m, CommandKind::Stop).0);
-    m.note_stage(4.0, &leg(1, 1.0));
+    m.note_stage(4.0);
     assert!(
         m.take_events().iter().all(|e| e.category != "progress"),
         "stopped: nothing told"
     );
     assert!(cmd(&mut m, CommandKind::Start).0);
-    m.note_stage(5.0, &leg(1, 0.0));
+    m.report_progress(leg(1, 0.0), 0.0).expect("running");
+    m.note_stage(5.0);
     assert!(
         m.take_events().iter().any(|e| e.text == "now on leg 1"),
         "a restarted run tells its stage again"

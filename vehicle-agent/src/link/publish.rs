@@ -139,15 +139,13 @@ impl Streams {
     /// span, the vehicle's record of what it sent; twice a second is too often for info).
     pub fn detections(&self, batch: &Detections) {
         let seq = self.detections.push(encode(batch));
-        let span = |pick: fn(&[f64]) -> Option<&f64>| {
-            let times: Vec<f64> = batch.detections.iter().map(|d| d.time_unix_s).collect();
-            pick(&times).copied().unwrap_or(batch.time_unix_s)
-        };
+        let time =
+            |d: Option<&protocol::RawDetection>| d.map_or(batch.time_unix_s, |d| d.time_unix_s);
         tracing::debug!(
             seq,
             count = batch.detections.len(),
-            first_t_unix_s = span(<[f64]>::first),
-            last_t_unix_s = span(<[f64]>::last),
+            first_t_unix_s = time(batch.detections.first()),
+            last_t_unix_s = time(batch.detections.last()),
             "detections"
         );
     }

@@ -619,12 +619,8 @@ impl Brain {
             let _ = self.mission.complete(t_s);
             return Status::Success;
         }
-        if self
-            .mission
-            .report_progress(point.clone(), progress)
-            .is_ok()
-        {
-            self.mission.note_stage(t_s, &point);
+        if self.mission.report_progress(point, progress).is_ok() {
+            self.mission.note_stage(t_s);
         }
         Status::Running
     }

@@ -77,8 +77,8 @@ pub struct MissionManager {
     emergency: Option<String>,
     last_change_s: f64,
     events: Vec<VehicleEvent>,
-    /// The stage of the running plan last told in an event (leg, line side or phase).
-    stage: Option<String>,
+    /// The point whose stage (leg, line side or phase) was last told in an event.
+    told_stage: Option<PlanPoint>,
 }
 
 impl MissionManager {
@@ -96,7 +96,7 @@ impl MissionManager {
             emergency: None,
             last_change_s: 0.0,
             events: Vec::new(),
-            stage: None,
+            told_stage: None,
         }
     }
 
@@ -159,7 +159,7 @@ impl MissionManager {
         });
         self.paused_at = None;
         self.progress = 0.0;
-        self.stage = None;
+        self.told_stage = None;
         let reason = if self.state == MissionState::Running {
             self.current = self.first_point();
             format!(
@@ -263,7 +263,7 @@ impl MissionManager {
                     loaded.plan.plan_id(),
                     loaded.revision
                 );
-                self.stage = None;
+                self.told_stage = None;
                 self.state = MissionState::Running;
                 self.progress = 0.0;
                 self.paused_at = None;
@@ -367,17 +367,26 @@ impl MissionManager {
     }
 
     /// Tell, in an event, that the running plan has moved on to another stage: a waypoint leg,
-    /// a line side or a phase of the inspection. The shore's event log then reads as the story
-    /// of the run, and a vehicle out of touch still has that story to replay when it is back.
-    pub fn note_stage(&mut self, t_s: f64, point: &PlanPoint) {
+    /// a line side or a phase of the inspection (of the point last reported by
+    /// [`Self::report_progress`]). The shore's event log then reads as the story of the run,
+    /// and a vehicle out of touch still has that story to replay when it is back.
+    pub fn note_stage(&mut self, t_s: f64) {
         if self.state != MissionState::Running {
             return;
         }
-        let stage = stage_name(point);
-        if self.stage.as_deref() != Some(stage.as_str()) {
-            self.record(t_s, Severity::Info, "progress", format!("now on {stage}"));
-            self.stage = Some(stage);
+        let Some(current) = &self.current else {
+            return;
+        };
+        if self
+            .told_stage
+            .as_ref()
+            .is_some_and(|told| same_stage(told, current))
+        {
+            return;
         }
+        let text = format!("now on {}", stage_name(current));
+        self.told_stage = Some(current.clone());
+        self.record(t_s, Severity::Info, "progress", text);
     }
 
     /// The events since the last call (plans accepted or rejected, command outcomes, state
@@ -594,6 +603,23 @@ pub fn describe(point: &PlanPoint) -> String {
             format!("line {line} {side} side, {along_m:.1} m along")
         }
         PlanPoint::Phase { name } => format!("phase {name}"),
+    }
+}
+
+/// Whether two plan points are on the same stage (how far along aside).
+fn same_stage(a: &PlanPoint, b: &PlanPoint) -> bool {
+    match (a, b) {
+        (PlanPoint::Waypoint { leg: a, .. }, PlanPoint::Waypoint { leg: b, .. }) => a == b,
+        (
+            PlanPoint::Line {
+                line: a, side: sa, ..
+            },
+            PlanPoint::Line {
+                line: b, side: sb, ..
+            },
+        ) => a == b && sa == sb,
+        (PlanPoint::Phase { name: a }, PlanPoint::Phase { name: b }) => a == b,
+        _ => false,
     }
 }
 
