@@ -18,16 +18,12 @@ fn check(name: &str) {
 }
 
 macro_rules! matrix_tests {
-    ($($name:ident),* $(,)?; failing: $($failing:ident),* $(,)?) => {
+    ($($name:ident),* $(,)?) => {
         $(#[test] fn $name() { check(stringify!($name)); })*
-
-        // Known to fail on one of the five seeds since the trust, planner and main merges
-        // (issue 14 stays open on them): run with `cargo test --test fault_matrix -- --ignored`.
-        $(#[test] #[ignore = "fails on one seed of five; issue 14"] fn $failing() { check(stringify!($failing)); })*
 
         #[test]
         fn the_matrix_has_a_test_for_every_case() {
-            let tested = [$(stringify!($name)),*, $(stringify!($failing)),*];
+            let tested = [$(stringify!($name)),*];
             for case in cases() {
                 assert!(tested.contains(&case.name), "case {} has no test", case.name);
             }
@@ -51,6 +47,6 @@ matrix_tests!(
     farm_displaced,
     buoy_missing,
     rope_broken,
-    cross_current;
-    failing: gps_lost_at_surface,
+    cross_current,
+    gps_lost_at_surface,
 );

@@ -297,3 +297,75 @@ fn the_preview_is_the_same_every_time() {
     let b = planner().preview(&inspection(2)).expect("previews");
     assert_eq!(a, b);
 }
+
+/// GPS gone once the vehicle left home: the fix by the farm is waited out shuttling at the
+/// surface between the fix's point and the circuit's first corner, never run on past the first
+/// leg (the circuit would then skip that leg and map the farm from its far side only).
+#[test]
+fn a_farm_fix_that_never_comes_is_waited_out_before_the_first_corner() {
+    use autonomy::brain::inspection::Inspection;
+    use autonomy::brain::perceive::Sidescan;
+    use autonomy::brain::preview::IdealFollower;
+    use autonomy::mission::LocalPlan;
+
+    let planner = planner();
+    let tuning = planner.tuning;
+    let valid = protocol::mission::validate(
+        &inspection(2),
+        &planner.mission.limits,
+        planner.mission.area.as_ref(),
+    )
+    .expect("a valid inspection");
+    let LocalPlan::Inspection(plan) = LocalPlan::new(&valid, &frame()) else {
+        panic!("an inspection plan");
+    };
+    let mut run = Inspection::new(plan, tuning);
+    let mut sss = Sidescan::new();
+    let follower = IdealFollower {
+        min_turn_radius_m: tuning.min_turn_radius_m,
+    };
+    // Dead reckoning only from the dive on: 30 m (1 sigma) is no fix.
+    let lost = [[900.0, 0.0], [0.0, 900.0]];
+    let mut pose = planner.start;
+    let mut left_home = false;
+    let mut fix_began: Option<(f64, [f64; 2])> = None;
+    let mut farthest_m: f64 = 0.0;
+    let mut notes = Vec::new();
+    let mut t_s = 0.0;
+    while t_s < 3600.0 {
+        let step = run.step(t_s, &pose, &mut sss);
+        notes.extend(run.take_notes());
+        match run.segment() {
+            PathSegmentKind::Transit => left_home = true,
+            PathSegmentKind::GpsFix if left_home => {
+                let (_, at) = *fix_began.get_or_insert((t_s, [pose.north_m, pose.east_m]));
+                farthest_m = farthest_m.max((pose.north_m - at[0]).hypot(pose.east_m - at[1]));
+            }
+            PathSegmentKind::Survey => break,
+            _ => {}
+        }
+        pose = follower.advance(&pose, step.steer, 0.1);
+        if left_home {
+            pose.cov_ne_m2 = lost;
+        }
+        t_s += 0.1;
+    }
+    let (began_s, _) = fix_began.expect("the vehicle came up for the fix by the farm");
+    assert_eq!(run.segment(), PathSegmentKind::Survey, "the circuit began");
+    assert!(
+        t_s - began_s >= tuning.gps_wait_s,
+        "the fix was waited out: {:.0} s of {} s",
+        t_s - began_s,
+        tuning.gps_wait_s
+    );
+    // The old straight run covered 1 m/s x 120 s; the shuttle stays within its run and a turn.
+    let bound_m = tuning.farm_fix_run_m + 2.0 * tuning.min_turn_radius_m + tuning.arrival_m;
+    assert!(
+        farthest_m <= bound_m,
+        "the wait carried the vehicle {farthest_m:.1} m from the fix's point (at most {bound_m:.1})"
+    );
+    assert!(
+        notes.iter().any(|n| n.starts_with("farm fix: no GPS fix")),
+        "the wait is told: {notes:?}"
+    );
+}

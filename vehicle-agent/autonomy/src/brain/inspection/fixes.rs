@@ -127,6 +127,8 @@ impl Inspection {
         if dist(pose, target) <= tu.arrival_m {
             self.phase = Phase::FarmFix {
                 fix: SurfaceFix::new(t_s),
+                from: fix_at,
+                outbound: true,
             };
             return None;
         }
@@ -134,10 +136,15 @@ impl Inspection {
         self.emit(steer, phase_point("transit"), PROGRESS_TRANSIT, false)
     }
 
-    /// The fix by the farm, under way along the first leg, before the circuit.
+    /// The fix by the farm, under way on the first leg's line, before the circuit: towards the
+    /// first corner and, while no fix has come by the corner, back towards `from` and again
+    /// (a wait run straight on would carry the vehicle past the first leg, which the circuit
+    /// would then skip).
     pub(super) fn farm_fix(
         &mut self,
         mut fix: SurfaceFix,
+        from: [f64; 2],
+        outbound: bool,
         t_s: f64,
         pose: &PoseEstimate,
         sss: &mut Sidescan,
@@ -155,15 +162,23 @@ impl Inspection {
             sss.survey_rope_depth_m = Some(self.plan.rope_depth_m);
             return None;
         }
-        self.phase = Phase::FarmFix { fix };
-        // Along the first leg's line, outside the farm by the circuit's margin.
-        let (a, b) = (
-            self.corners[0],
-            self.corners.get(1).copied().unwrap_or(self.corners[0]),
-        );
+        let corner = self.corners[0];
+        let (a, b) = if outbound {
+            (from, corner)
+        } else {
+            (corner, from)
+        };
         let los = self
             .los
             .segment((a[0], a[1]), (b[0], b[1]), pose.north_m, pose.east_m);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        // Reached the end of this run with no fix yet: the next tick runs the other way.
+        let turn_back = len > tu.arrival_m && los.along_m >= len;
+        self.phase = Phase::FarmFix {
+            fix,
+            from,
+            outbound: outbound != turn_back,
+        };
         let steer = surface_under_way(los.heading_setpoint_rad, speed);
         self.emit(steer, phase_point("gps_fix"), PROGRESS_TRANSIT, false)
     }

@@ -56,9 +56,13 @@ enum Phase {
     },
     /// At the farm's vicinity, a fix before the circuit: it ends the transit's dead-reckoning
     /// drift, and the filter learns the compass's bias from how far the dead reckoning moved
-    /// from the fix at home (a bias turns the whole track about the last fix).
+    /// from the fix at home (a bias turns the whole track about the last fix). The vehicle
+    /// shuttles at the surface between the fix's point and the circuit's first corner
+    /// (`outbound`: towards the corner), so a long wait does not carry it past the first leg.
     FarmFix {
         fix: SurfaceFix,
+        from: [f64; 2],
+        outbound: bool,
     },
     Survey {
         corner: usize,
@@ -280,7 +284,11 @@ impl Inspection {
             let step = match phase {
                 Phase::GpsFix { since_s } => self.gps_fix(since_s, t_s, pose),
                 Phase::Transit { fix_at } => self.transit(fix_at, t_s, pose),
-                Phase::FarmFix { fix } => self.farm_fix(fix, t_s, pose, sss),
+                Phase::FarmFix {
+                    fix,
+                    from,
+                    outbound,
+                } => self.farm_fix(fix, from, outbound, t_s, pose, sss),
                 Phase::LineFix {
                     next,
                     heading_rad,
