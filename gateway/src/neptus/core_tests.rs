@@ -619,6 +619,36 @@ fn malformed_datagrams_are_counted_and_dropped_and_the_bridge_keeps_serving() {
     assert!(list.list.contains("Navigation=2"));
 }
 
+/// Neptus asks each vehicle for its remote-control actions every 10 s until answered (and warns
+/// in its log each time): the answer is a REPORT of none.
+#[test]
+fn a_console_asking_for_remote_actions_is_told_there_are_none() {
+    let mut b = bridge();
+    let ask = |op| {
+        from_console(RemoteActionsRequest {
+            op,
+            actions: String::new(),
+        })
+    };
+    let out = b.handle_datagram(&ask(RemoteActionsOp::QUERY), console_addr(), T0);
+    let report = only_reply(&out, |m| match m {
+        Message::RemoteActionsRequest(r) => Some(r),
+        _ => None,
+    });
+    assert_eq!(
+        (report.op, report.actions.as_str()),
+        (RemoteActionsOp::REPORT, "")
+    );
+    // A console's own REPORT or REGISTER is not a question for the vehicle.
+    let ignored = b.stats().ignored;
+    let out = b.handle_datagram(&ask(RemoteActionsOp::REGISTER), console_addr(), T0);
+    assert!(
+        !out.iter().any(|o| matches!(o, Output::Send { .. })),
+        "no answer to REGISTER"
+    );
+    assert_eq!(b.stats().ignored, ignored + 1);
+}
+
 #[test]
 fn mapped_buoys_and_lines_reach_the_console_once_and_again_when_they_move() {
     let mut b = bridge();

@@ -13,8 +13,11 @@ use protocol::{MissionPlan, PlanBody, StationHold, Waypoint};
 use super::actions::{ActionError, Payloads, Place};
 use super::export::waypoint_maneuver_id;
 
-/// SAM's propeller gives 2.5 m/s at 1525 rpm (sam-system.md); RPM speeds are scaled by this.
-pub const MPS_PER_RPM: f64 = 2.5 / 1525.0;
+/// An RPM speed as the Neptus console shows it: 1.5 m/s per 1000 rpm (its fixed conversion, the
+/// same for every vehicle; its "Go here" sends 1000 rpm labelled "S=1.50 m/s"). The bridge flies
+/// what the console shows rather than SAM's propeller curve (2.5 m/s at 1525 rpm), which would
+/// fly that "1.50 m/s" at 1.64.
+pub const MPS_PER_RPM: f64 = 1.5 / 1000.0;
 /// Speed taken as 100 % when a maneuver gives its speed in percent: the vehicle's speed limit.
 pub const FULL_SPEED_MPS: f64 = protocol::mission::SAM_MAX_SPEED_MPS;
 
@@ -430,7 +433,7 @@ pub(crate) mod tests {
             lon: 11.45_f64.to_radians(),
             z: 2.0,
             z_units: ZUnits::DEPTH,
-            speed: 1525.0,
+            speed: 1000.0,
             speed_units: SpeedUnits::RPM,
             points: vec![
                 PathPoint {
@@ -467,8 +470,8 @@ pub(crate) mod tests {
         );
         assert_eq!(w[1].depth_m, 3.0);
         assert!(
-            (w[0].speed_mps - 2.5).abs() < 1e-9,
-            "1525 rpm is SAM's 2.5 m/s"
+            (w[0].speed_mps - 1.5).abs() < 1e-9,
+            "1000 rpm is the 1.5 m/s the Neptus console shows"
         );
         assert!((w[2].speed_mps - 0.5 * FULL_SPEED_MPS).abs() < 1e-9);
         assert_eq!(c.maneuver_of_waypoint[2], ("sk".into(), 461));

@@ -44,3 +44,18 @@ imc_message! {
     /// Stop everything now.
     Abort = 550 {}
 }
+
+imc_enum! {
+    /// RemoteActionsRequest.op.
+    RemoteActionsOp(u8) { REPORT = 0, QUERY = 1, REGISTER = 2 }
+}
+
+imc_message! {
+    /// A console's question for the remote-control actions a vehicle offers (op QUERY, no
+    /// actions) and the vehicle's answer (op REPORT, `actions` a tuple list `Name=Type;...`).
+    /// Neptus asks every vehicle every 10 s until it is answered.
+    RemoteActionsRequest = 304 {
+        op: RemoteActionsOp,
+        actions: String,
+    }
+}

@@ -114,6 +114,7 @@ message_set!(
     Heartbeat,
     Announce,
     TextMessage,
+    RemoteActionsRequest,
     LblBeacon,
     LblConfig,
     SonarData,

@@ -1,12 +1,13 @@
 //! Discovery and presence: the Announce that lets Neptus find the vehicle, the consoles that talk
-//! to it (and when they fall silent), the 1 Hz Heartbeat to each, and EntityList.
+//! to it (and when they fall silent), the 1 Hz Heartbeat to each, EntityList, and the answer to
+//! a console's question for remote-control actions.
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 
 use imc::{
-    Announce, EntityList, EntityListOp, Heartbeat, SystemType, ADDRESS_ANNOUNCE, ADDRESS_NULL,
-    ENTITY_UNKNOWN,
+    Announce, EntityList, EntityListOp, Heartbeat, RemoteActionsOp, RemoteActionsRequest,
+    SystemType, ADDRESS_ANNOUNCE, ADDRESS_NULL, ENTITY_UNKNOWN,
 };
 
 use super::{
@@ -149,6 +150,27 @@ impl VehicleBridge {
         let report = EntityList {
             op: EntityListOp::REPORT,
             list: ENTITY_LIST.into(),
+        };
+        self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, report);
+    }
+
+    /// RemoteActionsRequest QUERY is answered with no actions: a Kelpie vehicle offers no
+    /// remote-control (joystick) actions. Neptus asks every vehicle every 10 s until it has an
+    /// answer, warning each time in its log.
+    pub(super) fn handle_remote_actions(
+        &mut self,
+        query: &RemoteActionsRequest,
+        peer: Peer,
+        t_s: f64,
+        out: &mut Vec<Output>,
+    ) {
+        if query.op != RemoteActionsOp::QUERY {
+            self.stats.ignored += 1;
+            return;
+        }
+        let report = RemoteActionsRequest {
+            op: RemoteActionsOp::REPORT,
+            actions: String::new(),
         };
         self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, report);
     }

@@ -372,6 +372,9 @@ impl VehicleBridge {
             Message::Heartbeat(_) => {}
             Message::Announce(a) => self.named(from, a.sys_name),
             Message::EntityList(list) => self.handle_entity_list(&list, peer, t_s, out),
+            Message::RemoteActionsRequest(query) => {
+                self.handle_remote_actions(&query, peer, t_s, out)
+            }
             Message::PlanDB(db) if db.r#type == RequestType::REQUEST => {
                 self.handle_plan_db(db, peer, t_s, out)
             }

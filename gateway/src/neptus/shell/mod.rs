@@ -246,6 +246,18 @@ async fn serve_vehicle(
                     }
                 }
                 Output::Audit(record) => {
+                    // Every console command in the log too (refused consoles are warned of
+                    // where they are refused).
+                    if record.outcome != "unauthorized" {
+                        tracing::info!(
+                            vehicle = %id,
+                            console = %record.console.who(),
+                            action = %record.action,
+                            outcome = %record.outcome,
+                            "{}",
+                            record.effect.as_deref().unwrap_or("")
+                        );
+                    }
                     if let Some(store) = &store {
                         if let Err(e) = write_audit(store, &gateway_name, &id, &record) {
                             tracing::error!(vehicle = %id, "could not write the audit trail: {e}");
