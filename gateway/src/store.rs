@@ -410,7 +410,8 @@ impl Store {
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }
 
-    /// Record an accepted mission revision.
+    /// Record an accepted mission revision; the vehicle's revision it already has last (the same
+    /// plan sent again, e.g. with each Neptus START, and answered "nothing changed") is kept once.
     pub fn record_mission(&self, m: &MissionRecord) -> Result<(), StoreError> {
         insert_mission(&self.lock(), m)
     }
@@ -636,9 +637,14 @@ fn insert_audit(conn: &Connection, entry: &NewAudit<'_>) -> Result<i64, StoreErr
 }
 
 fn insert_mission(conn: &Connection, m: &MissionRecord) -> Result<(), StoreError> {
+    // Not when the vehicle's newest record is this very revision (same plan, number and hash).
     conn.execute(
         "INSERT INTO missions (vehicle_id, plan_id, revision, hash, plan, accepted_unix_s, issued_by)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+         SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7
+         WHERE NOT EXISTS (
+             SELECT 1 FROM missions
+             WHERE id = (SELECT MAX(id) FROM missions WHERE vehicle_id = ?1)
+               AND plan_id = ?2 AND revision = ?3 AND hash = ?4)",
         params![m.vehicle_id, m.plan_id, m.revision, m.hash, m.plan.to_string(), m.accepted_unix_s, m.issued_by],
     )?;
     Ok(())
@@ -749,6 +755,48 @@ mod tests {
                 .expect("trail")
                 .len(),
             1
+        );
+    }
+
+    #[test]
+    fn the_same_revision_sent_again_is_recorded_once() {
+        let store = Store::in_memory().expect("store");
+        let record = |plan_id: &str, revision: i64, hash: &str, t: f64| MissionRecord {
+            vehicle_id: "v1".into(),
+            plan_id: plan_id.into(),
+            revision,
+            hash: hash.into(),
+            plan: json!({"plan_id": plan_id}),
+            accepted_unix_s: t,
+            issued_by: "operator@shore".into(),
+        };
+        store
+            .record_mission(&record("a", 1, "h1", 1.0))
+            .expect("record");
+        // Sent again and answered "nothing changed": the same revision.
+        store
+            .record_mission(&record("a", 1, "h1", 2.0))
+            .expect("record");
+        store
+            .record_mission(&record("b", 2, "h2", 3.0))
+            .expect("record");
+        // Back to the first plan: a new revision, recorded.
+        store
+            .record_mission(&record("a", 3, "h1", 4.0))
+            .expect("record");
+        let kept: Vec<(String, i64, f64)> = store
+            .missions(Some("v1"))
+            .expect("missions")
+            .into_iter()
+            .map(|m| (m.plan_id, m.revision, m.accepted_unix_s))
+            .collect();
+        assert_eq!(
+            kept,
+            [
+                ("a".to_string(), 1, 1.0),
+                ("b".to_string(), 2, 3.0),
+                ("a".to_string(), 3, 4.0)
+            ]
         );
     }
 

@@ -31,7 +31,7 @@ fn the_generator_covers_every_known_type() {
         assert_eq!(p.message.id(), id);
         assert_eq!(Message::name_of(id), Some(p.message.name()));
     }
-    assert_eq!(Message::KNOWN_IDS.len(), 41);
+    assert_eq!(Message::KNOWN_IDS.len(), 43);
     assert!(
         Message::KNOWN_IDS.windows(2).all(|w| w[0] < w[1]),
         "ids ascending"

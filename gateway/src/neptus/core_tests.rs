@@ -619,8 +619,37 @@ fn malformed_datagrams_are_counted_and_dropped_and_the_bridge_keeps_serving() {
     assert!(list.list.contains("Navigation=2"));
 }
 
-/// Neptus asks each vehicle for its remote-control actions every 10 s until answered (and warns
-/// in its log each time): the answer is a REPORT of none.
+/// Neptus's systems list draws a fuel gauge from FuelLevel: the vehicle's battery, each second.
+#[test]
+fn the_battery_reaches_the_console_as_its_fuel_level() {
+    let mut b = bridge();
+    heartbeat(&mut b, T0);
+    let fuel = |out: &[Output]| {
+        sent(out)
+            .into_iter()
+            .filter_map(|p| match p.message {
+                Message::FuelLevel(f) => Some(f),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+    let first = fuel(&b.tick(T0 + 1.0));
+    assert_eq!(first.len(), 1, "one FuelLevel with the vehicle state");
+    assert!((first[0].value - 90.0).abs() < 1e-4, "{}", first[0].value);
+    let mut low = view(VehicleMode::Executing, None);
+    low.battery_fraction = Some(0.25);
+    b.update_vehicle(Some(low), None);
+    let later = fuel(&b.tick(T0 + 3.0));
+    assert!((later[0].value - 25.0).abs() < 1e-4, "{}", later[0].value);
+    // A vehicle that reports no battery sends no gauge.
+    let mut none = view(VehicleMode::Executing, None);
+    none.battery_fraction = None;
+    b.update_vehicle(Some(none), None);
+    assert!(fuel(&b.tick(T0 + 5.0)).is_empty());
+}
+
+/// Neptus asks each vehicle for its remote-control actions every 30 s: the answer is a REPORT of
+/// none.
 #[test]
 fn a_console_asking_for_remote_actions_is_told_there_are_none() {
     let mut b = bridge();

@@ -53,7 +53,7 @@ imc_enum! {
 imc_message! {
     /// A console's question for the remote-control actions a vehicle offers (op QUERY, no
     /// actions) and the vehicle's answer (op REPORT, `actions` a tuple list `Name=Type;...`).
-    /// Neptus asks every vehicle every 10 s until it is answered.
+    /// Neptus asks every system every 30 s.
     RemoteActionsRequest = 304 {
         op: RemoteActionsOp,
         actions: String,

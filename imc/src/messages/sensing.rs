@@ -1,4 +1,5 @@
-//! Navigation and sensing messages: EstimatedState, SonarData (+ BeamConfig), RemoteSensorInfo.
+//! Navigation and sensing messages: EstimatedState, SonarData (+ BeamConfig), RemoteSensorInfo,
+//! FuelLevel.
 //! Field order and types exactly as imc.md lists them; no behaviour beyond the wire layout.
 
 imc_message! {
@@ -93,5 +94,17 @@ imc_message! {
         /// rad
         heading: f32,
         data: String,
+    }
+}
+
+imc_message! {
+    /// How much energy the vehicle has left; Neptus's systems list draws it as the fuel gauge.
+    FuelLevel = 279 {
+        /// Fuel (battery) level, percent.
+        value: f32,
+        /// Confidence in that estimate, percent.
+        confidence: f32,
+        /// Tuple list of operation modes and the hours left in each (`Motion=1.5`).
+        opmodes: String,
     }
 }

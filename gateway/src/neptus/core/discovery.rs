@@ -155,8 +155,7 @@ impl VehicleBridge {
     }
 
     /// RemoteActionsRequest QUERY is answered with no actions: a Kelpie vehicle offers no
-    /// remote-control (joystick) actions. Neptus asks every vehicle every 10 s until it has an
-    /// answer, warning each time in its log.
+    /// remote-control (joystick) actions. Neptus asks every system every 30 s.
     pub(super) fn handle_remote_actions(
         &mut self,
         query: &RemoteActionsRequest,

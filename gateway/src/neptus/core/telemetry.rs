@@ -1,11 +1,12 @@
 //! Telemetry out: EstimatedState (where the vehicle is), VehicleState (its operating mode),
 //! PlanControlState (what plan and maneuver it runs, how far along, how long to go) and the
 //! payloads' EntityState / EntityActivationState (the sidescan and camera, on while a leg of the
-//! plan runs them), from the fleet registry's view of the vehicle and the plan it runs.
+//! plan runs them) and FuelLevel (the battery), from the fleet registry's view of the vehicle and
+//! the plan it runs.
 
 use imc::{
-    ActivationState, EntityActivationState, EntityState, EstimatedState, HealthState, OpMode,
-    PlanControlState, PlanOutcome, PlanState, VehicleState,
+    ActivationState, EntityActivationState, EntityState, EstimatedState, FuelLevel, HealthState,
+    OpMode, PlanControlState, PlanOutcome, PlanState, VehicleState,
 };
 use kelpie_imc::{plan_control_state, plan_point_label};
 use protocol::{MissionState, MissionStatus, PlanPoint, VehicleMode};
@@ -67,6 +68,9 @@ impl VehicleBridge {
             let state = self.vehicle_state(t_s);
             self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, state);
             self.payload_states(peer, t_s, out);
+            if let Some(fuel) = self.fuel_level() {
+                self.send_to_peer(out, peer, ENTITY_BRIDGE, t_s, fuel);
+            }
         }
         if plan_state_due || !console.had_plan_state {
             console.had_plan_state = true;
@@ -94,6 +98,17 @@ impl VehicleBridge {
             // IMC: negative altitude is "unknown".
             alt: v.altitude_m.map_or(-1.0, |a| a as f32),
             ..EstimatedState::default()
+        })
+    }
+
+    /// The battery as Neptus's fuel gauge: the vehicle's own estimate of the energy left, in
+    /// percent. The vehicle reports no uncertainty for it, so the confidence is given as full.
+    fn fuel_level(&self) -> Option<FuelLevel> {
+        let fraction = self.view.as_ref()?.battery_fraction?;
+        fraction.is_finite().then(|| FuelLevel {
+            value: (fraction.clamp(0.0, 1.0) * 100.0) as f32,
+            confidence: 100.0,
+            opmodes: String::new(),
         })
     }
 
