@@ -33,8 +33,13 @@ const TRACK_SPACING_M: f64 = 1.0;
 /// A position less certain than this is not drawn or stored as track, m (before its first fix a
 /// vehicle's estimate sits at the farm origin with a sigma of about 100 m).
 pub const TRACK_MAX_STD_M: f64 = 20.0;
-/// Period of the durable (SQLite) track, s of vehicle time.
+/// Longest gap between points of the durable (SQLite) track, s of vehicle time.
 pub const STORED_TRACK_PERIOD_S: f64 = 5.0;
+/// A vehicle that moved this far since its last durable track point gets a new one, m: the
+/// track is the record of where an inspection looked, dense enough to say which stretch of a
+/// line was passed and which vehicles shared a corridor, whatever the vehicle's speed or the
+/// simulation's time scale.
+pub const STORED_TRACK_SPACING_M: f64 = 2.0;
 /// Events of each vehicle kept for `GET /api/vehicles/{id}/events`.
 pub const EVENTS_KEPT: usize = 1000;
 /// How long a replay of a vehicle's events may take before the rest is asked for again later.
@@ -59,8 +64,8 @@ pub struct VehicleRecord {
     pub map: Option<FarmMap>,
     /// Recent positions, (lat, lon), oldest first.
     pub track: VecDeque<[f64; 2]>,
-    /// Vehicle time of the last track point written to the store.
-    pub last_stored_track_s: Option<f64>,
+    /// Vehicle time and (lat, lon) of the last track point written to the store.
+    pub last_stored_track: Option<(f64, [f64; 2])>,
     /// Its latest events, oldest first (at most [`EVENTS_KEPT`]).
     pub events: VecDeque<VehicleEvent>,
     /// What the vehicle says it is (origin, limits, energy figures), once it has said so.
@@ -273,16 +278,19 @@ impl Fleet {
         });
     }
 
-    /// Whether a telemetry sample at vehicle time `t_s` should go to the durable track (one
-    /// point every [`STORED_TRACK_PERIOD_S`]); marks it stored when so.
-    pub fn take_track_sample(&self, id: &str, t_s: f64) -> bool {
+    /// Whether a telemetry sample at vehicle time `t_s` and `(lat, lon)` should go to the
+    /// durable track (a point every [`STORED_TRACK_SPACING_M`] moved, at least one every
+    /// [`STORED_TRACK_PERIOD_S`]); marks it stored when so.
+    pub fn take_track_sample(&self, id: &str, t_s: f64, point: [f64; 2]) -> bool {
         let mut vehicles = self.lock();
         let record = vehicles.entry(id.to_string()).or_default();
-        let due = record
-            .last_stored_track_s
-            .is_none_or(|last| t_s - last >= STORED_TRACK_PERIOD_S || t_s < last);
+        let due = record.last_stored_track.is_none_or(|(last_s, last)| {
+            t_s - last_s >= STORED_TRACK_PERIOD_S
+                || t_s < last_s
+                || approx_distance_m(last, point) >= STORED_TRACK_SPACING_M
+        });
         if due {
-            record.last_stored_track_s = Some(t_s);
+            record.last_stored_track = Some((t_s, point));
         }
         due
     }
@@ -670,7 +678,7 @@ fn record(
     match topic {
         Topic::Telemetry => {
             let t: Telemetry = decode(bytes)?;
-            if position_known(&t) && fleet.take_track_sample(id, t.time_unix_s) {
+            if position_known(&t) && fleet.take_track_sample(id, t.time_unix_s, [t.lat, t.lon]) {
                 store.record_track_point(id, t.time_unix_s, t.lat, t.lon, t.depth_m)?;
             }
         }

@@ -13,6 +13,7 @@ pub mod auth;
 pub mod event_replay;
 pub mod farm;
 pub mod fleet;
+pub mod fleet_inspection;
 pub mod http;
 pub mod neptus;
 pub mod pki;
@@ -305,6 +306,7 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         origins: Arc::new(http::origin::AllowedOrigins::new(local, &args.allow_origin)),
         unauthorized: Arc::new(http::UnauthorizedLog::default()),
         tiles,
+        fleet_inspections: Arc::new(fleet_inspection::FleetInspections::new()),
     };
     let app = http::router(state, &args.web_dir);
     // The token in the fragment signs the page in; a fragment never reaches a server or a log.

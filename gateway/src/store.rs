@@ -87,6 +87,14 @@ const MIGRATIONS: &[&str] = &[
         response TEXT,
         created_unix_s REAL NOT NULL
      );",
+    // 4: fleet inspections as they last stood (their runs as JSON), for the operator's history.
+    "CREATE TABLE fleet_inspections (
+        id TEXT PRIMARY KEY,
+        created_unix_s REAL NOT NULL,
+        updated_unix_s REAL NOT NULL,
+        state TEXT NOT NULL,
+        run TEXT NOT NULL
+     );",
 ];
 
 /// Why the store failed.
@@ -497,6 +505,37 @@ impl Store {
                 time_unix_s: r.get(2)?,
                 map: serde_json::from_str(&map).unwrap_or(serde_json::Value::Null),
             })
+        })?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Keep fleet inspection `id` as it stands now (`state` and the whole `run`).
+    pub fn save_fleet_inspection(
+        &self,
+        id: &str,
+        state: &str,
+        run: &serde_json::Value,
+        now_unix_s: f64,
+    ) -> Result<(), StoreError> {
+        self.lock().execute(
+            "INSERT INTO fleet_inspections (id, created_unix_s, updated_unix_s, state, run) VALUES (?1, ?2, ?2, ?3, ?4)
+             ON CONFLICT(id) DO UPDATE SET updated_unix_s = excluded.updated_unix_s, state = excluded.state, run = excluded.run",
+            params![id, now_unix_s, state, run.to_string()],
+        )?;
+        Ok(())
+    }
+
+    /// Every fleet inspection kept, oldest first: its id and its run as last saved.
+    pub fn fleet_inspections(&self) -> Result<Vec<(String, serde_json::Value)>, StoreError> {
+        let conn = self.lock();
+        let mut stmt =
+            conn.prepare("SELECT id, run FROM fleet_inspections ORDER BY created_unix_s, id")?;
+        let rows = stmt.query_map([], |r| {
+            let run: String = r.get(1)?;
+            Ok((
+                r.get(0)?,
+                serde_json::from_str(&run).unwrap_or(serde_json::Value::Null),
+            ))
         })?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
     }

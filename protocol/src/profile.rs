@@ -27,6 +27,25 @@ pub struct EnergyFigures {
     pub propulsion_efficiency: f64,
 }
 
+impl EnergyFigures {
+    /// Power drawn moving at `speed_mps` with `sensors` on: electronics, sensors, and the
+    /// thrust that balances drag through the propulsion's efficiency, W.
+    pub fn power_at_w(&self, speed_mps: f64, sensors: &[&str]) -> f64 {
+        let sensors_w: f64 = sensors
+            .iter()
+            .filter_map(|name| self.sensor_power_w.get(*name))
+            .sum();
+        let drag_n = self.drag_quadratic_n_per_mps2 * speed_mps * speed_mps
+            + self.drag_linear_n_per_mps * speed_mps;
+        let thrust_w = if self.propulsion_efficiency > 0.0 {
+            drag_n * speed_mps / self.propulsion_efficiency
+        } else {
+            0.0
+        };
+        self.hotel_power_w + sensors_w + thrust_w
+    }
+}
+
 /// A vehicle's description of itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -47,6 +66,22 @@ impl Message for VehicleProfile {
 mod tests {
     use super::*;
     use crate::codec::{decode, encode};
+
+    #[test]
+    fn power_at_speed_is_electronics_sensors_and_drag_through_the_propulsion() {
+        let energy = EnergyFigures {
+            battery_capacity_wh: 500.0,
+            hotel_power_w: 15.0,
+            sensor_power_w: BTreeMap::from([("sidescan".to_string(), 8.0)]),
+            drag_quadratic_n_per_mps2: 3.0,
+            drag_linear_n_per_mps: 0.3,
+            propulsion_efficiency: 0.5,
+        };
+        // At 2 m/s: drag 3 * 4 + 0.3 * 2 = 12.6 N, 25.2 W at the shaft, 50.4 W drawn.
+        let watts = energy.power_at_w(2.0, &["sidescan", "no such sensor"]);
+        assert!((watts - (15.0 + 8.0 + 50.4)).abs() < 1e-9, "{watts}");
+        assert_eq!(energy.power_at_w(0.0, &[]), 15.0);
+    }
 
     #[test]
     fn a_profile_round_trips_with_the_limits_flat() {

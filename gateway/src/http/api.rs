@@ -160,7 +160,7 @@ pub struct TrackQuery {
 #[utoipa::path(get, path = "/vehicles/{id}/track", tag = "fleet",
     params(("id" = String, Path, description = "Vehicle id: 1-64 of [A-Za-z0-9_-]"), TrackQuery),
     responses(
-        (status = 200, description = "[time_unix_s, lat, lon, depth_m] points, one per 5 s", body = Vec<[f64; 4]>),
+        (status = 200, description = "[time_unix_s, lat, lon, depth_m] points, one per 2 m moved and at least one per 5 s", body = Vec<[f64; 4]>),
         (status = 400, description = "Not a valid vehicle id, or a malformed query", body = ErrorBody),
         (status = 404, description = "Unknown vehicle", body = ErrorBody),
         (status = 503, description = "The store failed", body = ErrorBody),

@@ -84,29 +84,34 @@ pub async fn post_command(
         return Err(audit.refuse("invalid", err));
     };
     audit.action = format!("command:{}", command.name());
+    send_command(&audit, key.as_deref(), command).await
+}
+
+/// Send `command` as `audit` describes; the answer is the vehicle's ack.
+pub(crate) async fn send_command(
+    audit: &Audit<'_>,
+    key: Option<&str>,
+    command: CommandKind,
+) -> Result<Response, ApiError> {
     let query = Command {
         command,
-        issued_by: format!("{}@{}", audit.who, state.gateway_name),
+        issued_by: format!("{}@{}", audit.who, audit.state.gateway_name),
         request_id: request_id(),
     };
-    send_recorded(
-        &audit,
-        key.as_deref(),
-        Topic::Cmd,
-        encode(&query),
-        |ack: &CommandAck| {
-            let mode = serde_json::to_value(ack.mode)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            Verdict {
-                outcome: if ack.accepted { "accepted" } else { "rejected" },
-                effect: format!("{} (mode {mode})", ack.reason.as_deref().unwrap_or("")),
-                mission: None,
-            }
-        },
-    )
-    .await
+    send_recorded(audit, key, Topic::Cmd, encode(&query), ack_verdict).await
+}
+
+/// What a command's ack means for the audit trail.
+fn ack_verdict(ack: &CommandAck) -> Verdict {
+    let mode = serde_json::to_value(ack.mode)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    Verdict {
+        outcome: if ack.accepted { "accepted" } else { "rejected" },
+        effect: format!("{} (mode {mode})", ack.reason.as_deref().unwrap_or("")),
+        mission: None,
+    }
 }
 
 /// Upload or replace the vehicle's plan; validated first, then the vehicle's acceptance.
@@ -145,7 +150,16 @@ pub async fn put_mission(
     let key = key(&audit, &headers)?;
     let plan: MissionPlan = audit.parse(body, None)?;
     check_plan(&plan).map_err(|e| audit.refuse("invalid", e))?;
-    let issued_by = format!("{}@{}", audit.who, state.gateway_name);
+    send_plan(&audit, key.as_deref(), plan).await
+}
+
+/// Send `plan` (already checked) as `audit` describes; the answer is the vehicle's.
+pub(crate) async fn send_plan(
+    audit: &Audit<'_>,
+    key: Option<&str>,
+    plan: MissionPlan,
+) -> Result<Response, ApiError> {
+    let issued_by = format!("{}@{}", audit.who, audit.state.gateway_name);
     let plan_json = serde_json::to_value(&plan).unwrap_or(Value::Null);
     let query = MissionPut {
         plan,
@@ -154,8 +168,8 @@ pub async fn put_mission(
     };
     let vehicle_id = audit.vehicle_id.clone();
     send_recorded(
-        &audit,
-        key.as_deref(),
+        audit,
+        key,
         Topic::Mission,
         encode(&query),
         |reply: &MissionReply| {

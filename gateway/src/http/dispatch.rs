@@ -218,3 +218,22 @@ fn bad_answer<M: Message>(e: protocol::DecodeError) -> (&'static str, ApiError) 
         ),
     )
 }
+
+/// The vehicle's answer `M` in a response of [`send_recorded`], for the gateway's own requests
+/// (a fleet inspection's): a 200 whose body does not decode as `M` is a bad answer (502).
+pub async fn answer_of<M: Message>(response: Response) -> Result<M, ApiError> {
+    let bytes = axum::body::to_bytes(response.into_body(), super::BODY_LIMIT_BYTES)
+        .await
+        .map_err(|e| {
+            ApiError::new(
+                StatusCode::BAD_GATEWAY,
+                format!("reading the vehicle's {} answer: {e}", M::KIND),
+            )
+        })?;
+    serde_json::from_slice(&bytes).map_err(|e| {
+        ApiError::new(
+            StatusCode::BAD_GATEWAY,
+            format!("vehicle answered with a bad {}: {e}", M::KIND),
+        )
+    })
+}

@@ -9,6 +9,7 @@ mod audit;
 mod commands;
 mod dispatch;
 mod error;
+mod fleet_inspections;
 mod guard;
 mod idempotency;
 mod lookup;
@@ -36,6 +37,7 @@ pub use guard::UnauthorizedLog;
 pub use tiles::TILE_URL;
 
 use crate::fleet::Fleet;
+use crate::fleet_inspection::FleetInspections;
 use crate::store::Store;
 
 /// Largest request body accepted (a plan of a few thousand waypoints fits).
@@ -55,6 +57,8 @@ pub struct AppState {
     pub unauthorized: Arc<UnauthorizedLog>,
     /// The map tiles of `--tiles`, if given.
     pub tiles: Option<Arc<crate::tiles::Tiles>>,
+    /// The fleet inspections created on this gateway.
+    pub fleet_inspections: Arc<FleetInspections>,
 }
 
 /// The whole HTTP application.

@@ -6,7 +6,9 @@ use utoipa::openapi::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::{api, commands, openapi, preview, sonar, tiles, vehicle_feeds, ws, AppState};
+use super::{
+    api, commands, fleet_inspections, openapi, preview, sonar, tiles, vehicle_feeds, ws, AppState,
+};
 
 /// The API's routes (relative to `/api`) and their OpenAPI paths (relative too).
 pub fn api() -> (Router<AppState>, OpenApi) {
@@ -22,6 +24,13 @@ pub fn api() -> (Router<AppState>, OpenApi) {
         .routes(routes!(api::get_tracks))
         .routes(routes!(api::get_events))
         .routes(routes!(preview::post_preview))
+        .routes(routes!(
+            fleet_inspections::list_fleet_inspections,
+            fleet_inspections::create_fleet_inspection
+        ))
+        .routes(routes!(fleet_inspections::preview_fleet_inspection))
+        .routes(routes!(fleet_inspections::get_fleet_inspection))
+        .routes(routes!(fleet_inspections::post_fleet_command))
         .routes(routes!(vehicle_feeds::get_detections))
         .routes(routes!(vehicle_feeds::get_visits))
         .routes(routes!(vehicle_feeds::get_limits))

@@ -89,6 +89,7 @@ impl Gateway {
             origins: Arc::new(AllowedOrigins::new(LOCAL.parse().expect("addr"), &[])),
             unauthorized: Arc::new(UnauthorizedLog::default()),
             tiles: None,
+            fleet_inspections: Arc::new(gateway::fleet_inspection::FleetInspections::new()),
         };
         let app = gateway::http::router(state.clone(), Path::new("/nonexistent-web-dir"));
         Self { state, app }

@@ -11,3 +11,5 @@ pub use report::{EmergencyReport, LineReport, Outcome, Report};
 pub use run::{
     inspection_plan, run_mission, waypoint_plan, PauseOnLine, RunOptions, ScriptAction, ScriptItem,
 };
+/// The share of a line side passed at standoff that counts it inspected.
+pub use sim::evaluate::INSPECTED_FRACTION;

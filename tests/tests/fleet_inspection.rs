@@ -1,0 +1,339 @@
+//! One farm, three vehicles: `gateway --sim 3` on the commercial farm (8 lines of 200 m) runs
+//! one fleet inspection through `/api/fleet-inspections`: the gateway shares the lines, sends
+//! each vehicle its share, and the run completes with every line flown on both sides by exactly
+//! one vehicle and no two vehicles in one corridor between lines at once (from the stored
+//! tracks). Then the same with one vehicle aborted mid-way: its unflown lines are proposed to
+//! the others, the operator confirms, and the others fly them.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use kelpie_tests::{wait_for, GatewayPorts, TempDir};
+use serde_json::{json, Value};
+use sim::Scenario;
+use vehicle_agent::harness::inspection_plan;
+
+/// The vehicles' clocks run this much faster than the wall clock.
+const TIME_SCALE: &str = "40";
+/// Longest wall time for a fleet inspection (about 2500 s of vehicle time each, a minute of
+/// wall time when the machine keeps up; generous for a loaded one).
+const RUN_LIMIT: Duration = Duration::from_secs(900);
+const VEHICLES: [&str; 3] = ["sim-1", "sim-2", "sim-3"];
+
+/// The fleet inspection's request for the commercial farm's prior.
+fn request(plan_id: &str) -> String {
+    let scenario = Scenario::builtin("commercial").expect("built-in scenario");
+    let plan = serde_json::to_value(inspection_plan(&scenario)).expect("plan JSON");
+    json!({
+        "plan_id": plan_id,
+        "inspection": plan["inspection"],
+        "vehicles": VEHICLES,
+    })
+    .to_string()
+}
+
+/// A gateway with three simulated vehicles on the commercial farm, each online with a position.
+fn station(label: &str) -> (TempDir, GatewayPorts, kelpie_tests::ChildGuard) {
+    let data = TempDir::new(label);
+    let gw = GatewayPorts::new(&data.0, "shore-fleet");
+    let gateway = gw.start(&[
+        "--sim",
+        "3",
+        "--sim-time-scale",
+        TIME_SCALE,
+        "--sim-scenario",
+        "commercial",
+        "--no-neptus",
+    ]);
+    for id in VEHICLES {
+        assert!(gw.wait_online(id, Duration::from_secs(30)), "{id} online");
+        // Its position, and its battery read (telemetry says 0 before the first reading).
+        wait_for(Duration::from_secs(30), || {
+            let v = gw.vehicle(id)?;
+            (v["lat"].is_f64() && v["battery_fraction"].as_f64()? > 0.5).then_some(())
+        })
+        .unwrap_or_else(|| panic!("{id}: a position and a battery reading"));
+    }
+    (data, gw, gateway)
+}
+
+fn run_of(gw: &GatewayPorts, id: &str) -> Value {
+    let reply = gw.send("GET", &format!("/api/fleet-inspections/{id}"), "");
+    assert_eq!(reply.status, 200, "{}", reply.body);
+    reply.json()
+}
+
+fn command(gw: &GatewayPorts, id: &str, command: &str) -> Value {
+    let reply = gw.send(
+        "POST",
+        &format!("/api/fleet-inspections/{id}/commands"),
+        &json!({ "command": command }).to_string(),
+    );
+    assert_eq!(reply.status, 200, "{command}: {}", reply.body);
+    reply.json()
+}
+
+/// Wait until run `id` is in `state` (or `limit` passes), returning it.
+fn wait_state(gw: &GatewayPorts, id: &str, state: &str, limit: Duration) -> Value {
+    let mut last = Value::Null;
+    let done = wait_for(limit, || {
+        last = run_of(gw, id);
+        (last["state"] == state).then(|| last.clone())
+    });
+    done.unwrap_or_else(|| panic!("fleet inspection {id} not {state} within {limit:?}: {last:#}"))
+}
+
+/// Which vehicles flew each side of each line: line -> [port, starboard].
+fn flown_by(run: &Value) -> BTreeMap<u64, [Vec<String>; 2]> {
+    let mut by: BTreeMap<u64, [Vec<String>; 2]> = BTreeMap::new();
+    for v in run["vehicles"].as_array().expect("vehicles") {
+        let id = v["vehicle_id"].as_str().expect("id").to_string();
+        for (line, sides) in v["done"].as_object().expect("done") {
+            let line: u64 = line.parse().expect("line index");
+            for k in 0..2 {
+                if sides[k] == true {
+                    by.entry(line).or_default()[k].push(id.clone());
+                }
+            }
+        }
+    }
+    by
+}
+
+/// Each vehicle's time in each corridor, from its own progress events ("now on line L port
+/// side"): a line side's window runs from its event to the vehicle's next progress event (so it
+/// includes the turn after it). Corridor `L` is port of line `L`, `L + 1` starboard of it.
+fn corridor_windows(gw: &GatewayPorts) -> Vec<(String, usize, f64, f64)> {
+    let mut windows = Vec::new();
+    for id in VEHICLES {
+        let events = gw.send("GET", &format!("/api/vehicles/{id}/events"), "");
+        assert_eq!(events.status, 200, "{}", events.body);
+        let progress: Vec<(f64, String)> = events
+            .json()
+            .as_array()
+            .expect("events")
+            .iter()
+            .filter(|e| e["category"] == "progress")
+            .map(|e| {
+                (
+                    e["time_unix_s"].as_f64().expect("time"),
+                    e["text"].as_str().expect("text").to_string(),
+                )
+            })
+            .collect();
+        eprintln!(
+            "{id}: {:?}",
+            progress
+                .iter()
+                .map(|(t, s)| format!("{t:.1} {s}"))
+                .collect::<Vec<_>>()
+        );
+        for (k, (t, text)) in progress.iter().enumerate() {
+            let words: Vec<&str> = text.split_whitespace().collect();
+            let ["now", "on", "line", line, side, "side"] = words[..] else {
+                continue;
+            };
+            let line: usize = line.parse().expect("line index");
+            let corridor = if side == "port" { line } else { line + 1 };
+            let end = progress.get(k + 1).map_or(f64::INFINITY, |(t, _)| *t);
+            windows.push((id.to_string(), corridor, *t, end));
+        }
+    }
+    windows
+}
+
+/// Pairs of windows of two vehicles in one corridor that overlap.
+fn corridor_clashes(windows: &[(String, usize, f64, f64)]) -> Vec<String> {
+    let mut clashes = Vec::new();
+    for (i, a) in windows.iter().enumerate() {
+        for b in &windows[i + 1..] {
+            if a.0 != b.0 && a.1 == b.1 && a.2 < b.3 && b.2 < a.3 {
+                clashes.push(format!(
+                    "{} ({:.1}-{:.1} s) and {} ({:.1}-{:.1} s) in corridor {}",
+                    a.0, a.2, a.3, b.0, b.2, b.3, a.1
+                ));
+            }
+        }
+    }
+    clashes
+}
+
+#[test]
+fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
+    let (_data, gw, _gateway) = station("fleet-inspection");
+
+    let preview = gw.send("POST", "/api/fleet-inspections/preview", &request("farm-a"));
+    assert_eq!(preview.status, 200, "{}", preview.body);
+    let preview = preview.json();
+    let mut given: Vec<u64> = preview["vehicles"]
+        .as_array()
+        .expect("vehicles")
+        .iter()
+        .flat_map(|v| {
+            v["assignments"][0]["lines"]
+                .as_array()
+                .expect("lines")
+                .clone()
+        })
+        .map(|l| l.as_u64().expect("line"))
+        .collect();
+    given.sort_unstable();
+    assert_eq!(
+        given,
+        (0..8).collect::<Vec<_>>(),
+        "every line once: {preview:#}"
+    );
+    assert_eq!(
+        preview["vehicles"].as_array().map(Vec::len),
+        Some(3),
+        "{preview:#}"
+    );
+    // A preview creates nothing.
+    assert_eq!(
+        gw.send("GET", "/api/fleet-inspections/farm-a", "").status,
+        404
+    );
+
+    let created = gw.send("POST", "/api/fleet-inspections", &request("farm-a"));
+    assert_eq!(created.status, 201, "{}", created.body);
+    assert_eq!(created.json()["state"], "planned");
+    let again = gw.send("POST", "/api/fleet-inspections", &request("farm-a"));
+    assert_eq!(again.status, 409, "{}", again.body);
+
+    command(&gw, "farm-a", "start");
+    let run = wait_state(&gw, "farm-a", "completed", RUN_LIMIT);
+    eprintln!("notes: {:#}", run["notes"]);
+    for v in run["vehicles"].as_array().expect("vehicles") {
+        eprintln!("{}: {}", v["vehicle_id"], v["assignments"]);
+    }
+
+    let by = flown_by(&run);
+    for line in 0..8u64 {
+        let sides = by
+            .get(&line)
+            .unwrap_or_else(|| panic!("line {line} never flown: {run:#}"));
+        for (k, who) in sides.iter().enumerate() {
+            assert_eq!(who.len(), 1, "line {line} side {k} flown by {who:?}");
+        }
+        assert_eq!(
+            sides[0], sides[1],
+            "line {line}: both sides by its one vehicle"
+        );
+    }
+    for v in run["vehicles"].as_array().expect("vehicles") {
+        assert!(v["lost"].is_null(), "{v:#}");
+        let stages: Vec<&Value> = v["assignments"]
+            .as_array()
+            .expect("a")
+            .iter()
+            .map(|a| &a["stage"])
+            .collect();
+        assert!(stages.iter().all(|s| *s == "completed"), "{v:#}");
+        // The vehicle ran the plan the run gave it: its mission is the share's.
+        let id = v["vehicle_id"].as_str().expect("id");
+        let mission = gw.vehicle(id).expect("vehicle")["mission"].clone();
+        assert_eq!(mission["plan_id"], v["assignments"][0]["plan_id"], "{id}");
+        assert_eq!(mission["state"], "completed", "{id}");
+    }
+    let windows = corridor_windows(&gw);
+    assert!(windows.len() >= 16, "a window per line side: {windows:?}");
+    let clashes = corridor_clashes(&windows);
+    assert!(
+        clashes.is_empty(),
+        "two vehicles in one corridor: {clashes:#?}"
+    );
+
+    // Every plan and start is in the audit trail, in the operator's name through the run.
+    let events = gw.events();
+    let fleet_entries: Vec<&Value> = events
+        .iter()
+        .filter(|e| {
+            e["who"]
+                .as_str()
+                .is_some_and(|w| w.contains("fleet inspection farm-a"))
+        })
+        .collect();
+    for id in VEHICLES {
+        for action in ["mission:put", "command:start"] {
+            assert!(
+                fleet_entries.iter().any(|e| e["vehicle_id"] == id
+                    && e["action"] == action
+                    && e["outcome"] == "accepted"),
+                "{id} {action} audited: {fleet_entries:#?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_aborted_vehicles_lines_go_to_the_others_once_the_operator_confirms() {
+    let (_data, gw, _gateway) = station("fleet-inspection-abort");
+    let created = gw.send("POST", "/api/fleet-inspections", &request("farm-b"));
+    assert_eq!(created.status, 201, "{}", created.body);
+    command(&gw, "farm-b", "start");
+
+    // Abort sim-2 once it has begun its lines.
+    let on_lines = wait_for(RUN_LIMIT, || {
+        let v = gw.vehicle("sim-2")?;
+        (v["mission"]["current"]["type"] == "line").then_some(v)
+    });
+    assert!(
+        on_lines.is_some(),
+        "sim-2 never reached its lines: {:#}",
+        run_of(&gw, "farm-b")
+    );
+    let abort = gw.send(
+        "POST",
+        "/api/vehicles/sim-2/commands",
+        &json!({"command": "abort"}).to_string(),
+    );
+    assert_eq!(abort.status, 200, "{}", abort.body);
+
+    // The run gives sim-2 up and proposes its lines to the others; nothing moves until confirmed.
+    let proposed = wait_for(Duration::from_secs(120), || {
+        let run = run_of(&gw, "farm-b");
+        run["reallocation"].is_object().then_some(run)
+    })
+    .unwrap_or_else(|| panic!("no re-allocation proposed: {:#}", run_of(&gw, "farm-b")));
+    let sim2 = proposed["vehicles"]
+        .as_array()
+        .expect("vehicles")
+        .iter()
+        .find(|v| v["vehicle_id"] == "sim-2")
+        .expect("sim-2 in the run")
+        .clone();
+    assert!(sim2["lost"].is_string(), "{sim2:#}");
+    let moved: Vec<u64> = proposed["reallocation"]["lines"]
+        .as_array()
+        .expect("lines")
+        .iter()
+        .map(|l| l.as_u64().expect("line"))
+        .collect();
+    assert!(!moved.is_empty(), "{proposed:#}");
+    for share in proposed["reallocation"]["shares"]
+        .as_array()
+        .expect("shares")
+    {
+        assert_ne!(share["vehicle_id"], "sim-2", "{proposed:#}");
+    }
+    command(&gw, "farm-b", "reallocate");
+
+    let run = wait_state(&gw, "farm-b", "completed", RUN_LIMIT);
+    eprintln!("notes: {:#}", run["notes"]);
+    let by = flown_by(&run);
+    for line in 0..8u64 {
+        let sides = by
+            .get(&line)
+            .unwrap_or_else(|| panic!("line {line} never flown: {run:#}"));
+        for (k, who) in sides.iter().enumerate() {
+            assert!(!who.is_empty(), "line {line} side {k} not flown: {run:#}");
+        }
+    }
+    for line in &moved {
+        let sides = &by[line];
+        assert!(
+            sides.iter().all(|who| who.iter().any(|w| w != "sim-2")),
+            "moved line {line} flown by another: {sides:?}"
+        );
+    }
+}
