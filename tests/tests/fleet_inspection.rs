@@ -8,9 +8,12 @@
 use std::collections::BTreeMap;
 use std::time::Duration;
 
+use gateway::simulated::scenario_for;
 use kelpie_tests::{wait_for, GatewayPorts, TempDir};
+use protocol::{BuoyEstimate, FarmMap};
 use serde_json::{json, Value};
-use sim::Scenario;
+use sim::evaluate::{score_buoys, BUOY_MATCH_M};
+use sim::{Scenario, SimWorld};
 use vehicle_agent::harness::inspection_plan;
 
 /// The vehicles' clocks run this much faster than the wall clock.
@@ -241,6 +244,61 @@ fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
     assert!(
         clashes.is_empty(),
         "two vehicles in one corridor: {clashes:#?}"
+    );
+
+    // One map of the farm from the three, at least as good as the best vehicle's own.
+    let fused = gw.send("GET", "/api/fleet-inspections/farm-a/map", "");
+    assert_eq!(fused.status, 200, "{}", fused.body);
+    let fused = fused.json();
+    assert_eq!(fused["vehicles"], json!(VEHICLES), "{fused:#}");
+    let scenario = Scenario::builtin("commercial").expect("built-in scenario");
+    let mut best_single = 0;
+    for (k, id) in VEHICLES.iter().enumerate() {
+        let farm = gw.send("GET", &format!("/api/vehicles/{id}/farm"), "");
+        assert_eq!(farm.status, 200, "{}", farm.body);
+        let map: FarmMap = serde_json::from_str(&farm.body).expect("a farm map");
+        // The world the gateway built for this vehicle: its start offset, its seed (index).
+        let world = SimWorld::new(&scenario_for(&scenario, k + 1), k as u64 + 1);
+        let (present, matched, rmse) = score_buoys(world.truth(), Some(&map));
+        eprintln!("{id}: {matched}/{present} buoys within {BUOY_MATCH_M} m, rmse {rmse:?}");
+        best_single = best_single.max(matched);
+    }
+    // Each simulated vehicle has its own sea: the farm is the scenario's, its ropes' waves (a
+    // few decimetres) drawn from the vehicle's seed. The fused map is scored on sim-1's.
+    let world = SimWorld::new(&scenario_for(&scenario, 1), 1);
+    let frame = world.frame();
+    let buoys: Vec<BuoyEstimate> = fused["buoys"]
+        .as_array()
+        .expect("buoys")
+        .iter()
+        .map(|b| {
+            let mut estimate: BuoyEstimate =
+                serde_json::from_value(b["estimate"].clone()).expect("a buoy estimate");
+            (estimate.north_m, estimate.east_m) = frame.to_local(estimate.lat, estimate.lon);
+            estimate
+        })
+        .collect();
+    let two_sourced = fused["buoys"]
+        .as_array()
+        .expect("buoys")
+        .iter()
+        .filter(|b| b["sources"].as_array().is_some_and(|s| s.len() > 1))
+        .count();
+    let fused_map = FarmMap {
+        vehicle_id: "fleet".into(),
+        time_unix_s: 0.0,
+        buoys,
+        lines: Vec::new(),
+        rope_fit: None,
+    };
+    let (present, matched, rmse) = score_buoys(world.truth(), Some(&fused_map));
+    eprintln!(
+        "fused: {matched}/{present} buoys within {BUOY_MATCH_M} m, rmse {rmse:?}, \
+         {two_sourced} seen by more than one vehicle"
+    );
+    assert!(
+        matched >= best_single,
+        "the fused map matches {matched} buoys, the best vehicle's {best_single}"
     );
 
     // Every plan and start is in the audit trail, in the operator's name through the run.

@@ -13,7 +13,7 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use protocol::keys::validate_vehicle_id;
-use protocol::{CommandAck, InspectionPlan, MissionPlan, MissionReply, PlanBody};
+use protocol::{CommandAck, FarmMap, InspectionPlan, MissionPlan, MissionReply, PlanBody};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -23,11 +23,11 @@ use super::commands::{send_command, send_plan};
 use super::dispatch::answer_of;
 use super::error::ErrorBody;
 use super::{ApiError, AppState};
-use crate::farm::{allocate, Allocation, LineModel};
+use crate::farm::{allocate, fuse, Allocation, FusedFarmMap, LineModel};
 use crate::fleet_inspection::offer::ready_s;
 use crate::fleet_inspection::run::{FleetRun, RunState};
 use crate::fleet_inspection::{
-    farm_lines, offer, Action, Entry, Observation, OfferError, MAX_ID_CHARS,
+    farm_frame, farm_lines, offer, Action, Entry, Observation, OfferError, MAX_ID_CHARS,
 };
 
 /// How often a started fleet inspection looks at its vehicles.
@@ -277,6 +277,45 @@ pub async fn get_fleet_inspection(
         .find(|(k, _)| *k == id)
         .map(|(_, run)| Json(run))
         .ok_or_else(|| not_found(&id))
+}
+
+/// The farm as the run's vehicles mapped it: each vehicle's newest map of the run's plans,
+/// fused into one (a buoy seen by two vehicles is one buoy, with both as its sources), in the
+/// frame of the prior farm's centre.
+#[utoipa::path(get, path = "/fleet-inspections/{id}/map", tag = "fleet inspections",
+    params(("id" = String, Path, description = "Fleet inspection id")),
+    responses(
+        (status = 200, description = "The fused map (empty until a vehicle has mapped the farm)", body = FusedFarmMap),
+        (status = 400, description = "Not a valid id", body = ErrorBody),
+        (status = 404, description = "No such fleet inspection on this gateway run", body = ErrorBody),
+        (status = 503, description = "The store failed", body = ErrorBody),
+    ))]
+pub async fn get_fleet_map(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<FusedFarmMap>, ApiError> {
+    check_id(&id)?;
+    let run = state
+        .fleet_inspections
+        .get(&id)
+        .map(|e| e.run)
+        .ok_or_else(|| not_found(&id))?;
+    let prefix = format!("{id}/");
+    let mut maps = Vec::new();
+    for vehicle in run.vehicle_ids() {
+        let visits = state
+            .store
+            .farm_maps(&vehicle)
+            .map_err(super::lookup::store_error)?;
+        let newest = visits
+            .into_iter()
+            .rev()
+            .find(|v| v.plan_id.as_deref().is_some_and(|p| p.starts_with(&prefix)));
+        if let Some(map) = newest.and_then(|v| serde_json::from_value::<FarmMap>(v.map).ok()) {
+            maps.push(map);
+        }
+    }
+    Ok(Json(fuse(&maps, &farm_frame(&run.plan))))
 }
 
 fn not_found(id: &str) -> ApiError {

@@ -30,6 +30,7 @@ pub fn api() -> (Router<AppState>, OpenApi) {
         ))
         .routes(routes!(fleet_inspections::preview_fleet_inspection))
         .routes(routes!(fleet_inspections::get_fleet_inspection))
+        .routes(routes!(fleet_inspections::get_fleet_map))
         .routes(routes!(fleet_inspections::post_fleet_command))
         .routes(routes!(vehicle_feeds::get_detections))
         .routes(routes!(vehicle_feeds::get_visits))
