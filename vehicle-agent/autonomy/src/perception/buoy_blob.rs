@@ -5,7 +5,6 @@
 //! Streaming with bounded memory (one contrast row per ping of the window); no clock or IO.
 
 use super::robust::{median_mad, sliding_min, window_mean, MAD_TO_SIGMA};
-use std::collections::VecDeque;
 
 /// How buoys are found. The defaults were calibrated on SAM's real sidescan
 /// (testdata/sidescan/sam-algae-farm: buoys 2.0-2.4x their neighbourhood, 8-19 samples and 11-20
@@ -108,7 +107,6 @@ pub struct BuoyBlobDetector {
     pushed: u64,
     profile: Vec<f64>,
     eroded: Vec<f64>,
-    window: VecDeque<usize>,
     background: Vec<f64>,
     scratch: Vec<f64>,
     fill: Vec<bool>,
@@ -125,7 +123,6 @@ impl BuoyBlobDetector {
             pushed: 0,
             profile: Vec::new(),
             eroded: Vec::new(),
-            window: VecDeque::new(),
             background: Vec::new(),
             scratch: Vec::new(),
             fill: Vec::new(),
@@ -143,9 +140,13 @@ impl BuoyBlobDetector {
         (2 * self.cfg.window_pings + 1) as u64
     }
 
+    /// Where the contrast row of `ping` starts in the ring (a division: once a row, not a value).
+    fn row_start(&self, ping: u64) -> usize {
+        ((ping % self.ring()) as usize) * self.bins
+    }
+
     fn at(&self, ping: u64, j: usize) -> f64 {
-        let r = (ping % self.ring()) as usize;
-        f64::from(self.rows[r * self.bins + j])
+        f64::from(self.rows[self.row_start(ping) + j])
     }
 
     /// Add one ping (its prefix sums and 3-sample mean, `bins` samples) with its seabed where the
@@ -158,7 +159,7 @@ impl BuoyBlobDetector {
     ) -> Option<BuoyBlob> {
         let n = self.bins.min(mean3.len());
         let c = self.cfg;
-        sliding_min(mean3, c.erosion_width, &mut self.eroded, &mut self.window);
+        sliding_min(mean3, c.erosion_width, &mut self.eroded);
         if self.profile.len() != n {
             self.profile.clear();
             self.profile.extend_from_slice(&self.eroded[..n]);
@@ -219,8 +220,9 @@ impl BuoyBlobDetector {
         let (lo, hi) = (ping.saturating_sub(w), (ping + w).min(self.pushed - 1));
         let g = c.exclude_pings as u64;
         let mut best: Option<BuoyBlob> = None;
+        let row = self.row_start(ping);
         for j in c.search_start..n {
-            let v = self.at(ping, j);
+            let v = f64::from(self.rows[row + j]);
             if v < c.min_contrast || !self.is_peak(ping, j, v, lo, hi) {
                 continue;
             }
@@ -234,12 +236,9 @@ impl BuoyBlobDetector {
                 if p.abs_diff(ping) < g {
                     continue;
                 }
-                for k in a..b {
-                    let x = self.at(p, k);
-                    if x > 0.0 {
-                        self.background.push(x);
-                    }
-                }
+                let r = self.row_start(p);
+                let values = self.rows[r + a..r + b].iter().map(|&x| f64::from(x));
+                self.background.extend(values.filter(|&x| x > 0.0));
             }
             if self.background.len() < c.min_background {
                 continue;
@@ -285,8 +284,9 @@ impl BuoyBlobDetector {
             (j + c.peak_half_width + 1).min(self.bins),
         );
         for p in p0..=p1 {
+            let r = self.row_start(p);
             for k in k0..k1 {
-                let x = self.at(p, k);
+                let x = f64::from(self.rows[r + k]);
                 let earlier = (p, k) < (ping, j);
                 if x > v || (earlier && x == v) {
                     return false;

@@ -51,6 +51,16 @@ pub struct FixedLagTrack {
     score: Vec<f64>,
     absent_score: f64,
     next: Vec<f64>,
+    /// Each bin's best predecessor this ping, as a number (copied into the ring when there is a
+    /// lag; `bins` for absent).
+    arg: Vec<f64>,
+    /// `bin_number[j] == j as f64`: the bin numbers the predecessor passes select from.
+    bin_number: Vec<f64>,
+    /// `step_cost * d` for a step of `d = 1..=max_step` samples.
+    step_costs: Vec<f64>,
+    /// The first highest bin of `score` and its score (`None` when there is none), kept as the
+    /// scores are normalised so neither the next ping nor [`Self::current`] scans them again.
+    best: (Option<usize>, f64),
     /// Ring of `lag_pings` rows of `bins + 1` back-pointers (the last entry is the absent state's;
     /// a pointer equal to `bins` means "came from absent").
     back: Vec<u32>,
@@ -68,6 +78,12 @@ impl FixedLagTrack {
             score: vec![0.0; bins],
             absent_score: 0.0,
             next: vec![0.0; bins],
+            arg: Vec::with_capacity(bins),
+            bin_number: (0..bins).map(|j| j as f64).collect(),
+            step_costs: (1..=cfg.max_step)
+                .map(|d| cfg.step_cost * d as f64)
+                .collect(),
+            best: (None, f64::NEG_INFINITY),
             back: vec![0; cfg.lag_pings * (bins + 1)],
             head: 0,
             pushed: 0,
@@ -97,21 +113,11 @@ impl FixedLagTrack {
         if self.pushed == 0 {
             return None;
         }
-        let (j, s) = self.best_bin();
+        let (j, s) = self.best;
         match self.cfg.absent {
             Some(_) if self.absent_score >= s => None,
             _ => j,
         }
-    }
-
-    fn best_bin(&self) -> (Option<usize>, f64) {
-        let mut best = (None, f64::NEG_INFINITY);
-        for (j, &s) in self.score.iter().enumerate() {
-            if s > best.1 {
-                best = (Some(j), s);
-            }
-        }
-        best
     }
 
     /// Add one ping's emission scores (one per bin; higher is likelier) and get the decision for
@@ -119,73 +125,13 @@ impl FixedLagTrack {
     pub fn push(&mut self, emission: &[f64]) -> Option<LagDecision> {
         debug_assert_eq!(emission.len(), self.bins);
         let n = self.bins.min(emission.len());
-        let absent = self.bins as u32;
         let row = self.head * (self.bins + 1);
         if self.pushed == 0 {
-            let birth = self.cfg.absent.map_or(0.0, |a| a.birth_cost);
-            for (s, e) in self.score.iter_mut().zip(&emission[..n]) {
-                *s = e - birth;
-            }
-            self.absent_score = 0.0;
-            if self.cfg.lag_pings > 0 {
-                for j in 0..n {
-                    self.back[row + j] = absent;
-                }
-                self.back[row + self.bins] = absent;
-            }
+            self.start(&emission[..n], row);
         } else {
-            let (g, gs) = self.best_bin();
-            let step = self.cfg.step_cost;
-            let d_max = self.cfg.max_step;
-            for (j, &e_j) in emission.iter().enumerate().take(n) {
-                let mut best = self.score[j];
-                let mut arg = j as u32;
-                for d in 1..=d_max {
-                    let cost = step * d as f64;
-                    if j >= d && self.score[j - d] - cost > best {
-                        best = self.score[j - d] - cost;
-                        arg = (j - d) as u32;
-                    }
-                    if j + d < n && self.score[j + d] - cost > best {
-                        best = self.score[j + d] - cost;
-                        arg = (j + d) as u32;
-                    }
-                }
-                if let (Some(p), Some(g)) = (self.cfg.jump_cost, g) {
-                    if gs - p > best {
-                        best = gs - p;
-                        arg = g as u32;
-                    }
-                }
-                if let Some(a) = self.cfg.absent {
-                    if self.absent_score - a.birth_cost > best {
-                        best = self.absent_score - a.birth_cost;
-                        arg = absent;
-                    }
-                }
-                self.next[j] = best + e_j;
-                if self.cfg.lag_pings > 0 {
-                    self.back[row + j] = arg;
-                }
-            }
-            let mut absent_from = absent;
-            if let Some(a) = self.cfg.absent {
-                if let Some(g) = g.filter(|_| gs - a.death_cost > self.absent_score) {
-                    self.absent_score = gs - a.death_cost;
-                    absent_from = g as u32;
-                }
-            }
-            if self.cfg.lag_pings > 0 {
-                self.back[row + self.bins] = absent_from;
-            }
-            std::mem::swap(&mut self.score, &mut self.next);
+            self.advance(&emission[..n], row);
         }
-        // Keep the scores near zero.
-        let top = self.score.iter().cloned().fold(self.absent_score, f64::max);
-        for s in &mut self.score {
-            *s = (*s - top).max(SCORE_FLOOR);
-        }
-        self.absent_score = (self.absent_score - top).max(SCORE_FLOOR);
+        self.normalise();
         self.pushed += 1;
         if self.cfg.lag_pings > 0 {
             self.head = (self.head + 1) % self.cfg.lag_pings;
@@ -204,9 +150,99 @@ impl FixedLagTrack {
         })
     }
 
+    /// The first ping: every track is born on it (back-pointers to absent in ring row `row`).
+    fn start(&mut self, emission: &[f64], row: usize) {
+        let absent = self.bins as u32;
+        let birth = self.cfg.absent.map_or(0.0, |a| a.birth_cost);
+        for (s, e) in self.score.iter_mut().zip(emission) {
+            *s = e - birth;
+        }
+        self.absent_score = 0.0;
+        if self.cfg.lag_pings > 0 {
+            self.back[row..row + emission.len()].fill(absent);
+            self.back[row + self.bins] = absent;
+        }
+    }
+
+    /// One Viterbi step: every bin's best predecessor (a step, a jump from the best bin, or a
+    /// birth from absent, in that order of preference on ties) plus its emission, the back-pointers
+    /// into ring row `row`; then the absent state's (staying, or the best bin's death).
+    ///
+    /// The candidates are tried one kind at a time over all bins (a pass per step size and
+    /// direction), each bin seeing them in the same order as a bin-by-bin loop would: the same
+    /// result, in loops without branches that the compiler vectorises.
+    fn advance(&mut self, emission: &[f64], row: usize) {
+        let n = emission.len();
+        let absent = self.bins as u32;
+        let (g, gs) = self.best;
+        let (best, arg) = (&mut self.next[..n], &mut self.arg);
+        best.copy_from_slice(&self.score[..n]);
+        let (score, bin) = (&self.score[..n], &self.bin_number[..n]);
+        arg.clear();
+        arg.extend_from_slice(bin);
+        for (d, &cost) in (1..).zip(&self.step_costs) {
+            if d >= n {
+                break;
+            }
+            // From d bins below, then from d bins above.
+            relax(
+                &mut best[d..],
+                &mut arg[d..],
+                &score[..n - d],
+                &bin[..n - d],
+                cost,
+            );
+            relax(
+                &mut best[..n - d],
+                &mut arg[..n - d],
+                &score[d..],
+                &bin[d..],
+                cost,
+            );
+        }
+        if let (Some(p), Some(g)) = (self.cfg.jump_cost, g) {
+            relax_to(best, arg, gs - p, g as f64);
+        }
+        if let Some(a) = self.cfg.absent {
+            relax_to(
+                best,
+                arg,
+                self.absent_score - a.birth_cost,
+                f64::from(absent),
+            );
+        }
+        for (b, e) in best.iter_mut().zip(emission) {
+            *b += e;
+        }
+        let mut absent_from = absent;
+        if let Some(a) = self.cfg.absent {
+            if let Some(g) = g.filter(|_| gs - a.death_cost > self.absent_score) {
+                self.absent_score = gs - a.death_cost;
+                absent_from = g as u32;
+            }
+        }
+        if self.cfg.lag_pings > 0 {
+            for (b, &a) in self.back[row..row + n].iter_mut().zip(arg.iter()) {
+                *b = a as u32;
+            }
+            self.back[row + self.bins] = absent_from;
+        }
+        std::mem::swap(&mut self.score, &mut self.next);
+    }
+
+    /// Keep the scores near zero (the best at 0, none below [`SCORE_FLOOR`]), noting the best bin.
+    fn normalise(&mut self) {
+        let top = max_of(&self.score, self.absent_score);
+        for s in &mut self.score {
+            *s = (*s - top).max(SCORE_FLOOR);
+        }
+        self.best = first_max(&self.score);
+        self.absent_score = (self.absent_score - top).max(SCORE_FLOOR);
+    }
+
     /// The best state at the last ping, `bins` for absent.
     fn best_state(&self) -> usize {
-        let (j, s) = self.best_bin();
+        let (j, s) = self.best;
         match (self.cfg.absent, j) {
             (Some(_), _) if self.absent_score >= s => self.bins,
             (_, Some(j)) => j,
@@ -241,6 +277,61 @@ impl FixedLagTrack {
         out.reverse();
         self.reset();
         out
+    }
+}
+
+/// A step candidate for every bin `i`: `from[i] - cost`, from the bin numbered `from_bin[i]`,
+/// taken where it beats `best[i]` (strictly: an earlier candidate wins a tie).
+fn relax(best: &mut [f64], arg: &mut [f64], from: &[f64], from_bin: &[f64], cost: f64) {
+    let lanes = best
+        .iter_mut()
+        .zip(arg.iter_mut())
+        .zip(from.iter().zip(from_bin));
+    for ((b, a), (&s, &k)) in lanes {
+        take_if_better(b, a, s - cost, k);
+    }
+}
+
+/// The same candidate `value` from bin `from` for every bin (a jump, a birth), where it beats.
+fn relax_to(best: &mut [f64], arg: &mut [f64], value: f64, from: f64) {
+    for (b, a) in best.iter_mut().zip(arg.iter_mut()) {
+        take_if_better(b, a, value, from);
+    }
+}
+
+/// `(best, arg) = (value, from)` where `value > best`, without a branch, so the passes
+/// vectorise (a branch per bin is mispredicted about as often as it is taken). Bin numbers are
+/// whole `f64`s below 2^53, so `arg + (from - arg) * 1` is exactly `from`; `best` keeps its value
+/// where `value` is not greater, NaN included (the select is the processor's max).
+#[inline(always)]
+fn take_if_better(best: &mut f64, arg: &mut f64, value: f64, from: f64) {
+    let better = value > *best;
+    *arg += (from - *arg) * f64::from(u8::from(better));
+    *best = if better { value } else { *best };
+}
+
+/// The largest of `init` and `values`, NaNs ignored (as `f64::max`). Four running maxima, so
+/// the loop vectorises: a maximum is the same in any order.
+fn max_of(values: &[f64], init: f64) -> f64 {
+    let mut lanes = [init; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder().iter().fold(init, |m, &v| m.max(v));
+    for chunk in chunks {
+        for (m, &v) in lanes.iter_mut().zip(chunk) {
+            *m = m.max(v);
+        }
+    }
+    lanes.iter().fold(rest, |m, &v| m.max(v))
+}
+
+/// The first bin of the highest score and that score, `(None, -inf)` when there are no bins.
+/// The scores are normalised (no NaN), so the first bin equal to the maximum is the one a scan
+/// for a strictly greater score ends on.
+fn first_max(score: &[f64]) -> (Option<usize>, f64) {
+    let top = max_of(score, f64::NEG_INFINITY);
+    match score.iter().position(|&s| s == top) {
+        Some(j) => (Some(j), score[j]),
+        None => (None, f64::NEG_INFINITY),
     }
 }
 

@@ -4,8 +4,6 @@
 //! Pure functions into caller-owned buffers (a ping stream runs without allocation); never any
 //! state, IO or clock.
 
-use std::collections::VecDeque;
-
 /// MAD to the standard deviation of a normal distribution (1 / Phi^-1(3/4)).
 pub const MAD_TO_SIGMA: f64 = 1.4826;
 
@@ -19,6 +17,11 @@ pub fn prefix_sums(x: &[f64], out: &mut Vec<f64>) {
         acc += v;
         out.push(acc);
     }
+}
+
+/// Sum of `x[a..b]` from its prefix sums (`a <= b <= len`).
+pub fn window_sum(prefix: &[f64], a: usize, b: usize) -> f64 {
+    prefix[b] - prefix[a]
 }
 
 /// Mean of `x[a..b]` from its prefix sums (`a < b <= len`); 0 for an empty window.
@@ -35,40 +38,42 @@ pub fn window_mean(prefix: &[f64], a: usize, b: usize) -> f64 {
 pub fn mean3(x: &[f64], out: &mut Vec<f64>) {
     out.clear();
     let n = x.len();
-    out.extend((0..n).map(|j| {
-        let a = j.saturating_sub(1);
-        let b = (j + 2).min(n);
-        x[a..b].iter().sum::<f64>() / (b - a) as f64
-    }));
+    if n < 3 {
+        out.extend((0..n).map(|j| clipped_mean3(x, j)));
+        return;
+    }
+    out.push(clipped_mean3(x, 0));
+    out.extend(x.windows(3).map(|w| (w[0] + w[1] + w[2]) / 3.0));
+    out.push(clipped_mean3(x, n - 1));
+}
+
+/// The mean of the samples of `x[j - 1..=j + 1]` that exist.
+fn clipped_mean3(x: &[f64], j: usize) -> f64 {
+    let (a, b) = (j.saturating_sub(1), (j + 2).min(x.len()));
+    x[a..b].iter().sum::<f64>() / (b - a) as f64
 }
 
 /// Erosion: `out[j]` = min of `x` over the `width` samples starting `width / 2` before `j`
 /// (clipped at the ends). A return narrower than `width` disappears; a wider one keeps its level.
-pub fn sliding_min(x: &[f64], width: usize, out: &mut Vec<f64>, window: &mut VecDeque<usize>) {
+///
+/// A pass per offset in the window over all samples: the widths used are a few samples (6
+/// removes a 3-sample rope), where these branch-free loops beat a monotonic queue.
+pub fn sliding_min(x: &[f64], width: usize, out: &mut Vec<f64>) {
     out.clear();
-    window.clear();
+    out.extend_from_slice(x);
     let n = x.len();
-    if n == 0 {
-        return;
-    }
     let width = width.max(1);
     let before = width / 2;
     let after = width - before; // the window is [j - before, j + after)
-    let mut next = 0; // next sample to enter the window
-    for j in 0..n {
-        let hi = (j + after).min(n);
-        while next < hi {
-            while window.back().is_some_and(|&k| x[k] >= x[next]) {
-                window.pop_back();
-            }
-            window.push_back(next);
-            next += 1;
+    for o in 1..after.min(n) {
+        for (v, &y) in out[..n - o].iter_mut().zip(&x[o..]) {
+            *v = v.min(y);
         }
-        let lo = j.saturating_sub(before);
-        while window.front().is_some_and(|&k| k < lo) {
-            window.pop_front();
+    }
+    for o in 1..=before.min(n.saturating_sub(1)) {
+        for (v, &y) in out[o..].iter_mut().zip(&x[..n - o]) {
+            *v = v.min(y);
         }
-        out.push(window.front().map_or(x[j], |&k| x[k]));
     }
 }
 
@@ -115,9 +120,9 @@ mod tests {
     #[test]
     fn sliding_min_equals_the_brute_force_minimum() {
         let x: Vec<f64> = (0..50).map(|i| ((i * 37 % 11) as f64).sin()).collect();
-        let (mut out, mut dq) = (Vec::new(), VecDeque::new());
+        let mut out = Vec::new();
         for width in [1usize, 2, 5, 6, 9] {
-            sliding_min(&x, width, &mut out, &mut dq);
+            sliding_min(&x, width, &mut out);
             for (j, &v) in out.iter().enumerate() {
                 let lo = j.saturating_sub(width / 2);
                 let hi = (j + width - width / 2).min(x.len());
@@ -132,8 +137,8 @@ mod tests {
         let mut x = vec![1.0; 40];
         x[10..13].iter_mut().for_each(|v| *v = 5.0); // 3 wide: a rope
         x[25..35].iter_mut().for_each(|v| *v = 4.0); // 10 wide: a buoy
-        let (mut out, mut dq) = (Vec::new(), VecDeque::new());
-        sliding_min(&x, 6, &mut out, &mut dq);
+        let mut out = Vec::new();
+        sliding_min(&x, 6, &mut out);
         assert!(out[8..16].iter().all(|&v| v == 1.0));
         assert!(out[28..32].iter().all(|&v| v == 4.0));
     }

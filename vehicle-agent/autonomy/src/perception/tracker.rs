@@ -183,7 +183,12 @@ impl SideTracker {
         }
         prefix_sums(samples, &mut self.prefix);
         mean3(samples, &mut self.m3);
-        seabed_emission(&self.prefix, &self.cfg.seabed, &mut self.emission);
+        seabed_emission(
+            &self.prefix,
+            &self.cfg.seabed,
+            &mut self.scratch,
+            &mut self.emission,
+        );
         let seabed = self.seabed.push(&self.emission);
         let seabed_now = self.seabed.current();
         rope_emission(
