@@ -161,13 +161,10 @@ impl KinematicVehicle {
             }
             return (None, leg.depth_m, 0.0);
         }
-        if self
+        // Refused only while not running: nothing to report then.
+        let _ = self
             .manager
-            .report_progress(step.point.clone(), step.progress)
-            .is_ok()
-        {
-            self.manager.note_stage(self.t_s);
-        }
+            .report_progress(self.t_s, step.point.clone(), step.progress);
         if let Some(hold) = step.hold {
             // On station: stop and keep depth; drifted out: straight back to the station.
             if !hold.returning {

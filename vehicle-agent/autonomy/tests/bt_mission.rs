@@ -93,7 +93,7 @@ impl Action<Vehicle> for FollowPlan {
             to: leg.to,
             speed_mps: leg.speed_mps,
         };
-        match v.mission.report_progress(step.point, step.progress) {
+        match v.mission.report_progress(0.0, step.point, step.progress) {
             Ok(()) => Status::Running,
             Err(_) => Status::Failure,
         }

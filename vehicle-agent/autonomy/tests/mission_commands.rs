@@ -192,7 +192,8 @@ fn pause_mid_leg_then_resume_gives_back_the_same_leg_and_metres_along() {
         leg: 2,
         along_m: 13.4,
     };
-    m.report_progress(mid_leg.clone(), 0.55).expect("running");
+    m.report_progress(0.0, mid_leg.clone(), 0.55)
+        .expect("running");
     let (accepted, reason) = cmd(&mut m, CommandKind::Pause);
     assert!(accepted);
     assert!(reason.contains("leg 2, 13.4 m along"), "{reason}");
@@ -201,6 +202,7 @@ fn pause_mid_leg_then_resume_gives_back_the_same_leg_and_metres_along() {
     assert_eq!(m.mode(), VehicleMode::Paused);
     // The executor keeps reporting while the vehicle holds: the paused point must not move.
     let late = m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 3,
             along_m: 1.0,
@@ -236,7 +238,8 @@ fn an_inspection_pauses_and_resumes_on_the_same_line_side_and_metres() {
         side: Side::Starboard,
         along_m: 42.0,
     };
-    m.report_progress(on_line.clone(), 0.6).expect("running");
+    m.report_progress(0.0, on_line.clone(), 0.6)
+        .expect("running");
     assert!(cmd(&mut m, CommandKind::Pause).0);
     assert!(cmd(&mut m, CommandKind::Resume).0);
     assert_eq!(m.current(), Some(&on_line));
@@ -246,6 +249,7 @@ fn an_inspection_pauses_and_resumes_on_the_same_line_side_and_metres() {
 fn stop_ends_the_mission_so_resume_is_refused_and_start_begins_again_at_leg_0() {
     let mut m = manager_in(Setup::Running);
     m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 2,
             along_m: 5.0,
@@ -273,6 +277,7 @@ fn stop_ends_the_mission_so_resume_is_refused_and_start_begins_again_at_leg_0() 
 fn start_while_paused_is_refused_so_the_paused_point_is_not_lost() {
     let mut m = manager_in(Setup::Running);
     m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 1,
             along_m: 8.0,
@@ -304,6 +309,7 @@ fn with_depth(mut p: MissionPlan, index: usize, depth_m: f64) -> MissionPlan {
 fn replace_with_a_nan_depth_is_rejected_and_the_old_plan_keeps_its_revision_and_hash() {
     let mut m = manager_in(Setup::Running);
     m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 1,
             along_m: 3.0,
@@ -340,6 +346,7 @@ fn replace_with_a_nan_depth_is_rejected_and_the_old_plan_keeps_its_revision_and_
 fn replace_while_running_is_atomic_and_the_new_plan_runs_from_its_beginning() {
     let mut m = manager_in(Setup::Running);
     m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 3,
             along_m: 9.0,
@@ -382,6 +389,7 @@ fn replace_while_paused_loads_the_new_plan_ready_and_forgets_the_old_paused_poin
 fn resending_the_loaded_plan_changes_nothing() {
     let mut m = manager_in(Setup::Running);
     m.report_progress(
+        0.0,
         PlanPoint::Waypoint {
             leg: 2,
             along_m: 1.0,
@@ -466,6 +474,7 @@ fn progress_reports_that_do_not_fit_the_plan_are_refused() {
     let mut m = manager_in(Setup::Running);
     assert_eq!(
         m.report_progress(
+            0.0,
             PlanPoint::Waypoint {
                 leg: 1,
                 along_m: 1.0
@@ -476,6 +485,7 @@ fn progress_reports_that_do_not_fit_the_plan_are_refused() {
     );
     assert!(matches!(
         m.report_progress(
+            0.0,
             PlanPoint::Waypoint {
                 leg: 4,
                 along_m: 1.0
@@ -486,6 +496,7 @@ fn progress_reports_that_do_not_fit_the_plan_are_refused() {
     ));
     assert!(matches!(
         m.report_progress(
+            0.0,
             PlanPoint::Line {
                 line: 0,
                 side: Side::Port,
@@ -497,6 +508,7 @@ fn progress_reports_that_do_not_fit_the_plan_are_refused() {
     ));
     assert!(m
         .report_progress(
+            0.0,
             PlanPoint::Waypoint {
                 leg: 3,
                 along_m: f64::NAN
@@ -606,8 +618,7 @@ fn each_new_stage_of_a_run_is_told_once_and_again_after_a_restart() {
     let _ = m.take_events();
     let leg = |leg, along_m| PlanPoint::Waypoint { leg, along_m };
     for (t, point) in [(1.0, leg(0, 1.0)), (2.0, leg(0, 5.0)), (3.0, leg(1, 0.5))] {
-        m.report_progress(point, 0.5).expect("running");
-        m.note_stage(t);
+        m.report_progress(t, point, 0.5).expect("running");
     }
     let told: Vec<(f64, String)> = m
         .take_events()
@@ -623,14 +634,13 @@ fn each_new_stage_of_a_run_is_told_once_and_again_after_a_restart() {
         ]
     );
     assert!(cmd(&mut m, CommandKind::Stop).0);
-    m.note_stage(4.0);
+    assert!(m.report_progress(4.0, leg(1, 0.6), 0.6).is_err());
     assert!(
         m.take_events().iter().all(|e| e.category != "progress"),
         "stopped: nothing told"
     );
     assert!(cmd(&mut m, CommandKind::Start).0);
-    m.report_progress(leg(1, 0.0), 0.0).expect("running");
-    m.note_stage(5.0);
+    m.report_progress(5.0, leg(1, 0.0), 0.0).expect("running");
     assert!(
         m.take_events().iter().any(|e| e.text == "now on leg 1"),
         "a restarted run tells its stage again"

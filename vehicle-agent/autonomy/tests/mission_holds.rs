@@ -177,7 +177,7 @@ fn fly(
             break;
         }
         manager
-            .report_progress(step.point.clone(), step.progress)
+            .report_progress(0.0, step.point.clone(), step.progress)
             .expect("report");
         let leg = ex.legs()[step.leg].clone();
         match step.hold {

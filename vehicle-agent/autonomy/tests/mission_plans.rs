@@ -759,7 +759,7 @@ fn a_pause_mid_plan_then_resume_finishes_every_leg_in_order_with_rising_progress
                 break;
             }
             manager
-                .report_progress(step.point.clone(), step.progress)
+                .report_progress(0.0, step.point.clone(), step.progress)
                 .expect("report");
             let leg = &ex.legs()[step.leg];
             support::move_toward(&mut position, leg.to, leg.speed_mps, dt_s);

@@ -619,9 +619,8 @@ impl Brain {
             let _ = self.mission.complete(t_s);
             return Status::Success;
         }
-        if self.mission.report_progress(point, progress).is_ok() {
-            self.mission.note_stage(t_s);
-        }
+        // Refused only while not running (a stop or pause this tick): nothing to report then.
+        let _ = self.mission.report_progress(t_s, point, progress);
         Status::Running
     }
 

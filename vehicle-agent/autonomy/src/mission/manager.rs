@@ -370,7 +370,7 @@ impl MissionManager {
     /// a line side or a phase of the inspection (of the point last reported by
     /// [`Self::report_progress`]). The shore's event log then reads as the story of the run,
     /// and a vehicle out of touch still has that story to replay when it is back.
-    pub fn note_stage(&mut self, t_s: f64) {
+    fn note_stage(&mut self, t_s: f64) {
         if self.state != MissionState::Running {
             return;
         }
@@ -419,10 +419,12 @@ impl MissionManager {
         }
     }
 
-    /// The executor's report of where the running plan is and the fraction done (0-1). Taken
-    /// only while running, so a late report can never move a paused point.
+    /// The executor's report, at `t_s`, of where the running plan is and the fraction done
+    /// (0-1). Taken only while running, so a late report can never move a paused point; a new
+    /// stage it reaches is told in an event ([`Self::note_stage`]).
     pub fn report_progress(
         &mut self,
+        t_s: f64,
         point: PlanPoint,
         fraction: f64,
     ) -> Result<(), ProgressError> {
@@ -437,6 +439,7 @@ impl MissionManager {
         }
         self.current = Some(point);
         self.progress = fraction;
+        self.note_stage(t_s);
         Ok(())
     }
 
