@@ -56,6 +56,10 @@ export function createApi({ session }) {
     // Endpoints the page is designed against and uses only when `offers` says so.
     previewPlan: (plan, vehicleId) => request('POST', `/api/plans/preview${vehicleId ? `?vehicle=${encodeURIComponent(vehicleId)}` : ''}`, canonicalPlanJson(plan)),
     tiles: () => request('GET', '/api/tiles'),
+    previewFleetInspection: (body) => request('POST', '/api/fleet-inspections/preview', body),
+    createFleetInspection: (body) => request('POST', '/api/fleet-inspections', body),
+    fleetInspection: (id) => request('GET', `/api/fleet-inspections/${encodeURIComponent(id)}`),
+    fleetCommand: (id, command) => request('POST', `/api/fleet-inspections/${encodeURIComponent(id)}/commands`, { command }),
     farmVisits: (id) => request('GET', `${vehicle(id)}/farm/visits`),
     detections: (id) => request('GET', `${vehicle(id)}/detections`),
     limits: (id) => request('GET', `${vehicle(id)}/limits`),

@@ -14,6 +14,7 @@ import { mountCommands } from './ui/commands-panel.js';
 import { mountPlanEditor } from './ui/plan-editor.js';
 import { mountFarmEditor } from './ui/farm-editor.js';
 import { mountPlanner } from './ui/planner.js';
+import { mountFleetInspection } from './ui/fleet-inspection.js';
 import { mountMissionSync } from './ui/mission-sync.js';
 import { mountFarmLayers } from './ui/farm-layers.js';
 import { mountPlots } from './ui/plots.js';
@@ -50,6 +51,7 @@ const editors = {
 const planner = mountPlanner({ tabsEl: $('planner-tabs'), panes: { waypoints: $('plan-editor'), inspection: $('farm-editor') }, editors, onChange: planChanged });
 sync = mountMissionSync({ root: $('mission-sync'), fleet, api, session, confirm, planner, onDone: () => events.refresh() });
 installShortcuts({ planner, tools });
+mountFleetInspection({ root: $('fleet-inspection'), fleet, api, confirm, inspection: editors.inspection, onDone: () => events.refresh() });
 const farmLayers = mountFarmLayers({ root: $('farm-layers'), map, fleet, api });
 mountPlots({ root: $('plots'), fleet });
 const waterfall = mountWaterfall({ root: $('waterfall'), fleet, api });
