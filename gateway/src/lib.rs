@@ -307,6 +307,11 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         unauthorized: Arc::new(http::UnauthorizedLog::default()),
         tiles,
         fleet_inspections: Arc::new(fleet_inspection::FleetInspections::new()),
+        sim_clock_rates: Arc::new(
+            (1..=args.sim)
+                .map(|k| (simulated::vehicle_id(k), args.sim_time_scale.factor()))
+                .collect(),
+        ),
     };
     let app = http::router(state, &args.web_dir);
     // The token in the fragment signs the page in; a fragment never reaches a server or a log.

@@ -12,7 +12,7 @@ import {
 const IDS = ['sim-1', 'sim-2'];
 /** The Kristineberg farm as the README's inspection describes it. */
 const FARM = { center: { lat: 58.250798, lon: 11.450549 }, heading_deg: 6, lines: 2, line_length_m: 28, spacing_m: 10, buoys_per_line: 3 };
-/** Each vehicle flies one line at 20x: under a minute of wall time; a loaded machine gets more. */
+/** Each vehicle flies one line at 40x: about half a minute of wall time; a loaded machine gets more. */
 const RUN_TIMEOUT_MS = 300000;
 
 function firstLineEnds() {
@@ -26,7 +26,7 @@ function firstLineEnds() {
 let gateway;
 let browser;
 before(async () => {
-  gateway = await startGateway(['--sim', '2', '--sim-time-scale', '20', '--no-neptus']);
+  gateway = await startGateway(['--sim', '2', '--sim-time-scale', '40', '--no-neptus']);
   browser = await launchBrowser();
 });
 after(async () => {
@@ -67,8 +67,11 @@ test('a farm shared between two vehicles is flown as one fleet inspection', asyn
     for (const id of IDS) await page.getByTestId(`fleet-pick-${id}`).check();
     await page.getByTestId('fleet-share').click();
     await page.waitForFunction(() => document.querySelector('[data-testid="fleet-state"]')?.dataset.state === 'planned', null, { timeout: 10000 });
+    // Every line to exactly one vehicle (the allocator may leave a vehicle idle when that ends
+    // sooner; it decides again from where the vehicles are when the run is created).
     const shares = await page.getByTestId('fleet-shares').textContent();
-    for (const id of IDS) assert.match(shares, new RegExp(`${id}: lines \\d`), shares);
+    const given = [...shares.matchAll(/sim-\d: lines ([\d, ]+);/g)].flatMap((m) => m[1].split(', ').map(Number));
+    assert.deepEqual(given.sort(), [0, 1], shares);
     const { body: runs } = await getJson(gateway, '/api/fleet-inspections');
     assert.deepEqual(runs, [], 'a preview creates nothing');
     await ui.shot('fleet-shared');
@@ -84,7 +87,9 @@ test('a farm shared between two vehicles is flown as one fleet inspection', asyn
     assert.equal(run.state, 'completed');
     const flown = run.vehicles.flatMap((v) => Object.entries(v.done).filter(([, s]) => s[0] && s[1]).map(([l]) => Number(l)));
     assert.deepEqual(flown.sort(), [0, 1], JSON.stringify(run.vehicles));
-    for (const id of IDS) assert.match(await page.getByTestId(`fleet-share-${id}`).textContent(), /; completed; flown \d/);
+    for (const v of run.vehicles) {
+      assert.match(await page.getByTestId(`fleet-share-${v.vehicle_id}`).textContent(), /; completed; flown \d/);
+    }
     assert.equal(await page.getByTestId('fleet-stop').isDisabled(), true, 'a completed run cannot be stopped');
     await ui.shot('fleet-completed');
     assert.deepEqual(await seriousAxeViolations(page), []);

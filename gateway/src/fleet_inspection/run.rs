@@ -3,9 +3,10 @@
 //!
 //! Sans-IO: [`FleetRun::step`] reads what the vehicles last said and returns the plans and
 //! commands to send; the shell sends each through the audited path and reports how it went with
-//! [`FleetRun::sent`]. No clock of its own: holds are counted on each vehicle's own clock (its
-//! telemetry time), so they hold in simulation at any time scale; the wall time passed in only
-//! times a vehicle out when it goes silent.
+//! [`FleetRun::sent`]. No clock of its own: a hold is counted in the vehicle's time, from its
+//! stamps and their rate ([`Observation::clock_rate`]: the gateway's `--sim` vehicles stamp with
+//! the wall clock while their clocks run faster); the wall time passed in only times a vehicle
+//! out when it goes silent.
 
 use std::collections::BTreeMap;
 
@@ -191,8 +192,12 @@ impl Action {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Observation {
     pub online: bool,
-    /// Its clock (telemetry time), s.
+    /// Its stamps (telemetry time), s.
     pub time_unix_s: Option<f64>,
+    /// Vehicle seconds per second of its stamps: 1 for a vehicle at sea; the gateway's own
+    /// `--sim` vehicles stamp with the wall clock while their clocks run `--sim-time-scale`
+    /// times faster, and a hold is vehicle time.
+    pub clock_rate: f64,
     pub battery_fraction: Option<f64>,
     pub mission: Option<MissionStatus>,
 }
@@ -391,8 +396,8 @@ impl FleetRun {
                 }
                 Stage::Loaded if running => {
                     let clock = seen.time_unix_s.unwrap_or(f64::NEG_INFINITY);
-                    let held_until = a.loaded_at_s.unwrap_or(clock) + a.hold_s;
-                    if clock >= held_until {
+                    let held_s = (clock - a.loaded_at_s.unwrap_or(clock)) * seen.clock_rate;
+                    if held_s >= a.hold_s {
                         a.stage = Stage::Starting;
                         actions.push(Action::Command {
                             vehicle_id,

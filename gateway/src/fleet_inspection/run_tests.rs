@@ -49,6 +49,8 @@ fn run(hold_b_s: f64) -> FleetRun {
 #[derive(Default)]
 struct Sea {
     seen: BTreeMap<String, Observation>,
+    /// Vehicle seconds per stamp second (1 when `None`).
+    clock_rate: Option<f64>,
 }
 
 impl Sea {
@@ -58,6 +60,7 @@ impl Sea {
             Observation {
                 online: true,
                 time_unix_s: Some(clock),
+                clock_rate: self.clock_rate.unwrap_or(1.0),
                 battery_fraction: Some(0.9),
                 mission,
             },
@@ -165,6 +168,36 @@ fn a_started_run_sends_each_share_and_starts_a_held_vehicle_only_after_its_hold(
         }]
     );
     assert!(run.start().is_err(), "a run starts once");
+}
+
+#[test]
+fn a_hold_is_vehicle_time_whatever_the_rate_of_its_stamps() {
+    // A simulated vehicle 40 times faster than its wall-clock stamps: 100 s held in 2.5 s.
+    let mut run = run(100.0);
+    let mut sea = Sea {
+        clock_rate: Some(40.0),
+        ..Sea::default()
+    };
+    run.start().expect("start");
+    sea.say("a", 1000.0, None);
+    sea.say("b", 1000.0, None);
+    for action in sea.step(&mut run, 0.0) {
+        run.sent(&action, Ok(()), Some(1000.0));
+    }
+    sea.say("b", 1002.0, None);
+    assert_eq!(
+        sea.step(&mut run, 0.0).len(),
+        1,
+        "a starts; b is held 80 of its 100 s"
+    );
+    sea.say("b", 1002.5, None);
+    assert_eq!(
+        sea.step(&mut run, 0.0),
+        vec![Action::Command {
+            vehicle_id: "b".into(),
+            command: CommandKind::Start
+        }]
+    );
 }
 
 #[test]

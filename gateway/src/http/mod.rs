@@ -10,6 +10,7 @@ mod commands;
 mod dispatch;
 mod error;
 mod fleet_inspections;
+mod fleet_runner;
 mod guard;
 mod idempotency;
 mod lookup;
@@ -59,6 +60,9 @@ pub struct AppState {
     pub tiles: Option<Arc<crate::tiles::Tiles>>,
     /// The fleet inspections created on this gateway.
     pub fleet_inspections: Arc<FleetInspections>,
+    /// Vehicle seconds per wall second of the gateway's own `--sim` vehicles, by id: their
+    /// stamps follow the wall clock while their clocks run faster (none for vehicles at sea).
+    pub sim_clock_rates: Arc<std::collections::BTreeMap<String, f64>>,
 }
 
 /// The whole HTTP application.

@@ -90,6 +90,7 @@ impl Gateway {
             unauthorized: Arc::new(UnauthorizedLog::default()),
             tiles: None,
             fleet_inspections: Arc::new(gateway::fleet_inspection::FleetInspections::new()),
+            sim_clock_rates: Arc::default(),
         };
         let app = gateway::http::router(state.clone(), Path::new("/nonexistent-web-dir"));
         Self { state, app }
