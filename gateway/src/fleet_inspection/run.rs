@@ -63,6 +63,8 @@ pub enum Stage {
 /// Lines given to one vehicle as one inspection plan.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Assignment {
+    /// Its place among the vehicle's assignments, from 1.
+    pub number: usize,
     /// The plan's id on the vehicle: the fleet inspection's id and the assignment's number.
     pub plan_id: String,
     /// The plan's content hash: the vehicle's mission status names it while it flies this.
@@ -111,15 +113,18 @@ impl VehicleRun {
 
     /// The assignment it is on or will be on next.
     fn active_mut(&mut self) -> Option<&mut Assignment> {
-        self.assignments
-            .iter_mut()
-            .find(|a| !matches!(a.stage, Stage::Completed | Stage::Ended))
+        self.assignments.iter_mut().find(|a| a.is_open())
     }
 
     fn active(&self) -> Option<&Assignment> {
-        self.assignments
-            .iter()
-            .find(|a| !matches!(a.stage, Stage::Completed | Stage::Ended))
+        self.assignments.iter().find(|a| a.is_open())
+    }
+
+    /// End every assignment not yet completed (the one it is on and those queued after it).
+    fn end_open(&mut self) {
+        for a in self.assignments.iter_mut().filter(|a| a.is_open()) {
+            a.stage = Stage::Ended;
+        }
     }
 
     fn mark_done(&mut self, line: usize, side: Side) {
@@ -240,6 +245,7 @@ impl FleetRun {
                 let mut run = VehicleRun::new(&share.vehicle_id);
                 let plan = share_plan(id, 1, plan, &share.lines);
                 run.assignments.push(Assignment {
+                    number: 1,
                     plan_id: plan.plan_id.clone(),
                     hash: plan.content_hash(),
                     lines: share.lines.clone(),
@@ -319,21 +325,16 @@ impl FleetRun {
         self.notes.push("stopped by the operator".into());
         let mut actions = Vec::new();
         for v in &mut self.vehicles {
-            let vehicle_id = v.vehicle_id.clone();
-            if let Some(a) = v.active_mut() {
-                if matches!(a.stage, Stage::Flying | Stage::Loaded | Stage::Starting) {
-                    actions.push(Action::Command {
-                        vehicle_id,
-                        command: CommandKind::Stop,
-                    });
-                }
-                a.stage = Stage::Ended;
+            let holds_plan = v.active().is_some_and(|a| {
+                matches!(a.stage, Stage::Flying | Stage::Loaded | Stage::Starting)
+            });
+            if holds_plan {
+                actions.push(Action::Command {
+                    vehicle_id: v.vehicle_id.clone(),
+                    command: CommandKind::Stop,
+                });
             }
-            for a in &mut v.assignments {
-                if a.stage == Stage::Queued {
-                    a.stage = Stage::Ended;
-                }
-            }
+            v.end_open();
         }
         Ok(actions)
     }
@@ -370,14 +371,7 @@ impl FleetRun {
             let seen = observe(&v.vehicle_id);
             if let Some(why) = give_up(v, seen.as_ref(), now_unix_s) {
                 notes.push(format!("{}: given up ({why})", v.vehicle_id));
-                if let Some(a) = v.active_mut() {
-                    a.stage = Stage::Ended;
-                }
-                for a in &mut v.assignments {
-                    if a.stage == Stage::Queued {
-                        a.stage = Stage::Ended;
-                    }
-                }
+                v.end_open();
                 v.current = None;
                 v.lost = Some(why);
                 continue;
@@ -391,7 +385,7 @@ impl FleetRun {
                     a.stage = Stage::Uploading;
                     actions.push(Action::Upload {
                         vehicle_id,
-                        plan: share_plan(&id, a.plan_id_number(), &plan, &a.lines),
+                        plan: share_plan(&id, a.number, &plan, &a.lines),
                     });
                 }
                 Stage::Loaded if running => {
@@ -558,6 +552,7 @@ impl FleetRun {
             let number = v.assignments.len() + 1;
             let plan = share_plan(&self.id, number, &self.plan, &share.lines);
             v.assignments.push(Assignment {
+                number,
                 plan_id: plan.plan_id.clone(),
                 hash: plan.content_hash(),
                 lines: share.lines.clone(),
@@ -599,13 +594,9 @@ impl FleetRun {
 }
 
 impl Assignment {
-    /// The number in its plan id (`ID/N`).
-    fn plan_id_number(&self) -> usize {
-        self.plan_id
-            .rsplit('/')
-            .next()
-            .and_then(|n| n.parse().ok())
-            .unwrap_or(1)
+    /// Not yet completed or ended: the vehicle is on it or will be.
+    pub fn is_open(&self) -> bool {
+        !matches!(self.stage, Stage::Completed | Stage::Ended)
     }
 }
 

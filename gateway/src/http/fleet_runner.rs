@@ -15,7 +15,7 @@ use super::dispatch::answer_of;
 use super::AppState;
 use crate::farm::{allocate, Allocation, LineModel};
 use crate::fleet_inspection::offer::ready_s;
-use crate::fleet_inspection::run::{FleetRun, RunState, Stage};
+use crate::fleet_inspection::run::{FleetRun, RunState};
 use crate::fleet_inspection::{farm_lines, offer, Action, Entry, Observation};
 
 /// How often a started fleet inspection looks at its vehicles.
@@ -171,7 +171,7 @@ fn propose_reallocation(state: &AppState, id: &str) {
             let sides = v
                 .assignments
                 .iter()
-                .filter(|a| !matches!(a.stage, Stage::Completed | Stage::Ended))
+                .filter(|a| a.is_open())
                 .flat_map(|a| a.lines.iter())
                 .map(|l| {
                     2 - v
