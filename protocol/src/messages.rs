@@ -190,6 +190,33 @@ pub struct FarmMap {
     pub buoys: Vec<BuoyEstimate>,
     pub lines: Vec<LineEstimate>,
     pub rope_fit: Option<RopeFit>,
+    /// What the sidescan saw of each line side this plan has passed along; absent from older
+    /// vehicles.
+    #[serde(default)]
+    pub coverage: Vec<SideCoverage>,
+}
+
+/// One side of one line as the vehicle's passes along it saw it: where along the line the
+/// sidescan detected the rope on that side at the standoff. The shore's inspection report is
+/// made from these (the track alone cannot say: the vehicle's estimate drifts metres from the
+/// rope it follows by sonar).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct SideCoverage {
+    /// The line's index in the prior's layout (as in [`PlanPoint::Line`]).
+    pub line: usize,
+    /// The side of the rope the vehicle passed along (looking from the line's start to its end).
+    pub side: Side,
+    /// The line's length as the vehicle's line model has it, m.
+    pub length_m: f64,
+    /// Stretches where the rope was seen, `[from, to]` m from the line's start, ascending and
+    /// apart.
+    pub seen_m: Vec<[f64; 2]>,
+    /// The pass along this side has ended (its stretches are final).
+    pub passed: bool,
+    /// How far the rope seen on this pass lies at most from the straight line between where it
+    /// was seen at the pass's two ends, m: a rope that sags or bows in the current.
+    pub bow_m: Option<f64>,
 }
 
 impl Message for FarmMap {

@@ -290,6 +290,7 @@ fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
         buoys,
         lines: Vec::new(),
         rope_fit: None,
+        coverage: Vec::new(),
     };
     let (present, matched, rmse) = score_buoys(world.truth(), Some(&fused_map));
     eprintln!(

@@ -277,6 +277,7 @@ mod tests {
                 buoy_ids: vec![3],
             }],
             rope_fit: None,
+            coverage: Vec::new(),
         };
         let geo = farm_geojson(&map);
         assert_eq!(geo["type"], "FeatureCollection");

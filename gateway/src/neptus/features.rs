@@ -92,6 +92,7 @@ pub(crate) mod tests {
                 buoy_ids: vec![3],
             }],
             rope_fit: None,
+            coverage: Vec::new(),
         }
     }
 

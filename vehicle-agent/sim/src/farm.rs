@@ -124,7 +124,8 @@ impl Waves {
 
 impl Farm {
     /// The true farm of a scenario; `seed` picks the waviness and kelp patches. Buoys listed in
-    /// `missing_buoys` are marked not present.
+    /// `missing_buoys` are marked not present; `spec.moved_buoys` are moved (their ropes with
+    /// them).
     pub fn new(spec: &FarmSpec, env: &Environment, missing_buoys: &[usize], seed: u64) -> Farm {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xFA_12_3F);
         let heading = spec.heading_deg.to_radians();
@@ -215,6 +216,9 @@ impl Farm {
             kelp_length_m: spec.kelp_length_m,
             index: FarmIndex::default(),
         };
+        for m in &spec.moved_buoys {
+            farm.drift_buoy(m.buoy, m.north_m, m.east_m);
+        }
         farm.reindex();
         farm
     }
@@ -599,6 +603,26 @@ mod tests {
         let (along, _) = farm.rope_offset(0, mid.0 - 20.0, mid.1).unwrap();
         assert!(along < -10.0, "{along}");
         assert!(farm.rope_offset(7, 0.0, 0.0).is_none());
+    }
+
+    #[test]
+    fn a_moved_buoy_of_the_scenario_lies_where_it_was_moved_with_its_rope() {
+        let mut s = Scenario::builtin("commercial").unwrap();
+        let env = Environment::new(&s.environment, s.farm.center_n_m, s.farm.center_e_m);
+        let laid = Farm::new(&s.farm, &env, &s.prior.missing_buoys, 1);
+        s.farm.moved_buoys = vec![crate::scenario::MovedBuoy {
+            buoy: 27,
+            north_m: 3.0,
+            east_m: 0.0,
+        }];
+        let moved = Farm::new(&s.farm, &env, &s.prior.missing_buoys, 1);
+        let (a, b) = (&laid.buoys[27], &moved.buoys[27]);
+        assert!((b.north_m - a.north_m - 3.0).abs() < 1e-9);
+        assert!((b.east_m - a.east_m).abs() < 1e-9);
+        // The rope passes through the moved buoy; the other buoys stay.
+        let (_, lateral) = moved.rope_offset(b.line, b.north_m, b.east_m).unwrap();
+        assert!(lateral.abs() < 0.2, "{lateral}");
+        assert_eq!(laid.buoys[26].north_m, moved.buoys[26].north_m);
     }
 
     #[test]

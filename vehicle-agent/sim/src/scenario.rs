@@ -104,6 +104,19 @@ pub struct FarmSpec {
     pub kelp_density: f64,
     /// Diameter of the surface buoys.
     pub buoy_diameter_m: f64,
+    /// Buoys that have moved from where the farm was laid (a later visit: storms and boats drag
+    /// them), each dragging its rope with it. With `prior.missing_buoys` for buoys lost since,
+    /// this makes a second visit's farm.
+    pub moved_buoys: Vec<MovedBuoy>,
+}
+
+/// A buoy moved from its laid position (index as in `prior.missing_buoys`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct MovedBuoy {
+    pub buoy: usize,
+    pub north_m: f64,
+    pub east_m: f64,
 }
 
 /// How the operator's belief of the farm differs from the truth.
@@ -364,6 +377,7 @@ impl Default for FarmSpec {
             kelp_length_m: 4.0,
             kelp_density: 0.7,
             buoy_diameter_m: 0.76,
+            moved_buoys: Vec::new(),
         }
     }
 }
@@ -589,6 +603,16 @@ impl Scenario {
                 format!("buoy {b} does not exist (farm has {buoy_count})"),
             ));
         }
+        for (k, m) in f.moved_buoys.iter().enumerate() {
+            if m.buoy >= buoy_count {
+                return Err(ScenarioError::key(
+                    format!("farm.moved_buoys[{k}].buoy"),
+                    format!("buoy {} does not exist (farm has {buoy_count})", m.buoy),
+                ));
+            }
+            finite(&format!("farm.moved_buoys[{k}].north_m"), m.north_m)?;
+            finite(&format!("farm.moved_buoys[{k}].east_m"), m.east_m)?;
+        }
         let e = &self.environment;
         positive("environment.seabed_depth_m", e.seabed_depth_m)?;
         if e.seabed_depth_m <= f.rope_depth_m {
@@ -800,6 +824,30 @@ some_future_key = "ignored"
     fn bad_value_names_the_key() {
         let err = Scenario::from_toml_str("[farm]\nspacing_m = -1.0\n").unwrap_err();
         assert_eq!(err.to_string(), "farm.spacing_m: must be > 0");
+    }
+
+    #[test]
+    fn a_second_visit_moves_a_buoy_and_a_wrong_one_names_its_entry() {
+        let s = Scenario::from_toml_str(
+            "[farm]\nmoved_buoys = [{ buoy = 1, north_m = 3.0 }]\n[prior]\nmissing_buoys = [2]\n",
+        )
+        .unwrap();
+        assert_eq!(
+            s.farm.moved_buoys,
+            vec![MovedBuoy {
+                buoy: 1,
+                north_m: 3.0,
+                east_m: 0.0
+            }]
+        );
+        let err = Scenario::from_toml_str(
+            "[farm]\nmoved_buoys = [{ buoy = 1, north_m = 3.0 }, { buoy = 60 }]\n",
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "farm.moved_buoys[1].buoy: buoy 60 does not exist (farm has 6)"
+        );
     }
 
     #[test]

@@ -86,6 +86,10 @@ pub struct Report {
     /// Deepest the vehicle truly went, m.
     #[serde(default)]
     pub max_depth_m: f64,
+    /// What the vehicle itself says its sidescan saw of each line side (its farm map's
+    /// coverage, which the shore's report is made from), beside the truth-scored `lines`.
+    #[serde(default)]
+    pub coverage: Vec<protocol::SideCoverage>,
 }
 
 /// One scripted command or plan and the vehicle's answer.

@@ -428,6 +428,7 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         events,
         link_down_s,
         max_depth_m,
+        coverage: map.map(|m| m.coverage).unwrap_or_default(),
     }
 }
 

@@ -135,6 +135,7 @@ mod tests {
                 .collect(),
             lines: vec![],
             rope_fit: None,
+            coverage: Vec::new(),
         }
     }
 

@@ -87,6 +87,7 @@ fn vehicle_map(vehicle: &str, bias: (f64, f64), noise_m: f64, rng: &mut ChaCha8R
         buoys,
         lines,
         rope_fit: None,
+        coverage: Vec::new(),
     }
 }
 
@@ -174,6 +175,7 @@ fn two_buoys_of_one_vehicle_are_never_merged_however_close() {
         buoys: vec![buoy(0, 0.0, 0.0, 1.0, 3), buoy(1, 0.2, 0.0, 1.0, 3)],
         lines: vec![],
         rope_fit: None,
+        coverage: Vec::new(),
     };
     let fused = fuse(&[map], &frame());
     assert_eq!(fused.buoys.len(), 2);
@@ -187,6 +189,7 @@ fn a_line_mapped_in_the_opposite_direction_is_the_same_line() {
         buoys: vec![],
         lines: vec![line(0, from, to, vec![])],
         rope_fit: None,
+        coverage: Vec::new(),
     };
     let fused = fuse(
         &[
@@ -293,6 +296,7 @@ proptest! {
                     .collect(),
                 lines: vec![],
                 rope_fit: None,
+                coverage: Vec::new(),
             })
             .collect();
         let fused = fuse(&maps, &frame());

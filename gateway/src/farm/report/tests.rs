@@ -46,6 +46,7 @@ fn visit(positions: &[(f64, f64)]) -> FusedFarmMap {
         buoys,
         lines: vec![],
         rope_fit: None,
+        coverage: Vec::new(),
     };
     fuse(&[map], &frame())
 }

@@ -368,6 +368,7 @@ impl Autonomy {
             buoys,
             lines,
             rope_fit,
+            coverage: insp.coverage(),
         })
     }
 

@@ -212,6 +212,7 @@ pub fn map_message(
         buoys,
         lines,
         rope_fit,
+        coverage: Vec::new(),
     }
 }
 

@@ -9,6 +9,7 @@
 //! lines, passes and the circuit they share. This module holds the run's state and the loop that
 //! hands each tick to its phase.
 
+mod coverage;
 mod fixes;
 mod geometry;
 mod homing;
@@ -26,6 +27,7 @@ use super::config::InspectionTuning;
 use super::perceive::Sidescan;
 use super::steer::Steer;
 
+use coverage::Coverage;
 use fixes::SurfaceFix;
 use geometry::survey_corners;
 pub use geometry::{LineGeom, Pass};
@@ -139,6 +141,10 @@ pub struct Inspection {
     notes: Vec<String>,
     /// The home fix's wait ran out without GPS and that was reported.
     no_fix_reported: bool,
+    /// What each line side's passes saw of the rope.
+    coverage: Coverage,
+    /// The current pass's rope detections already put into `coverage`.
+    covered_upto: usize,
 }
 
 /// Where the inspection's lines come from.
@@ -188,6 +194,8 @@ impl Inspection {
             },
             notes: Vec::new(),
             no_fix_reported: false,
+            coverage: Coverage::default(),
+            covered_upto: 0,
         };
         // Until the circuit ends where it began (the corner before line 0's start), the order
         // is the one from there; the circuit's end orders them again from where it is.
@@ -256,6 +264,11 @@ impl Inspection {
             Phase::Return => PathSegmentKind::Return,
             Phase::Surface | Phase::Done => PathSegmentKind::Surface,
         }
+    }
+
+    /// What the sidescan saw of each line side passed so far, for the farm map.
+    pub fn coverage(&self) -> Vec<protocol::SideCoverage> {
+        self.coverage.report()
     }
 
     /// Whether the run is following a detected rope.

@@ -65,8 +65,13 @@ impl Inspection {
             pose.east_m,
         );
         self.along_m[pass] = on_track.along_m.clamp(0.0, len);
+        self.note_coverage(pass, pose, sss);
         if on_track.along_m >= len + tu.overrun_m {
             sss.rope_watch = None;
+            let line = self.passes[pass].line;
+            let side = self.passes[pass].line_side();
+            self.coverage
+                .pass_ended(line, side, &self.expected(line), sss.pass_ropes());
             self.learn_line(pass, sss);
             if pass + 1 == self.passes.len() {
                 self.cluster_buoys(sss);
@@ -146,12 +151,32 @@ impl Inspection {
         // The line learnt before the pause guides the run-in; the rope is found
         // afresh (the vehicle drifted while it held).
         sss.clear_rope();
+        self.covered_upto = 0;
         self.rope_held = None;
         self.phase = Phase::Follow {
             pass,
             on_rope: false,
         };
         None
+    }
+
+    /// The rope detections the pass accepted since the last tick, into the line side's
+    /// coverage (placed on the line the pass steers by).
+    fn note_coverage(&mut self, p: usize, pose: &PoseEstimate, sss: &Sidescan) {
+        let pass = self.passes[p];
+        let geom = self.expected(pass.line);
+        let ropes = sss.pass_ropes();
+        for &rope in ropes.get(self.covered_upto..).unwrap_or(&[]) {
+            self.coverage.see(
+                pass.line,
+                pass.line_side(),
+                &geom,
+                [pose.north_m, pose.east_m],
+                rope,
+                self.plan.standoff_m,
+            );
+        }
+        self.covered_upto = ropes.len();
     }
 
     /// The believed line `i`: its own rope fit from its first side, else the neighbouring line's
@@ -228,9 +253,11 @@ impl Inspection {
 
     fn start_pass(&mut self, p: usize, sss: &mut Sidescan) {
         sss.clear_rope();
+        self.covered_upto = 0;
         self.rope_held = None;
         let pass = self.passes[p];
         let l = self.expected(pass.line);
+        self.coverage.begin(pass.line, pass.line_side(), &l);
         let (start, end) = if pass.forward {
             (l.start, l.end)
         } else {
@@ -293,15 +320,18 @@ impl Inspection {
             Side::Starboard => Side::Port,
         };
         let path = offset_path(&fit, self.plan.standoff_m, vehicle_side);
-        // Remember the rope as the farm line (ends ordered along the farm heading).
+        // Remember the rope as the farm line (ends ordered along the farm heading). The ends
+        // are the circuit's, put on the rope: putting the last fit's ends on each new fit
+        // shortened the line by the cosine of every small turn between fits, metres a pass.
         let on_rope = |q: [f64; 2]| {
             let d = fit.direction;
             let s = (q[0] - fit.point[0]) * d[0] + (q[1] - fit.point[1]) * d[1];
             [fit.point[0] + s * d[0], fit.point[1] + s * d[1]]
         };
+        let ends = self.lines[pass.line];
         self.followed[pass.line] = Some(LineGeom {
-            start: on_rope(expected.start),
-            end: on_rope(expected.end),
+            start: on_rope(ends.start),
+            end: on_rope(ends.end),
         });
         self.rope_held = Some((path.start, path.end));
         self.rope_held_at_m = along_m;
@@ -359,9 +389,10 @@ impl Inspection {
             let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
             [c[0] + s * d[0], c[1] + s * d[1]]
         };
+        let ends = self.lines[line];
         self.followed[line] = Some(LineGeom {
-            start: on_line(expected.start),
-            end: on_line(expected.end),
+            start: on_line(ends.start),
+            end: on_line(ends.end),
         });
     }
 
