@@ -1,5 +1,6 @@
 //! The gateway's durable state in SQLite: every accepted mission revision, the operator audit
-//! trail, downsampled vehicle tracks, the farm map of each visit and each vehicle's Neptus PlanDB.
+//! trail, downsampled vehicle tracks, the farm map of each visit, each visit's inspection report
+//! and each vehicle's Neptus PlanDB.
 //!
 //! WAL journal so a kill -9 loses at most the transaction in flight; schema migrations keyed on
 //! `PRAGMA user_version`, applied in order at open.
@@ -94,6 +95,12 @@ const MIGRATIONS: &[&str] = &[
         updated_unix_s REAL NOT NULL,
         state TEXT NOT NULL,
         run TEXT NOT NULL
+     );",
+    // 5: the report of each visit, kept when its fleet inspection ends.
+    "CREATE TABLE inspection_reports (
+        id TEXT PRIMARY KEY,
+        made_unix_s REAL NOT NULL,
+        report TEXT NOT NULL
      );",
 ];
 
@@ -535,6 +542,36 @@ impl Store {
             Ok((
                 r.get(0)?,
                 serde_json::from_str(&run).unwrap_or(serde_json::Value::Null),
+            ))
+        })?;
+        rows.collect::<Result<_, _>>().map_err(StoreError::from)
+    }
+
+    /// Keep the report of visit `id` (replacing one kept before for it).
+    pub fn save_inspection_report(
+        &self,
+        id: &str,
+        made_unix_s: f64,
+        report: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        self.lock().execute(
+            "INSERT INTO inspection_reports (id, made_unix_s, report) VALUES (?1, ?2, ?3)
+             ON CONFLICT(id) DO UPDATE SET made_unix_s = excluded.made_unix_s, report = excluded.report",
+            params![id, made_unix_s, report.to_string()],
+        )?;
+        Ok(())
+    }
+
+    /// Every kept visit report, oldest first: its id and the report.
+    pub fn inspection_reports(&self) -> Result<Vec<(String, serde_json::Value)>, StoreError> {
+        let conn = self.lock();
+        let mut stmt =
+            conn.prepare("SELECT id, report FROM inspection_reports ORDER BY made_unix_s, id")?;
+        let rows = stmt.query_map([], |r| {
+            let report: String = r.get(1)?;
+            Ok((
+                r.get(0)?,
+                serde_json::from_str(&report).unwrap_or(serde_json::Value::Null),
             ))
         })?;
         rows.collect::<Result<_, _>>().map_err(StoreError::from)
@@ -1129,6 +1166,28 @@ mod tests {
             vec![neptus_plan("p", 1, 1.0)]
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn visit_reports_are_kept_oldest_first_and_a_second_save_replaces_the_first() {
+        let store = Store::in_memory().expect("store");
+        store
+            .save_inspection_report("visit-2", 20.0, &serde_json::json!({"n": 2}))
+            .expect("save");
+        store
+            .save_inspection_report("visit-1", 10.0, &serde_json::json!({"n": 1}))
+            .expect("save");
+        store
+            .save_inspection_report("visit-1", 11.0, &serde_json::json!({"n": 3}))
+            .expect("save again");
+        let kept = store.inspection_reports().expect("list");
+        assert_eq!(
+            kept,
+            vec![
+                ("visit-1".to_string(), serde_json::json!({"n": 3})),
+                ("visit-2".to_string(), serde_json::json!({"n": 2})),
+            ]
+        );
     }
 
     #[test]

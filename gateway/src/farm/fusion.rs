@@ -10,7 +10,7 @@
 use nalgebra::{Matrix2, Vector2};
 use protocol::geo::LocalFrame;
 use protocol::{BuoyEstimate, FarmMap, LineEstimate, MapPoint};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Squared Mahalanobis distance under which two vehicles' buoys are taken as one: the 99.9 % point
 /// of the chi-squared distribution with two degrees of freedom.
@@ -37,7 +37,7 @@ pub const LINE_HEADING_GATE_DEG: f64 = 10.0;
 pub const MIN_LINE_STD_M: f64 = 0.05;
 
 /// One vehicle's estimate that went into a fused one.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Source {
     pub vehicle_id: String,
     /// The estimate's id in that vehicle's map.
@@ -47,7 +47,7 @@ pub struct Source {
 }
 
 /// A buoy of the fused map, with where it came from.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FusedBuoy {
     /// The fused estimate; `count` is the detections of every source together.
     pub estimate: BuoyEstimate,
@@ -55,7 +55,7 @@ pub struct FusedBuoy {
 }
 
 /// A line of the fused map, with where it came from.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FusedLine {
     /// The fused estimate; `buoy_ids` index the fused map's buoys.
     pub estimate: LineEstimate,
@@ -63,7 +63,7 @@ pub struct FusedLine {
 }
 
 /// The farm as the fleet mapped it on one visit.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FusedFarmMap {
     /// The newest of the maps fused.
     pub time_unix_s: f64,

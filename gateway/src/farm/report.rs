@@ -5,9 +5,9 @@
 use nalgebra::{Matrix2, Vector2};
 use protocol::geo::LocalFrame;
 use protocol::FarmPrior;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use super::fusion::FusedFarmMap;
+use super::fusion::{FusedFarmMap, RELATIVE_NAV_STD_M};
 
 /// A mapped buoy farther than this share of the prior's smaller spacing (between lines, between
 /// buoys of a line) from a prior buoy is not that buoy: half-way is where it would be as close to
@@ -15,14 +15,15 @@ use super::fusion::FusedFarmMap;
 pub const PRIOR_MATCH_SHARE_OF_SPACING: f64 = 0.5;
 
 /// A buoy is reported as moved since the previous visit when the move is this many standard
-/// deviations of its uncertainty (both visits' covariances along the move) or more.
+/// deviations of its uncertainty (both visits' covariances along the move and each visit's
+/// navigation, [`RELATIVE_NAV_STD_M`]) or more.
 pub const MOVED_SIGMAS: f64 = 3.0;
 
 /// Farther than this between visits (m), two buoys are not the same buoy however uncertain.
 pub const SAME_BUOY_BETWEEN_VISITS_M: f64 = 10.0;
 
 /// A buoy of the prior and what the visit found of it.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PriorBuoyFinding {
     pub line: usize,
     /// 0 at the line's start.
@@ -36,7 +37,7 @@ pub struct PriorBuoyFinding {
 }
 
 /// A buoy compared with the previous visit.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum VisitChange {
     /// In both visits; `moved` when the move is [`MOVED_SIGMAS`] of its uncertainty or more.
@@ -59,13 +60,18 @@ pub enum VisitChange {
 }
 
 /// The buoys of a visit: against the prior, and against the previous visit when there is one.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct BuoyReport {
     pub prior: Vec<PriorBuoyFinding>,
     pub found: usize,
     pub missing: usize,
     /// Empty when there is no previous visit.
     pub since_previous: Vec<VisitChange>,
+    /// How far the whole map lies from the previous visit's (north, east; the median of the
+    /// buoys seen in both, the two visits' navigation errors), m: taken off before a buoy's
+    /// move is judged. Zero with fewer than three buoys in both or no previous visit.
+    #[serde(default)]
+    pub shift_since_previous_m: [f64; 2],
 }
 
 /// Compare the visit's fused map with the prior and the previous visit's fused map, both in
@@ -78,13 +84,15 @@ pub fn buoy_report(
 ) -> BuoyReport {
     let prior_findings = against_prior(visit, prior, frame);
     let found = prior_findings.iter().filter(|f| f.found.is_some()).count();
+    let (since_previous, shift) = previous
+        .map(|p| since_previous(visit, p, frame))
+        .unwrap_or_default();
     BuoyReport {
         missing: prior_findings.len() - found,
         found,
         prior: prior_findings,
-        since_previous: previous
-            .map(|p| since_previous(visit, p, frame))
-            .unwrap_or_default(),
+        since_previous,
+        shift_since_previous_m: [shift.x, shift.y],
     }
 }
 
@@ -145,13 +153,14 @@ fn against_prior(
     findings
 }
 
-/// Buoys of the two visits paired nearest first (inside [`SAME_BUOY_BETWEEN_VISITS_M`]); the
-/// move's uncertainty is both covariances along the move.
+/// Buoys of the two visits paired nearest first (inside [`SAME_BUOY_BETWEEN_VISITS_M`]); each
+/// move is measured after the maps' common shift is taken off, its uncertainty both covariances
+/// along the move and both visits' navigation. Returns the changes and the shift.
 fn since_previous(
     visit: &FusedFarmMap,
     previous: &FusedFarmMap,
     frame: &LocalFrame,
-) -> Vec<VisitChange> {
+) -> (Vec<VisitChange>, Vector2<f64>) {
     let local = |map: &FusedFarmMap| -> Vec<(Vector2<f64>, Matrix2<f64>)> {
         map.buoys
             .iter()
@@ -185,6 +194,14 @@ fn since_previous(
         }
     }
 
+    let shift = common_shift(
+        now_taken
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.map(|j| now[i].0 - before[j].0))
+            .collect(),
+    );
+    let nav_variance = 2.0 * RELATIVE_NAV_STD_M * RELATIVE_NAV_STD_M;
     let mut changes = Vec::new();
     for (i, matched) in now_taken.iter().enumerate() {
         let buoy = visit.buoys[i].estimate.id;
@@ -192,10 +209,11 @@ fn since_previous(
             Some(j) => {
                 let (p, pc) = now[i];
                 let (q, qc) = before[*j];
-                let delta = p - q;
+                let delta = p - q - shift;
                 let moved_m = delta.norm();
                 let direction = delta.try_normalize(0.0).unwrap_or(Vector2::x());
-                let variance = (direction.transpose() * (pc + qc) * direction)[(0, 0)];
+                let variance =
+                    (direction.transpose() * (pc + qc) * direction)[(0, 0)] + nav_variance;
                 let moved_std_m = variance.max(0.0).sqrt();
                 changes.push(VisitChange::Seen {
                     buoy,
@@ -218,7 +236,19 @@ fn since_previous(
             });
         }
     }
-    changes
+    (changes, shift)
+}
+
+/// The component-wise median of the paired buoys' displacements; zero with fewer than three.
+fn common_shift(mut deltas: Vec<Vector2<f64>>) -> Vector2<f64> {
+    if deltas.len() < 3 {
+        return Vector2::zeros();
+    }
+    let mut median = |k: usize| {
+        deltas.sort_by(|a, b| a[k].total_cmp(&b[k]));
+        deltas[deltas.len() / 2][k]
+    };
+    Vector2::new(median(0), median(1))
 }
 
 #[cfg(test)]

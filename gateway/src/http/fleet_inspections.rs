@@ -11,7 +11,7 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use protocol::keys::validate_vehicle_id;
-use protocol::{FarmMap, InspectionPlan, MissionPlan, PlanBody};
+use protocol::{InspectionPlan, MissionPlan, PlanBody};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -64,7 +64,7 @@ fn unprocessable(field: &str, message: String) -> ApiError {
 }
 
 /// 400 unless `id` is a usable fleet inspection id.
-fn check_id(id: &str) -> Result<(), ApiError> {
+pub(super) fn check_id(id: &str) -> Result<(), ApiError> {
     if validate_vehicle_id(id).is_err() || id.chars().count() > MAX_ID_CHARS {
         return Err(ApiError::new(
             StatusCode::BAD_REQUEST,
@@ -287,21 +287,8 @@ pub async fn get_fleet_map(
         .get(&id)
         .map(|e| e.run)
         .ok_or_else(|| not_found(&id))?;
-    let prefix = format!("{id}/");
-    let mut maps = Vec::new();
-    for vehicle in run.vehicle_ids() {
-        let visits = state
-            .store
-            .farm_maps(&vehicle)
-            .map_err(super::lookup::store_error)?;
-        let newest = visits
-            .into_iter()
-            .rev()
-            .find(|v| v.plan_id.as_deref().is_some_and(|p| p.starts_with(&prefix)));
-        if let Some(map) = newest.and_then(|v| serde_json::from_value::<FarmMap>(v.map).ok()) {
-            maps.push(map);
-        }
-    }
+    let (_, maps) =
+        super::visit_reports::visit_maps(&state, &run).map_err(super::lookup::store_error)?;
     Ok(Json(fuse(&maps, &farm_frame(&run.plan))))
 }
 

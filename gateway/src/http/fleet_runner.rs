@@ -1,8 +1,8 @@
 //! The task that drives a started fleet inspection: each period it steps the run
 //! (`fleet_inspection::FleetRun`) with what the fleet registry holds, sends the plans and
 //! commands the run asks for through the same audited path as an operator's own (in the name of
-//! the operator who created the run), works out a re-allocation when a vehicle was given up, and
-//! keeps the run in the store when it changed.
+//! the operator who created the run), works out a re-allocation when a vehicle was given up,
+//! keeps the run in the store when it changed, and keeps the visit's report when it ends.
 
 use std::time::Duration;
 
@@ -12,10 +12,11 @@ use serde_json::Value;
 use super::audit::{unix_now_s, Audit};
 use super::commands::{send_command, send_plan};
 use super::dispatch::answer_of;
+use super::visit_reports::{keep_report, visit_ended};
 use super::AppState;
 use crate::farm::{allocate, Allocation, LineModel};
 use crate::fleet_inspection::offer::ready_s;
-use crate::fleet_inspection::run::{FleetRun, RunState};
+use crate::fleet_inspection::run::FleetRun;
 use crate::fleet_inspection::{farm_lines, offer, Action, Entry, Observation};
 
 /// How often a started fleet inspection looks at its vehicles.
@@ -132,8 +133,9 @@ pub(super) async fn drive(state: AppState, id: String) {
             save(&state, &run);
             kept = Some(run.clone());
         }
-        if matches!(run.state, RunState::Completed | RunState::Stopped) {
+        if visit_ended(run.state) {
             tracing::info!("fleet inspection {id}: {:?}", run.state);
+            keep_report(&state, &run);
             return;
         }
         tokio::time::sleep(DRIVE_PERIOD).await;

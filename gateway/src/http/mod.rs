@@ -22,6 +22,7 @@ mod sonar;
 mod tiles;
 mod vehicle_feeds;
 mod vehicle_id;
+mod visit_reports;
 mod ws;
 
 use std::path::Path;

@@ -7,7 +7,8 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::{
-    api, commands, fleet_inspections, openapi, preview, sonar, tiles, vehicle_feeds, ws, AppState,
+    api, commands, fleet_inspections, openapi, preview, sonar, tiles, vehicle_feeds, visit_reports,
+    ws, AppState,
 };
 
 /// The API's routes (relative to `/api`) and their OpenAPI paths (relative too).
@@ -32,6 +33,9 @@ pub fn api() -> (Router<AppState>, OpenApi) {
         .routes(routes!(fleet_inspections::get_fleet_inspection))
         .routes(routes!(fleet_inspections::get_fleet_map))
         .routes(routes!(fleet_inspections::post_fleet_command))
+        .routes(routes!(visit_reports::get_report))
+        .routes(routes!(visit_reports::get_report_geojson))
+        .routes(routes!(visit_reports::list_reports))
         .routes(routes!(vehicle_feeds::get_detections))
         .routes(routes!(vehicle_feeds::get_visits))
         .routes(routes!(vehicle_feeds::get_limits))

@@ -1,5 +1,5 @@
 use super::*;
-use crate::farm::fusion::fuse;
+use crate::farm::fusion::{fuse, RELATIVE_NAV_STD_M};
 use protocol::{BuoyEstimate, FarmMap};
 
 /// Small algae farm origin (sam-system.md).
@@ -111,8 +111,8 @@ fn a_second_visit_names_the_buoy_moved_3_m_and_the_one_removed() {
     assert_eq!(moved.len(), 1, "{:?}", report.since_previous);
     assert!((moved[0].0 - 3.0).abs() < 1e-6);
     assert!(
-        (moved[0].1 - 0.08f64.sqrt()).abs() < 1e-6,
-        "both visits' 0.2 m"
+        (moved[0].1 - (0.08f64 + 2.0 * RELATIVE_NAV_STD_M.powi(2)).sqrt()).abs() < 1e-6,
+        "both visits' 0.2 m and their navigation"
     );
 
     let gone: Vec<(f64, f64)> = report
@@ -148,4 +148,34 @@ fn buoys_that_stayed_within_their_uncertainty_are_not_reported_moved() {
         .since_previous
         .iter()
         .all(|c| matches!(c, VisitChange::Seen { moved: false, .. })));
+}
+
+#[test]
+fn a_map_shifted_whole_by_navigation_reports_the_shift_and_only_the_buoy_that_moved() {
+    let first = visit(&prior_positions());
+    let mut positions: Vec<(f64, f64)> = prior_positions()
+        .iter()
+        .map(|(n, e)| (n + 1.5, e - 1.0))
+        .collect();
+    positions[4].0 += 3.0;
+    let report = buoy_report(&visit(&positions), &prior(), Some(&first), &frame());
+    let [dn, de] = report.shift_since_previous_m;
+    assert!(
+        (dn - 1.5).abs() < 1e-6 && (de + 1.0).abs() < 1e-6,
+        "{dn} {de}"
+    );
+    let moved: Vec<f64> = report
+        .since_previous
+        .iter()
+        .filter_map(|c| match c {
+            VisitChange::Seen {
+                moved: true,
+                moved_m,
+                ..
+            } => Some(*moved_m),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(moved.len(), 1, "{:?}", report.since_previous);
+    assert!((moved[0] - 3.0).abs() < 1e-6);
 }
