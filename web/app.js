@@ -15,6 +15,7 @@ import { mountPlanEditor } from './ui/plan-editor.js';
 import { mountFarmEditor } from './ui/farm-editor.js';
 import { mountPlanner } from './ui/planner.js';
 import { mountFleetInspection } from './ui/fleet-inspection.js';
+import { mountReports } from './ui/reports-panel.js';
 import { mountMissionSync } from './ui/mission-sync.js';
 import { mountFarmLayers } from './ui/farm-layers.js';
 import { mountPlots } from './ui/plots.js';
@@ -51,7 +52,8 @@ const editors = {
 const planner = mountPlanner({ tabsEl: $('planner-tabs'), panes: { waypoints: $('plan-editor'), inspection: $('farm-editor') }, editors, onChange: planChanged });
 sync = mountMissionSync({ root: $('mission-sync'), fleet, api, session, confirm, planner, onDone: () => events.refresh() });
 installShortcuts({ planner, tools });
-mountFleetInspection({ root: $('fleet-inspection'), fleet, api, confirm, inspection: editors.inspection, onDone: () => events.refresh() });
+const reports = mountReports({ root: $('reports'), api });
+mountFleetInspection({ root: $('fleet-inspection'), fleet, api, confirm, inspection: editors.inspection, onDone: () => events.refresh(), onEnded: (id) => reports.expect(id) });
 const farmLayers = mountFarmLayers({ root: $('farm-layers'), map, fleet, api });
 mountPlots({ root: $('plots'), fleet });
 const waterfall = mountWaterfall({ root: $('waterfall'), fleet, api });
@@ -60,6 +62,7 @@ const mapSettings = mountMapSettings({ root: $('map-settings'), mapView, tools }
 await api.discover();
 await mapView.start();
 mapSettings.refresh();
+reports.start();
 connectFleet({
   onStatus(state) {
     const el = $('link-status');

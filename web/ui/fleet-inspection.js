@@ -1,8 +1,9 @@
 // A fleet inspection from the page: the farm as the inspection planner describes it, shared among
 // the vehicles the operator ticks (the gateway's allocation, previewed first), created and started
 // as one run, then followed: each vehicle's lines, stage and what it has flown, with pause, resume,
-// stop and the confirmation of a proposed re-allocation. Owns its panel; asks the gateway for the
-// run every two seconds while one is shown.
+// stop and the confirmation of a proposed re-allocation, and a link to the run's report. Owns its
+// panel; asks the gateway for the run every two seconds while one is shown; tells `onEnded` when
+// the run it follows completes or is stopped.
 import { h, fmtDuration } from '../dom.js';
 import { vehicleColor } from '../colors.js';
 import { describeVehicles } from '../model/fleet-run.js';
@@ -16,7 +17,7 @@ const COMMANDS = [
   { command: 'reallocate', label: 'Confirm re-allocation' },
 ];
 
-export function mountFleetInspection({ root, fleet, api, confirm, inspection, onDone }) {
+export function mountFleetInspection({ root, fleet, api, confirm, inspection, onDone, onEnded }) {
   const picks = h('fieldset', { class: 'fleet-picks', dataset: { testid: 'fleet-vehicles' } }, h('legend', {}, 'Vehicles'));
   const boxes = new Map();
   const note = h('p', { class: 'note', dataset: { testid: 'fleet-note' }, 'aria-live': 'polite' },
@@ -33,11 +34,13 @@ export function mountFleetInspection({ root, fleet, api, confirm, inspection, on
     commandButtons.set(c.command, button);
     commandRow.append(button);
   }
-  root.append(picks, note, h('div', { class: 'button-row' }, shareButton, startButton), stateEl, list, commandRow);
+  const reportLink = h('a', { dataset: { testid: 'fleet-report' }, target: '_blank', rel: 'noopener', hidden: true });
+  root.append(picks, note, h('div', { class: 'button-row' }, shareButton, startButton), stateEl, list, commandRow, h('p', {}, reportLink));
 
   let request = null; // the body last previewed
   let runId = null;
   let timer = null;
+  let endedTold = null; // the run whose end was told to onEnded
 
   function addVehicle(v) {
     if (boxes.has(v.id)) return;
@@ -68,7 +71,18 @@ export function mountFleetInspection({ root, fleet, api, confirm, inspection, on
     commandButtons.get('resume').disabled = run.state !== 'paused';
     commandButtons.get('stop').disabled = !live;
     commandButtons.get('reallocate').disabled = !(live && run.reallocation);
-    if (!live && run.state !== 'planned') stopPolling();
+    if (runId && run.id === runId) {
+      reportLink.href = `report.html?id=${encodeURIComponent(runId)}`;
+      reportLink.replaceChildren(`Report of ${runId}`, h('span', { class: 'visually-hidden' }, ' (opens in a new tab)'));
+      reportLink.hidden = false;
+    }
+    if (!live && run.state !== 'planned') {
+      stopPolling();
+      if (runId && run.id === runId && endedTold !== runId) {
+        endedTold = runId;
+        onEnded?.(runId);
+      }
+    }
   }
 
   function body() {
@@ -109,6 +123,7 @@ export function mountFleetInspection({ root, fleet, api, confirm, inspection, on
       return;
     }
     runId = created.body.id;
+    show(created.body);
     const started = await api.fleetCommand(runId, 'start');
     note.textContent = started.ok ? `Fleet inspection ${runId} started.` : `Created, not started: ${started.error}`;
     startButton.disabled = true;
