@@ -1,27 +1,18 @@
 // A fleet inspection from the page: the farm described in the inspection planner, both simulated
 // vehicles ticked, the lines shared by the gateway (previewed, nothing sent), created and started
 // as one run; the panel follows each vehicle's lines and stage until the run completes with every
-// line flown; the panel passes axe.
+// line flown; the panel passes axe. The visit's report is then in the Reports list, and its page
+// names every line side, shows the API's figures and the buoys on its map, and passes axe.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  startGateway, launchBrowser, openPage, waitForFix, getJson, screenPoint, offset, gatewayOffers,
-  seriousAxeViolations, TOKEN,
+  startGateway, launchBrowser, openPage, waitForFix, getJson, screenPoint, gatewayOffers,
+  seriousAxeViolations, FARM, firstLineEnds, artifactsDir, TOKEN,
 } from './harness.mjs';
 
 const IDS = ['sim-1', 'sim-2'];
-/** The Kristineberg farm as the README's inspection describes it. */
-const FARM = { center: { lat: 58.250798, lon: 11.450549 }, heading_deg: 6, lines: 2, line_length_m: 28, spacing_m: 10, buoys_per_line: 3 };
 /** Each vehicle flies one line at 40x: about half a minute of wall time; a loaded machine gets more. */
 const RUN_TIMEOUT_MS = 300000;
-
-function firstLineEnds() {
-  const h = (FARM.heading_deg * Math.PI) / 180;
-  const across = -((FARM.lines - 1) / 2) * FARM.spacing_m;
-  const half = FARM.line_length_m / 2;
-  const at = (along) => offset(FARM.center, along * Math.cos(h) - across * Math.sin(h), along * Math.sin(h) + across * Math.cos(h));
-  return { a: at(-half), b: at(half) };
-}
 
 let gateway;
 let browser;
@@ -93,6 +84,79 @@ test('a farm shared between two vehicles is flown as one fleet inspection', asyn
     assert.equal(await page.getByTestId('fleet-stop').isDisabled(), true, 'a completed run cannot be stopped');
     await ui.shot('fleet-completed');
     assert.deepEqual(await seriousAxeViolations(page), []);
+    assert.deepEqual(ui.errors, []);
+  });
+
+  await t.test('the visit\'s report is listed, and its page shows every line side, the figures and the buoys', async () => {
+    // The report is kept a moment after the run ends; the Reports list reads again until it is there.
+    await page.getByTestId('report-link-fleet-farm').waitFor({ timeout: 20000 });
+    assert.equal(await page.getByTestId('fleet-report').getAttribute('href'), 'report.html?id=fleet-farm');
+    const href = await page.getByTestId('report-link-fleet-farm').getAttribute('href');
+    const { body: report } = await getJson(gateway, '/api/fleet-inspections/fleet-farm/report');
+    const { body: geojson } = await getJson(gateway, '/api/fleet-inspections/fleet-farm/report.geojson');
+    const { body: listed } = await getJson(gateway, '/api/inspection-reports');
+    assert.equal(report.kept, true);
+    assert.equal(listed[0].id, 'fleet-farm');
+    assert.match(await page.getByTestId('report-entry-fleet-farm').textContent(),
+      new RegExp(`${report.lines_inspected} of ${report.lines.length} lines inspected`));
+
+    const reportPage = await ui.context.newPage();
+    const errors = [];
+    reportPage.on('pageerror', (err) => errors.push(`pageerror: ${err.message}`));
+    reportPage.on('console', (msg) => {
+      if (msg.type() === 'error' && !/status of 404/.test(msg.text())) errors.push(`console: ${msg.text()}`);
+    });
+    await reportPage.goto(new URL(href, gateway.url).href);
+    await reportPage.waitForFunction(() => document.querySelector('[data-testid="report"]')?.dataset.state === 'shown', null, { timeout: 10000 });
+    assert.equal(await reportPage.getByTestId('report-title').textContent(), 'fleet-farm');
+
+    // Every line of the farm with both its sides.
+    assert.equal(report.lines.length, FARM.lines);
+    for (const line of report.lines) {
+      for (const side of ['port', 'starboard']) {
+        const row = reportPage.locator(`[data-testid="report-sides-table"] tr[data-line="${line.line}"][data-side="${side}"]`);
+        assert.equal(await row.locator('th').textContent(), `Line ${line.line} ${side}`);
+        const share = line.sides.find((s) => s.side === side).inspected_share;
+        assert.equal(await row.locator('td').first().textContent(), `${Math.round(share * 100)} %`);
+      }
+    }
+    assert.equal(await reportPage.locator('[data-testid="report-ropes-table"] tbody tr').count(), FARM.lines);
+
+    // The summary figures are the API's.
+    const figure = (key) => reportPage.getByTestId(`summary-${key}`).textContent();
+    assert.equal(await figure('lines'), `${report.lines_inspected} of ${report.lines.length}`);
+    assert.equal(await figure('uncovered'), `${report.uncovered_m.toFixed(1)} m`);
+    assert.equal(await figure('buoys-found'), `${report.buoys.found} of ${report.buoys.found + report.buoys.missing}`);
+    assert.equal(await figure('buoys-missing'), String(report.buoys.missing));
+    assert.equal(report.previous_visit, null);
+    assert.equal(await figure('moved'), 'no previous visit');
+    assert.equal(listed[0].lines_inspected, report.lines_inspected);
+    assert.equal(listed[0].buoys_found, report.buoys.found);
+    for (const v of report.vehicles) await reportPage.getByTestId(`report-vehicle-${v.vehicle_id}`).waitFor();
+
+    // The map has the buoys (and the lines) of the report's GeoJSON.
+    const kinds = (k) => geojson.features.filter((f) => f.properties.kind === k).length;
+    assert.ok(kinds('buoy') > 0, 'the visit mapped buoys');
+    assert.equal(await reportPage.locator('#report-map path.report-buoy').count(), kinds('buoy'));
+    assert.equal(await reportPage.locator('#report-map path.report-line').count(), kinds('line'));
+    assert.equal(await reportPage.locator('#report-map path.report-uncovered').count(), kinds('uncovered'));
+    await reportPage.screenshot({ path: `${artifactsDir}/fleet-report.png`, fullPage: true });
+    assert.deepEqual(await seriousAxeViolations(reportPage), []);
+
+    // Printed: no controls, the map sized for paper.
+    await reportPage.emulateMedia({ media: 'print' });
+    assert.equal(await reportPage.getByTestId('report-print').isVisible(), false);
+    assert.equal(await reportPage.locator('.leaflet-control-zoom').isVisible(), false);
+    await reportPage.screenshot({ path: `${artifactsDir}/fleet-report-print.png`, fullPage: true });
+    await reportPage.emulateMedia({ media: 'screen' });
+
+    // An unknown visit is said so, in words.
+    await reportPage.goto(`${gateway.url}report.html?id=no-such-visit`);
+    await reportPage.waitForFunction(() => document.querySelector('[data-testid="report"]')?.dataset.state === 'error', null, { timeout: 10000 });
+    assert.match(await reportPage.getByTestId('report-status').textContent(), /^No such visit: no fleet inspection "no-such-visit"/);
+    assert.equal(await reportPage.getByTestId('report-status').getAttribute('role'), 'alert');
+    await reportPage.close();
+    assert.deepEqual(errors, []);
     assert.deepEqual(ui.errors, []);
   });
 });

@@ -165,6 +165,18 @@ export function offset(from, north_m, east_m) {
   return { lat: from.lat + north_m / 111320, lon: from.lon + east_m / (111320 * Math.cos((from.lat * Math.PI) / 180)) };
 }
 
+/** The Kristineberg farm as the README's inspection describes it. */
+export const FARM = { center: { lat: 58.250798, lon: 11.450549 }, heading_deg: 6, lines: 2, line_length_m: 28, spacing_m: 10, buoys_per_line: 3 };
+
+/** FARM's first line's end buoys (line 0 lies to port, the other line to starboard). */
+export function firstLineEnds() {
+  const h = (FARM.heading_deg * Math.PI) / 180;
+  const across = -((FARM.lines - 1) / 2) * FARM.spacing_m;
+  const half = FARM.line_length_m / 2;
+  const at = (along) => offset(FARM.center, along * Math.cos(h) - across * Math.sin(h), along * Math.sin(h) + across * Math.cos(h));
+  return { a: at(-half), b: at(half) };
+}
+
 /** The page's screen position of a {lat, lon} on its map (to click or drag there). */
 export async function screenPoint(page, p) {
   // Wait out a pan or zoom animation: the point must stay put between two looks.

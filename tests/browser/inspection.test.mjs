@@ -6,26 +6,15 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  startGateway, launchBrowser, openPage, waitForFix, getJson, screenPoint, offset, gatewayOffers,
-  seriousAxeViolations, waitText, waitOutcome, TOKEN,
+  startGateway, launchBrowser, openPage, waitForFix, getJson, screenPoint, gatewayOffers,
+  seriousAxeViolations, waitText, waitOutcome, FARM, firstLineEnds, TOKEN,
 } from './harness.mjs';
 
 const ID = 'sim-1';
-/** The Kristineberg farm as the README's inspection describes it. */
-const FARM = { center: { lat: 58.250798, lon: 11.450549 }, heading_deg: 6, lines: 2, line_length_m: 28, spacing_m: 10, buoys_per_line: 3 };
 /** Phases of the inspection in the order the vehicle goes through them. */
 const PHASES = ['gps_fix', 'survey', 'line', 'return', 'surface'];
 /** The whole inspection at 20x takes about a minute of wall time; a loaded machine gets more. */
 const MISSION_TIMEOUT_MS = 300000;
-
-/** The first line's end buoys (line 0 lies to port, the other line to starboard). */
-function firstLineEnds() {
-  const h = (FARM.heading_deg * Math.PI) / 180;
-  const across = -((FARM.lines - 1) / 2) * FARM.spacing_m;
-  const half = FARM.line_length_m / 2;
-  const at = (along) => offset(FARM.center, along * Math.cos(h) - across * Math.sin(h), along * Math.sin(h) + across * Math.cos(h));
-  return { a: at(-half), b: at(half) };
-}
 
 let gateway;
 let browser;
