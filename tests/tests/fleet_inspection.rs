@@ -2,8 +2,10 @@
 //! one fleet inspection through `/api/fleet-inspections`: the gateway shares the lines, sends
 //! each vehicle its share, and the run completes with every line flown on both sides by exactly
 //! one vehicle and no two vehicles in one corridor between lines at once (from the stored
-//! tracks). Then the same with one vehicle aborted mid-way: its unflown lines are proposed to
-//! the others, the operator confirms, and the others fly them.
+//! tracks), and the visit's report lists no uncovered stretch. Then the same with one vehicle
+//! aborted mid-way: its unflown lines are proposed to the others, the operator confirms, and the
+//! others fly them. And two visits to Kristineberg from one station, the second after a buoy
+//! moved 3 m and another was lost: the second visit's report names both.
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -302,6 +304,59 @@ fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
         "the fused map matches {matched} buoys, the best vehicle's {best_single}"
     );
 
+    // The visit's report, kept as the run ended: every line inspected on both sides by the
+    // vehicles' own sidescan, no uncovered stretch, no rope missing, each vehicle's plan.
+    let report = kept_report(&gw, "farm-a");
+    print_report(&report);
+    assert_eq!(report["lines_inspected"], 8, "{:#}", report["lines"]);
+    for line in report["lines"].as_array().expect("lines") {
+        for side in line["sides"].as_array().expect("sides") {
+            assert_eq!(
+                side["uncovered_m"],
+                json!([]),
+                "line {} {}: {side:#}",
+                line["line"],
+                side["side"]
+            );
+            assert_eq!(side["passed"], true, "{side:#}");
+        }
+        assert_eq!(line["rope_not_seen_m"], json!([]), "{line:#}");
+    }
+    let reported: Vec<&Value> = report["vehicles"]
+        .as_array()
+        .expect("vehicles")
+        .iter()
+        .map(|v| &v["vehicle_id"])
+        .collect();
+    assert_eq!(
+        reported,
+        VEHICLES.map(Value::from).iter().collect::<Vec<_>>()
+    );
+    for v in report["vehicles"].as_array().expect("vehicles") {
+        assert_eq!(v["plans"][0]["plan_id"], format!("{}/1", "farm-a"), "{v:#}");
+    }
+    // The prior's buoy 17 is not in the water (the scenario's); every other one is found.
+    let missing: Vec<(u64, u64)> = report["buoys"]["prior"]
+        .as_array()
+        .expect("prior buoys")
+        .iter()
+        .filter(|f| f["found"].is_null())
+        .map(|f| {
+            (
+                f["line"].as_u64().unwrap_or(99),
+                f["index"].as_u64().unwrap_or(99),
+            )
+        })
+        .collect();
+    eprintln!("prior buoys not found: {missing:?}");
+    assert!(missing.contains(&(1, 6)), "buoy 17 is gone: {missing:?}");
+    let listed = gw.send("GET", "/api/inspection-reports", "");
+    assert_eq!(listed.status, 200, "{}", listed.body);
+    assert_eq!(listed.json()[0]["id"], "farm-a", "{}", listed.body);
+    let geo = gw.send("GET", "/api/fleet-inspections/farm-a/report.geojson", "");
+    assert_eq!(geo.status, 200, "{}", geo.body);
+    assert_eq!(geo.json()["type"], "FeatureCollection");
+
     // Every plan and start is in the audit trail, in the operator's name through the run.
     let events = gw.events();
     let fleet_entries: Vec<&Value> = events
@@ -322,6 +377,184 @@ fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
             );
         }
     }
+}
+
+/// The report of visit `id` once the gateway has kept it.
+fn kept_report(gw: &GatewayPorts, id: &str) -> Value {
+    let mut last = String::new();
+    wait_for(Duration::from_secs(30), || {
+        let reply = gw.send("GET", &format!("/api/fleet-inspections/{id}/report"), "");
+        last = reply.body.clone();
+        (reply.status == 200 && reply.json()["kept"] == true).then(|| reply.json())
+    })
+    .unwrap_or_else(|| panic!("no kept report of {id}: {last}"))
+}
+
+/// The report's figures on the test's output.
+fn print_report(report: &Value) {
+    for line in report["lines"].as_array().into_iter().flatten() {
+        let sides: Vec<String> = line["sides"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|s| {
+                format!(
+                    "{} {:.3} (seen {:.3}) by {} gaps {}",
+                    s["side"],
+                    s["inspected_share"],
+                    s["seen_share"],
+                    s["vehicles"],
+                    s["uncovered_m"]
+                )
+            })
+            .collect();
+        eprintln!(
+            "line {} {:.1} m bow {}: {}",
+            line["line"],
+            line["length_m"].as_f64().unwrap_or(0.0),
+            line["bow_m"],
+            sides.join("; ")
+        );
+    }
+    eprintln!(
+        "buoys: found {} missing {} alignment {}; since previous: {}",
+        report["buoys"]["found"],
+        report["buoys"]["missing"],
+        report["buoys"]["prior_alignment"],
+        report["buoys"]["since_previous"]
+    );
+}
+
+/// Kristineberg as it is on a later visit: its middle buoy of line 0 moved 3 m north (along the
+/// line, the rope with it), and line 1's last buoy gone. (Moved 3 m across the line, the rope
+/// kinks at the buoy and the vehicle loses it there: the report shows the gaps, and the buoy is
+/// not mapped.)
+fn kristineberg_later() -> String {
+    let laid = include_str!("../../vehicle-agent/sim/scenarios/kristineberg.toml");
+    let later = laid
+        .replace("name = \"kristineberg\"", "name = \"kristineberg-later\"")
+        .replace("missing_buoys = []", "missing_buoys = [5]");
+    assert!(
+        later.contains("missing_buoys = [5]"),
+        "the scenario's prior changed"
+    );
+    format!("{later}\n[[farm.moved_buoys]]\nbuoy = 1\nnorth_m = 3.0\neast_m = 0.0\n")
+}
+
+/// One vehicle inspecting Kristineberg as one fleet inspection, on a gateway over `data`.
+fn visit(data: &TempDir, scenario: &str, id: &str) -> Value {
+    let gw = GatewayPorts::new(&data.0, "shore-visits");
+    let _gateway = gw.start(&[
+        "--sim",
+        "1",
+        "--sim-time-scale",
+        TIME_SCALE,
+        "--sim-scenario",
+        scenario,
+        "--no-neptus",
+    ]);
+    assert!(
+        gw.wait_online("sim-1", Duration::from_secs(30)),
+        "sim-1 online"
+    );
+    wait_for(Duration::from_secs(30), || {
+        let v = gw.vehicle("sim-1")?;
+        (v["lat"].is_f64() && v["battery_fraction"].as_f64()? > 0.5).then_some(())
+    })
+    .expect("sim-1: a position and a battery reading");
+    let laid = Scenario::builtin("kristineberg").expect("built-in scenario");
+    let plan = serde_json::to_value(inspection_plan(&laid)).expect("plan JSON");
+    let body = json!({"plan_id": id, "inspection": plan["inspection"], "vehicles": ["sim-1"]});
+    let created = gw.send("POST", "/api/fleet-inspections", &body.to_string());
+    assert_eq!(created.status, 201, "{}", created.body);
+    command(&gw, id, "start");
+    wait_state(&gw, id, "completed", RUN_LIMIT);
+    let report = kept_report(&gw, id);
+    print_report(&report);
+    report
+}
+
+#[test]
+fn a_second_visit_reports_the_buoy_moved_3_m_and_the_one_removed() {
+    let data = TempDir::new("fleet-visits");
+    let first = visit(&data, "kristineberg", "visit-1");
+    assert_eq!(first["previous_visit"], Value::Null);
+    assert_eq!(first["buoys"]["found"], 6, "{:#}", first["buoys"]);
+    assert_eq!(first["lines_inspected"], 2, "{:#}", first["lines"]);
+
+    // Days later, the same farm from the same station (the store kept the first visit).
+    let later = data.0.join("kristineberg-later.toml");
+    std::fs::write(&later, kristineberg_later()).expect("scenario written");
+    let second = visit(&data, later.to_str().expect("a path"), "visit-2");
+    assert_eq!(second["previous_visit"], "visit-1");
+    let changes = second["buoys"]["since_previous"]
+        .as_array()
+        .expect("changes");
+    let moved: Vec<&Value> = changes
+        .iter()
+        .filter(|c| c["status"] == "seen" && c["moved"] == true)
+        .collect();
+    assert_eq!(moved.len(), 1, "one buoy moved: {changes:#?}");
+    let moved_m = moved[0]["moved_m"].as_f64().expect("moved_m");
+    let moved_std_m = moved[0]["moved_std_m"].as_f64().expect("moved_std_m");
+    eprintln!("moved {moved_m:.2} +- {moved_std_m:.2} m");
+    assert!(
+        (moved_m - 3.0).abs() < 1.0,
+        "moved {moved_m} m, not about 3"
+    );
+    let removed: Vec<&Value> = changes
+        .iter()
+        .filter(|c| c["status"] == "removed")
+        .collect();
+    assert_eq!(removed.len(), 1, "one buoy removed: {changes:#?}");
+    // Which buoys they are, by the prior each visit was laid on: the moved one is line 0's
+    // middle buoy in both visits, the removed one the first visit's last buoy of line 1, which
+    // the second visit misses against the prior.
+    let found = |report: &Value, line: u64, index: u64| {
+        report["buoys"]["prior"]
+            .as_array()
+            .expect("prior buoys")
+            .iter()
+            .find(|f| f["line"] == line && f["index"] == index)
+            .map(|f| f["found"].clone())
+            .expect("a prior buoy")
+    };
+    assert_eq!(found(&second, 0, 1), moved[0]["buoy"], "{changes:#?}");
+    assert_eq!(
+        found(&first, 0, 1),
+        moved[0]["previous_buoy"],
+        "{changes:#?}"
+    );
+    assert_eq!(
+        found(&first, 1, 2),
+        removed[0]["previous_buoy"],
+        "{changes:#?}"
+    );
+    assert!(found(&second, 1, 2).is_null(), "{:#}", second["buoys"]);
+    assert_eq!(
+        (
+            second["buoys"]["found"].as_u64(),
+            second["buoys"]["missing"].as_u64()
+        ),
+        (Some(5), Some(1))
+    );
+    // The list has both visits, newest first.
+    let gw = GatewayPorts::new(&data.0, "shore-visits");
+    let _gateway = gw.start(&["--no-neptus"]);
+    let listed = wait_for(Duration::from_secs(30), || {
+        let r = gw.send("GET", "/api/inspection-reports", "");
+        (r.status == 200).then(|| r.json())
+    })
+    .expect("the kept visits");
+    let ids: Vec<&Value> = listed
+        .as_array()
+        .expect("list")
+        .iter()
+        .map(|r| &r["id"])
+        .collect();
+    assert_eq!(ids, [&json!("visit-2"), &json!("visit-1")]);
+    assert_eq!(listed[0]["buoys_moved"], 1);
+    assert_eq!(listed[0]["buoys_removed"], 1);
 }
 
 #[test]

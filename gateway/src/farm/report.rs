@@ -63,6 +63,8 @@ pub enum VisitChange {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct BuoyReport {
     pub prior: Vec<PriorBuoyFinding>,
+    /// How the prior was laid on the map before its buoys were matched.
+    pub prior_alignment: PriorAlignment,
     pub found: usize,
     pub missing: usize,
     /// Empty when there is no previous visit.
@@ -82,7 +84,7 @@ pub fn buoy_report(
     previous: Option<&FusedFarmMap>,
     frame: &LocalFrame,
 ) -> BuoyReport {
-    let prior_findings = against_prior(visit, prior, frame);
+    let (prior_findings, prior_alignment) = against_prior(visit, prior, frame);
     let found = prior_findings.iter().filter(|f| f.found.is_some()).count();
     let (since_previous, shift) = previous
         .map(|p| since_previous(visit, p, frame))
@@ -91,17 +93,35 @@ pub fn buoy_report(
         missing: prior_findings.len() - found,
         found,
         prior: prior_findings,
+        prior_alignment,
         since_previous,
         shift_since_previous_m: [shift.x, shift.y],
     }
 }
 
-/// Each prior buoy matched to the nearest unmatched fused buoy inside the gate, nearest pairs first.
+/// How many times the prior is laid on the map before its buoys are matched.
+const PRIOR_ALIGN_ROUNDS: usize = 6;
+
+/// The prior laid on the visit's map: the rotation (about the prior's centre) and translation
+/// that best put the prior's buoys on the matched mapped ones. A grower's prior is metres and
+/// degrees off, and its far buoys would fall outside the gate though all are in the water.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct PriorAlignment {
+    /// The map's farm minus the prior's (north, east), m.
+    pub shift_m: [f64; 2],
+    /// The map's farm turned from the prior's, degrees clockwise.
+    pub rotation_deg: f64,
+    /// Prior buoys the alignment was fitted on.
+    pub matched: usize,
+}
+
+/// Each prior buoy matched to the nearest unmatched fused buoy inside the gate (nearest pairs
+/// first), once the prior is laid on the map ([`PriorAlignment`]).
 fn against_prior(
     visit: &FusedFarmMap,
     prior: &FarmPrior,
     frame: &LocalFrame,
-) -> Vec<PriorBuoyFinding> {
+) -> (Vec<PriorBuoyFinding>, PriorAlignment) {
     let layout = prior.layout(frame);
     let buoy_gap_m = prior.line_length_m / prior.buoys_per_line.saturating_sub(1).max(1) as f64;
     let smaller_spacing_m = if prior.lines > 1 {
@@ -127,30 +147,203 @@ fn against_prior(
                 })
         })
         .collect();
-    let positions: Vec<(f64, f64)> = visit
+    let positions: Vec<Vector2<f64>> = visit
         .buoys
         .iter()
-        .map(|b| frame.to_local(b.estimate.lat, b.estimate.lon))
+        .map(|b| {
+            let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
+            Vector2::new(n, e)
+        })
         .collect();
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-    for (f, finding) in findings.iter().enumerate() {
-        for (b, &(n, e)) in positions.iter().enumerate() {
-            let d = (n - finding.prior_north_m).hypot(e - finding.prior_east_m);
-            if d <= gate_m {
-                pairs.push((d, f, b));
+    let raw: Vec<Vector2<f64>> = findings
+        .iter()
+        .map(|f| Vector2::new(f.prior_north_m, f.prior_east_m))
+        .collect();
+    let centre = frame.to_local(prior.center_lat, prior.center_lon);
+    let centre = Vector2::new(centre.0, centre.1);
+    let mut alignment = coarse_alignment(&raw, &positions, centre);
+    let mut matches = Vec::new();
+    for _ in 0..PRIOR_ALIGN_ROUNDS {
+        let laid: Vec<Vector2<f64>> = raw.iter().map(|q| alignment.apply(*q)).collect();
+        matches = nearest_pairs(&laid, &positions, gate_m);
+        if let Some(fit) = Rigid::fit(&matches, &raw, &positions, centre) {
+            alignment = fit;
+        }
+    }
+    for &(f, b) in &matches {
+        findings[f].found = Some(visit.buoys[b].estimate.id);
+        findings[f].offset_m = Some((positions[b] - raw[f]).norm());
+    }
+    let summary = PriorAlignment {
+        shift_m: [alignment.shift.x, alignment.shift.y],
+        rotation_deg: alignment.angle_rad.to_degrees(),
+        matched: matches.len(),
+    };
+    (findings, summary)
+}
+
+/// The prior may be this far off the farm, m (a prior 20 m off is ordinary).
+const PRIOR_ERROR_MAX_M: f64 = 25.0;
+/// ... and turned by up to this, degrees, searched in [`PRIOR_TURN_STEP_DEG`] steps.
+const PRIOR_TURN_MAX_DEG: f64 = 16.0;
+const PRIOR_TURN_STEP_DEG: f64 = 1.0;
+/// A laid prior buoy this close to a mapped one counts for the coarse alignment, m.
+const COARSE_INLIER_M: f64 = 1.5;
+/// The translations tried for each turn put one of this many prior buoys nearest the centre on
+/// a mapped buoy.
+const COARSE_ANCHORS: usize = 6;
+
+/// The turn and shift that lay the most prior buoys within [`COARSE_INLIER_M`] of a mapped one.
+/// A search, not a local fit: a prior a few metres across the lines and a degree or two off is
+/// as near the wrong line as the right one at the farm's ends, and only the whole pattern
+/// (a shift by a line leaves a line unmatched) tells them apart.
+fn coarse_alignment(
+    prior: &[Vector2<f64>],
+    mapped: &[Vector2<f64>],
+    centre: Vector2<f64>,
+) -> Rigid {
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
+    let cell = |p: Vector2<f64>| {
+        (
+            (p.x / COARSE_INLIER_M).floor() as i64,
+            (p.y / COARSE_INLIER_M).floor() as i64,
+        )
+    };
+    for (j, p) in mapped.iter().enumerate() {
+        grid.entry(cell(*p)).or_default().push(j);
+    }
+    let inlier = |q: Vector2<f64>| -> Option<f64> {
+        let (cx, cy) = cell(q);
+        (-1..=1)
+            .flat_map(|dx| (-1..=1).map(move |dy| (cx + dx, cy + dy)))
+            .filter_map(|c| grid.get(&c))
+            .flatten()
+            .map(|&j| (mapped[j] - q).norm())
+            .filter(|d| *d <= COARSE_INLIER_M)
+            .reduce(f64::min)
+    };
+    let mut anchors: Vec<usize> = (0..prior.len()).collect();
+    anchors.sort_by(|&a, &b| {
+        (prior[a] - centre)
+            .norm()
+            .total_cmp(&(prior[b] - centre).norm())
+    });
+    anchors.truncate(COARSE_ANCHORS);
+    let steps = (PRIOR_TURN_MAX_DEG / PRIOR_TURN_STEP_DEG).round() as i64;
+    let mut best: Option<(usize, f64, Rigid)> = None;
+    for k in -steps..=steps {
+        let turned = Rigid {
+            centre,
+            angle_rad: (k as f64 * PRIOR_TURN_STEP_DEG).to_radians(),
+            shift: Vector2::zeros(),
+        };
+        let laid: Vec<Vector2<f64>> = prior.iter().map(|q| turned.apply(*q)).collect();
+        for &a in &anchors {
+            for p in mapped {
+                let shift = p - laid[a];
+                if shift.norm() > PRIOR_ERROR_MAX_M {
+                    continue;
+                }
+                let (count, spread) = laid
+                    .iter()
+                    .filter_map(|q| inlier(q + shift))
+                    .fold((0usize, 0.0), |(n, s), d| (n + 1, s + d));
+                let better = best
+                    .as_ref()
+                    .is_none_or(|(n, s, _)| count > *n || (count == *n && spread < *s));
+                if better {
+                    best = Some((count, spread, Rigid { shift, ..turned }));
+                }
             }
         }
     }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let mut taken = vec![false; positions.len()];
-    for (d, f, b) in pairs {
-        if findings[f].found.is_none() && !taken[b] {
-            findings[f].found = Some(visit.buoys[b].estimate.id);
-            findings[f].offset_m = Some(d);
-            taken[b] = true;
+    best.map_or(Rigid::identity(centre), |(_, _, r)| r)
+}
+
+/// A turn by `angle_rad` (clockwise, north to east) about `centre`, then a shift.
+#[derive(Debug, Clone, Copy)]
+struct Rigid {
+    centre: Vector2<f64>,
+    angle_rad: f64,
+    shift: Vector2<f64>,
+}
+
+impl Rigid {
+    fn identity(centre: Vector2<f64>) -> Self {
+        Self {
+            centre,
+            angle_rad: 0.0,
+            shift: Vector2::zeros(),
         }
     }
-    findings
+
+    fn apply(&self, q: Vector2<f64>) -> Vector2<f64> {
+        let (s, c) = self.angle_rad.sin_cos();
+        let d = q - self.centre;
+        // North/east axes: a clockwise turn takes north towards east.
+        self.centre + Vector2::new(c * d.x - s * d.y, s * d.x + c * d.y) + self.shift
+    }
+
+    /// The least-squares turn and shift taking the matched prior buoys onto the mapped ones;
+    /// `None` with fewer than two pairs.
+    fn fit(
+        pairs: &[(usize, usize)],
+        prior: &[Vector2<f64>],
+        mapped: &[Vector2<f64>],
+        centre: Vector2<f64>,
+    ) -> Option<Self> {
+        if pairs.len() < 2 {
+            return None;
+        }
+        let n = pairs.len() as f64;
+        let mean_q = pairs.iter().map(|&(f, _)| prior[f]).sum::<Vector2<f64>>() / n;
+        let mean_p = pairs.iter().map(|&(_, b)| mapped[b]).sum::<Vector2<f64>>() / n;
+        let (mut dot, mut cross) = (0.0, 0.0);
+        for &(f, b) in pairs {
+            let (q, p) = (prior[f] - mean_q, mapped[b] - mean_p);
+            dot += q.x * p.x + q.y * p.y;
+            cross += q.x * p.y - q.y * p.x;
+        }
+        let angle_rad = if pairs.len() >= 3 {
+            cross.atan2(dot)
+        } else {
+            0.0
+        };
+        let turned = Rigid {
+            centre,
+            angle_rad,
+            shift: Vector2::zeros(),
+        };
+        Some(Rigid {
+            shift: mean_p - turned.apply(mean_q),
+            ..turned
+        })
+    }
+}
+
+/// `a[i]` and `b[j]` paired nearest first inside `gate_m`, each used once.
+fn nearest_pairs(a: &[Vector2<f64>], b: &[Vector2<f64>], gate_m: f64) -> Vec<(usize, usize)> {
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, p) in a.iter().enumerate() {
+        for (j, q) in b.iter().enumerate() {
+            let d = (p - q).norm();
+            if d <= gate_m {
+                pairs.push((d, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+    let (mut a_taken, mut b_taken) = (vec![false; a.len()], vec![false; b.len()]);
+    let mut out = Vec::new();
+    for (_, i, j) in pairs {
+        if !a_taken[i] && !b_taken[j] {
+            a_taken[i] = true;
+            b_taken[j] = true;
+            out.push((i, j));
+        }
+    }
+    out
 }
 
 /// Buoys of the two visits paired nearest first (inside [`SAME_BUOY_BETWEEN_VISITS_M`]); each

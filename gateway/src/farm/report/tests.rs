@@ -179,3 +179,44 @@ fn a_map_shifted_whole_by_navigation_reports_the_shift_and_only_the_buoy_that_mo
     assert_eq!(moved.len(), 1, "{:?}", report.since_previous);
     assert!((moved[0] - 3.0).abs() < 1e-6);
 }
+
+#[test]
+fn a_prior_metres_and_degrees_off_is_laid_on_the_map_before_its_buoys_are_judged() {
+    // The commercial farm's shape: 8 lines of 200 m, 8 m apart, 11 buoys each.
+    let prior = FarmPrior {
+        lines: 8,
+        line_length_m: 200.0,
+        spacing_m: 8.0,
+        buoys_per_line: 11,
+        heading_deg: 35.0,
+        ..prior()
+    };
+    let (turn, shift) = (2.5f64.to_radians(), (-3.0, 2.0));
+    let (s, c) = turn.sin_cos();
+    let mut truth: Vec<(f64, f64)> = prior
+        .layout(&frame())
+        .into_iter()
+        .flat_map(|l| l.buoys_ne_m)
+        .map(|(n, e)| (c * n - s * e + shift.0, s * n + c * e + shift.1))
+        .collect();
+    // The far end's buoys lie more than the 4 m gate from where the prior puts them.
+    let far = truth[10];
+    let laid = prior.layout(&frame())[0].buoys_ne_m[10];
+    assert!((far.0 - laid.0).hypot(far.1 - laid.1) > 5.0);
+    truth.remove(17);
+    let report = buoy_report(&visit(&truth), &prior, None, &frame());
+    assert_eq!(
+        (report.found, report.missing),
+        (87, 1),
+        "{:?}",
+        report.prior_alignment
+    );
+    let missing = report.prior.iter().find(|f| f.found.is_none()).unwrap();
+    assert_eq!((missing.line, missing.index), (1, 6));
+    let a = report.prior_alignment;
+    assert!((a.rotation_deg - 2.5).abs() < 1e-6, "{a:?}");
+    assert!(
+        (a.shift_m[0] + 3.0).abs() < 1e-6 && (a.shift_m[1] - 2.0).abs() < 1e-6,
+        "{a:?}"
+    );
+}
