@@ -5,7 +5,8 @@
 //! Vehicles' estimates are taken as independent of each other (each has its own navigation error
 //! and its own detections), so a matched pair is fused in information form. Estimates within one
 //! vehicle's map are never merged with each other: that vehicle's clustering already decided they
-//! are different buoys.
+//! are different buoys. Each vehicle's map is first moved onto the others' by the offset most of
+//! its buoys agree on (their navigation errors differ by metres), the shifts averaging to zero.
 
 use nalgebra::{Matrix2, Vector2};
 use protocol::geo::LocalFrame;
@@ -21,6 +22,17 @@ pub const BUOY_GATE_CHI2: f64 = 13.82;
 /// Added to the gate only, so two vehicles' views of one buoy are matched despite their offset;
 /// it does not enter the fused estimate. An assumed figure, to be measured on fleet runs.
 pub const RELATIVE_NAV_STD_M: f64 = 0.5;
+
+/// Two vehicles' maps are searched for a common offset up to this far apart, m: two standalone
+/// receivers' errors (about 2 m each, 4 at worst) apart, and less than a farm's line spacing
+/// (8-10 m), so a shift by a whole line is never tried.
+pub const MAX_RELATIVE_OFFSET_M: f64 = 6.0;
+
+/// A buoy of one map this close to one of another, once offset, counts for their offset, m.
+const OFFSET_INLIER_M: f64 = 1.0;
+
+/// A map is moved only when this many of its buoys agree on the offset.
+const MIN_OFFSET_INLIERS: usize = 3;
 
 /// Floor on a buoy's position variance (m^2), so a vehicle that reports a near-zero covariance
 /// (few detections, or a bug) cannot claim the fused estimate alone or make the gate vanish.
@@ -62,6 +74,16 @@ pub struct FusedLine {
     pub sources: Vec<Source>,
 }
 
+/// How far one vehicle's map was moved before fusion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MapOffset {
+    pub vehicle_id: String,
+    /// Added to its buoys and lines (north, east), m.
+    pub shift_m: [f64; 2],
+    /// Its buoys that agreed on the offset (0: not moved).
+    pub matched: usize,
+}
+
 /// The farm as the fleet mapped it on one visit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FusedFarmMap {
@@ -71,6 +93,11 @@ pub struct FusedFarmMap {
     pub vehicles: Vec<String>,
     pub buoys: Vec<FusedBuoy>,
     pub lines: Vec<FusedLine>,
+    /// Each vehicle's map moved onto the others': their navigation errors differ by metres, and
+    /// one buoy would otherwise be two. The shifts average to zero (the fleet's mean position is
+    /// kept, better than any one vehicle's).
+    #[serde(default)]
+    pub offsets: Vec<MapOffset>,
 }
 
 /// A buoy being fused: its information (inverse covariance) and information-weighted position.
@@ -143,17 +170,18 @@ pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
     // A vehicle's newer map supersedes its older ones; fusing both would count its detections twice.
     ordered.dedup_by(|later, first| later.vehicle_id == first.vehicle_id);
 
+    let offsets = relative_offsets(&ordered, frame);
     let mut buoys: Vec<BuoyCluster> = Vec::new();
     // For each map, the fused buoy each of its buoy ids went to.
     let mut buoy_index: Vec<Vec<(usize, usize)>> = Vec::new();
-    for map in &ordered {
-        buoy_index.push(fuse_buoys_of(map, frame, &mut buoys));
+    for (map, (shift, _)) in ordered.iter().zip(&offsets) {
+        buoy_index.push(fuse_buoys_of(map, *shift, frame, &mut buoys));
     }
 
     let mut lines: Vec<LineCluster> = Vec::new();
-    for (map, index) in ordered.iter().zip(&buoy_index) {
+    for ((map, index), (shift, _)) in ordered.iter().zip(&buoy_index).zip(&offsets) {
         for line in &map.lines {
-            fuse_line(map, line, index, frame, &mut lines);
+            fuse_line(map, line, *shift, index, frame, &mut lines);
         }
     }
 
@@ -174,9 +202,97 @@ pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
             .map(|m| m.time_unix_s)
             .fold(f64::NEG_INFINITY, f64::max)
             .max(0.0),
+        offsets: ordered
+            .iter()
+            .zip(&offsets)
+            .map(|(m, (shift, matched))| MapOffset {
+                vehicle_id: m.vehicle_id.clone(),
+                shift_m: [shift.x, shift.y],
+                matched: *matched,
+            })
+            .collect(),
         vehicles,
         buoys: fused_buoys,
         lines: fused_lines,
+    }
+}
+
+/// Each map's buoys in `frame`, the unusable left out.
+fn buoy_positions(map: &FarmMap, frame: &LocalFrame) -> Vec<Vector2<f64>> {
+    map.buoys
+        .iter()
+        .filter(|b| sane_covariance(b.cov_ne_m2).is_some())
+        .map(|b| {
+            let (n, e) = frame.to_local(b.lat, b.lon);
+            Vector2::new(n, e)
+        })
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .collect()
+}
+
+/// The shift that moves each map onto the one with the most buoys, less their mean, and how
+/// many buoys agreed on it.
+fn relative_offsets(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<(Vector2<f64>, usize)> {
+    let positions: Vec<Vec<Vector2<f64>>> = maps.iter().map(|m| buoy_positions(m, frame)).collect();
+    let Some(reference) = (0..positions.len())
+        .max_by(|&a, &b| positions[a].len().cmp(&positions[b].len()).then(b.cmp(&a)))
+    else {
+        return Vec::new();
+    };
+    let shifts: Vec<(Vector2<f64>, usize)> = positions
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            if k == reference {
+                (Vector2::zeros(), positions[k].len())
+            } else {
+                offset_onto(p, &positions[reference])
+            }
+        })
+        .collect();
+    let mean = shifts.iter().map(|(s, _)| s).sum::<Vector2<f64>>() / shifts.len().max(1) as f64;
+    shifts.into_iter().map(|(s, n)| (s - mean, n)).collect()
+}
+
+/// The shift (at most [`MAX_RELATIVE_OFFSET_M`]) laying the most of `from` within
+/// [`OFFSET_INLIER_M`] of `onto`, refined to those buoys' mean; zero when fewer than
+/// [`MIN_OFFSET_INLIERS`] agree.
+fn offset_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> (Vector2<f64>, usize) {
+    let inliers = |shift: Vector2<f64>| -> Vec<Vector2<f64>> {
+        from.iter()
+            .filter_map(|p| {
+                let q = p + shift;
+                onto.iter()
+                    .map(|o| o - q)
+                    .filter(|d| d.norm() <= OFFSET_INLIER_M)
+                    .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+                    .map(|d| shift + d)
+            })
+            .collect()
+    };
+    let mut best: Option<(usize, f64, Vector2<f64>)> = None;
+    for p in from {
+        for o in onto {
+            let shift = o - p;
+            if shift.norm() > MAX_RELATIVE_OFFSET_M {
+                continue;
+            }
+            let n = inliers(shift).len();
+            let better = best
+                .as_ref()
+                .is_none_or(|(bn, bd, _)| n > *bn || (n == *bn && shift.norm() < *bd));
+            if better {
+                best = Some((n, shift.norm(), shift));
+            }
+        }
+    }
+    match best {
+        Some((n, _, shift)) if n >= MIN_OFFSET_INLIERS => {
+            let agreeing = inliers(shift);
+            let refined = agreeing.iter().sum::<Vector2<f64>>() / agreeing.len().max(1) as f64;
+            (refined, agreeing.len())
+        }
+        _ => (Vector2::zeros(), 0),
     }
 }
 
@@ -184,6 +300,7 @@ pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
 /// buoy of this map a cluster), start new clusters for the rest; returns (buoy id, cluster).
 fn fuse_buoys_of(
     map: &FarmMap,
+    shift: Vector2<f64>,
     frame: &LocalFrame,
     clusters: &mut Vec<BuoyCluster>,
 ) -> Vec<(usize, usize)> {
@@ -192,7 +309,7 @@ fn fuse_buoys_of(
         .iter()
         .filter_map(|b| {
             let (north_m, east_m) = frame.to_local(b.lat, b.lon);
-            let position = Vector2::new(north_m, east_m);
+            let position = Vector2::new(north_m, east_m) + shift;
             let covariance = sane_covariance(b.cov_ne_m2)?;
             position
                 .iter()
@@ -261,13 +378,14 @@ fn fuse_buoys_of(
 fn fuse_line(
     map: &FarmMap,
     line: &LineEstimate,
+    shift: Vector2<f64>,
     buoy_index: &[(usize, usize)],
     frame: &LocalFrame,
     clusters: &mut Vec<LineCluster>,
 ) {
     let (sn, se) = frame.to_local(line.start.lat, line.start.lon);
     let (en, ee) = frame.to_local(line.end.lat, line.end.lon);
-    let (mut start, mut end) = (Vector2::new(sn, se), Vector2::new(en, ee));
+    let (mut start, mut end) = (Vector2::new(sn, se) + shift, Vector2::new(en, ee) + shift);
     if !(start.iter().chain(end.iter()).all(|v| v.is_finite())) || (end - start).norm() == 0.0 {
         return;
     }

@@ -14,7 +14,7 @@ pub use allocation::{
     allocate, conflicts, schedule, Allocation, AllocationError, CorridorConflict, CorridorWindow,
     FleetVehicle, LineModel, VehicleShare,
 };
-pub use fusion::{fuse, FusedBuoy, FusedFarmMap, FusedLine, Source};
+pub use fusion::{fuse, FusedBuoy, FusedFarmMap, FusedLine, MapOffset, Source};
 pub use inspection_report::{
     geojson, inspection_report, same_farm, InspectionReport, PlanRevision, VehicleVisit, VisitInput,
 };

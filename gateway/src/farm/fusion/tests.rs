@@ -310,3 +310,24 @@ proptest! {
         prop_assert_eq!(fuse(&reversed, &frame()), fused);
     }
 }
+
+#[test]
+fn two_vehicles_metres_apart_by_navigation_map_one_buoy_each_between_them() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let maps = [
+        vehicle_map("sam-1", (2.0, 0.5), 0.1, &mut rng),
+        vehicle_map("sam-2", (-1.8, -0.5), 0.1, &mut rng),
+    ];
+    let fused = fuse(&maps, &frame());
+    assert_eq!(fused.buoys.len(), truth().len(), "{:#?}", fused.buoys);
+    assert!(fused.buoys.iter().all(|b| b.sources.len() == 2));
+    // Each map moved half-way: the fused buoys lie where the two vehicles' mean puts them.
+    let shifts: Vec<[f64; 2]> = fused.offsets.iter().map(|o| o.shift_m).collect();
+    assert!(
+        (shifts[0][0] + 1.9).abs() < 0.2 && (shifts[1][0] - 1.9).abs() < 0.2,
+        "{shifts:?}"
+    );
+    let estimates: Vec<BuoyEstimate> = fused.buoys.iter().map(|b| b.estimate.clone()).collect();
+    let rms = rms_error_m(&estimates);
+    assert!(rms < 0.3, "{rms}");
+}
