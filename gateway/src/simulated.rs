@@ -30,12 +30,17 @@ pub fn vehicle_id(index: usize) -> String {
 }
 
 /// The scenario of the `index`-th vehicle (1-based): `base` with the start moved
-/// `(index - 1) * START_SPACING_E_M` east.
+/// `(index - 1) * START_SPACING_E_M` east, in one sea: the farm's waves and kelp are drawn from
+/// the scenario's `farm.seed`, else 1, whatever the vehicle's seed (which draws its sensors' noise).
 pub fn scenario_for(base: &Scenario, index: usize) -> Scenario {
     let mut scenario = base.clone();
     scenario.vehicle.start_e_m += index.saturating_sub(1) as f64 * START_SPACING_E_M;
+    scenario.farm.seed = Some(base.farm.seed.unwrap_or(SHARED_FARM_SEED));
     scenario
 }
+
+/// The farm seed of the gateway's simulated vehicles when the scenario names none.
+pub const SHARED_FARM_SEED: u64 = 1;
 
 /// Certificates for `count` simulated vehicles `sim-1` .. `sim-N`, issued by the gateway's CA.
 pub fn issue_credentials(pki: &GatewayPki, count: usize) -> anyhow::Result<Vec<Credentials>> {
@@ -108,10 +113,14 @@ mod tests {
             assert_eq!(pair[1].0, pair[0].0);
             assert!((pair[1].1 - pair[0].1 - START_SPACING_E_M).abs() < 1e-9);
         }
-        // The farm, prior and origin are the scenario's, untouched.
+        // The farm, prior and origin are the scenario's, in one sea: the same farm seed.
         let third = scenario_for(&base, 3);
-        assert_eq!(third.farm, base.farm);
+        let mut laid = base.farm.clone();
+        laid.seed = Some(SHARED_FARM_SEED);
+        assert_eq!(third.farm, laid);
+        assert_eq!(third.farm.seed, scenario_for(&base, 1).farm.seed);
         assert_eq!(third.origin, base.origin);
+        assert_eq!(third.prior, base.prior);
     }
 
     #[test]

@@ -123,11 +123,11 @@ impl Waves {
 }
 
 impl Farm {
-    /// The true farm of a scenario; `seed` picks the waviness and kelp patches. Buoys listed in
+    /// The true farm of a scenario; `spec.seed`, else `seed`, picks the waviness and kelp patches. Buoys listed in
     /// `missing_buoys` are marked not present; `spec.moved_buoys` are moved (their ropes with
     /// them).
     pub fn new(spec: &FarmSpec, env: &Environment, missing_buoys: &[usize], seed: u64) -> Farm {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xFA_12_3F);
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed.unwrap_or(seed) ^ 0xFA_12_3F);
         let heading = spec.heading_deg.to_radians();
         let (dn, de) = (heading.cos(), heading.sin());
         let (pn, pe) = (-heading.sin(), heading.cos());

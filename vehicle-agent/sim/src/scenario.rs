@@ -108,6 +108,9 @@ pub struct FarmSpec {
     /// them), each dragging its rope with it. With `prior.missing_buoys` for buoys lost since,
     /// this makes a second visit's farm.
     pub moved_buoys: Vec<MovedBuoy>,
+    /// The seed of the ropes' waviness and the kelp patches; absent, the run's seed. Vehicles
+    /// that share a sea (the gateway's `--sim N`) share this.
+    pub seed: Option<u64>,
 }
 
 /// A buoy moved from its laid position (index as in `prior.missing_buoys`).
@@ -378,6 +381,7 @@ impl Default for FarmSpec {
             kelp_density: 0.7,
             buoy_diameter_m: 0.76,
             moved_buoys: Vec::new(),
+            seed: None,
         }
     }
 }
