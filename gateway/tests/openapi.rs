@@ -150,7 +150,7 @@ async fn every_documented_operation_is_served_and_nothing_else_is() {
         );
         served.insert(format!("{method} {path}"));
     }
-    assert_eq!(served.len(), 25, "{served:?}");
+    assert_eq!(served.len(), 28, "{served:?}");
     for (method, uri) in [
         ("GET", "/api/vehicle"),
         ("GET", "/api/vehicles/v1/secrets"),

@@ -10,11 +10,13 @@ use serde::{Deserialize, Serialize};
 /// from the circuit's map to a metre or two (on the simulator the models run about a metre past
 /// the end buoys), so its first and last metre may not be rope at all.
 pub const END_MARGIN_M: f64 = 2.0;
-/// A gap shorter than this between stretches where the rope was seen is closed: the vehicle was
-/// on the rope's offset path through it and the sonar pinged it some thirty times in that
-/// distance; only the detector missed. (On the simulator, where the truth says every metre was
-/// passed at the standoff, the detector leaves gaps of 0.5-3 m.)
-pub const BRIDGE_M: f64 = 3.0;
+/// A gap shorter than this between stretches where the rope was seen at the standoff is closed:
+/// the vehicle held the rope's offset path through it, the rope cannot leave the band in so short
+/// a distance (a bow of metres over 200 m moves it centimetres), and the sonar pinged it some
+/// fifty times there; only the detector missed. On the simulator, where the truth says every
+/// metre was passed at the standoff, the detector leaves gaps of 0.5-3.5 m, the longest a few
+/// metres from the lines' end buoys. A longer gap is listed.
+pub const BRIDGE_M: f64 = 5.0;
 /// Uncovered stretches shorter than this are not listed, m (as the simulator's scoring).
 pub const MIN_UNCOVERED_M: f64 = 1.0;
 /// A stretch this long where neither side saw the rope is reported as the rope missing there, m.

@@ -389,10 +389,9 @@ impl Inspection {
             let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
             [c[0] + s * d[0], c[1] + s * d[1]]
         };
-        let ends = self.lines[line];
         self.followed[line] = Some(LineGeom {
-            start: on_line(ends.start),
-            end: on_line(ends.end),
+            start: on_line(expected.start),
+            end: on_line(expected.end),
         });
     }
 
