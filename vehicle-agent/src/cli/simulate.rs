@@ -9,7 +9,9 @@ use anyhow::Context;
 use sim::scenario::SonarModel;
 use sim::Scenario;
 
-use crate::harness::run::{run_mission, RunOptions};
+use autonomy::brain::DetectorKind;
+
+use crate::harness::run::{default_config, run_mission, RunOptions};
 
 /// Arguments of `vehicle-agent simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -41,6 +43,17 @@ pub struct SimulateArgs {
     /// `[sonar] model`.
     #[arg(long)]
     pub sonar: Option<SonarModel>,
+    /// The brain's sidescan detector: `per-ping` (the default) or `tracker` (the waterfall
+    /// tracker, decisions 30 pings late placed with their own ping's pose).
+    #[arg(long, value_enum, default_value_t = Detector::PerPing)]
+    pub detector: Detector,
+}
+
+/// The brain's sidescan detector, on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Detector {
+    PerPing,
+    Tracker,
 }
 
 /// Run the `simulate` command.
@@ -61,6 +74,11 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         track_csv: args.log_dir.as_ref().map(|d| d.join("track.csv")),
         mission_log: args.log_dir.clone(),
         scene_json: args.log_dir.as_ref().map(|d| d.join("scene.json")),
+        config: (args.detector == Detector::Tracker).then(|| {
+            let mut cfg = default_config(&scenario);
+            cfg.sidescan_detector = DetectorKind::Tracker;
+            cfg
+        }),
         ..RunOptions::default()
     };
     let report = run_mission(&scenario, args.seed, options);

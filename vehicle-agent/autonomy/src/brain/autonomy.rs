@@ -122,7 +122,7 @@ impl Autonomy {
             status: SafetyStatus::default(),
             inputs: SafetyInputs::default(),
             pose,
-            sss: Sidescan::new(),
+            sss: Sidescan::with_detector(cfg.sidescan_detector),
             detections: DetectionLog::new(),
             waterfall: WaterfallTap::new(),
             run: None,
@@ -561,7 +561,7 @@ impl Brain {
         if self.run.as_ref().is_some_and(|(r, _)| *r == revision) {
             return true;
         }
-        self.sss = Sidescan::new();
+        self.sss = Sidescan::with_detector(self.cfg.sidescan_detector);
         let run = match self.mission.local_plan() {
             Some(LocalPlan::Waypoints(legs)) => {
                 let plan = self.mission.plan().map(|p| p.plan());

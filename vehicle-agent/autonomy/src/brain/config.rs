@@ -1,6 +1,7 @@
 //! The on-board brain's parameters in one place: sensor rates for the watchdogs, safety limits,
 //! inspection geometry and the tick rates. Plain data with documented defaults; no logic.
 
+use super::perceive::DetectorKind;
 use crate::control::AutopilotConfig;
 use crate::nav::NavConfig;
 use hardware::{GnssReceiver, SensorKind};
@@ -155,6 +156,8 @@ pub struct AutonomyConfig {
     pub stuck: Vec<StuckWatch>,
     pub inspection: InspectionTuning,
     pub bt_rate_hz: f64,
+    /// The sidescan detector the brain runs (the per-ping detector unless set).
+    pub sidescan_detector: DetectorKind,
 }
 
 impl AutonomyConfig {
@@ -170,6 +173,7 @@ impl AutonomyConfig {
             stuck: default_stuck_watches(),
             inspection: InspectionTuning::default(),
             bt_rate_hz: DEFAULT_BT_RATE_HZ,
+            sidescan_detector: DetectorKind::default(),
         }
     }
 

@@ -20,3 +20,4 @@ pub mod waypoint_run;
 
 pub use autonomy::Autonomy;
 pub use config::{AutonomyConfig, InspectionTuning, SafetyLimits, SensorWatch, StuckWatch};
+pub use perceive::DetectorKind;

@@ -2,11 +2,25 @@
 //! estimate, collect buoy positions for the map and gated rope positions for the rope tracker.
 //! It sees pings and the estimate only, never the simulator's truth.
 
+use std::collections::VecDeque;
+
 use crate::perception::{
-    project, RopeLine, RopeTracker, RopeTrackerConfig, SidescanConfig, SidescanDetector,
+    project, PingDetections, RopeLine, RopeTracker, RopeTrackerConfig, SidescanConfig,
+    SidescanDetector, SidescanTracker, TrackedPing, TrackerConfig,
 };
 use hardware::pose::PoseEstimate;
 use hardware::{Side, SonarPing};
+
+/// Which sidescan detector the brain runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DetectorKind {
+    /// The per-ping change-point detector (`perception::detector`).
+    #[default]
+    PerPing,
+    /// The waterfall tracker (`perception::tracker`): every ping decided `lag_pings` pings
+    /// late and placed with the pose of its own ping.
+    Tracker,
+}
 
 /// Most buoy detections kept (a long mission cannot grow without bound).
 pub const MAX_BUOY_POINTS: usize = 20_000;
@@ -34,6 +48,11 @@ pub struct RopeWatch {
 #[derive(Debug, Clone)]
 pub struct Sidescan {
     detector: SidescanDetector,
+    /// The waterfall tracker, when it runs instead of the per-ping detector.
+    tracker: Option<SidescanTracker>,
+    /// Per side (port, starboard): (ping number, pose) of the pings the tracker has not decided.
+    held: [VecDeque<(u64, PoseEstimate)>; 2],
+    decided: Vec<TrackedPing>,
     buoys: Vec<[f64; 2]>,
     /// Signal-change ratio of each buoy detection (same order as `buoys`).
     buoy_ratios: Vec<f64>,
@@ -66,8 +85,19 @@ impl Default for Sidescan {
 
 impl Sidescan {
     pub fn new() -> Self {
+        Self::with_detector(DetectorKind::PerPing)
+    }
+
+    /// The pipeline running `kind`.
+    pub fn with_detector(kind: DetectorKind) -> Self {
         Self {
             detector: SidescanDetector::new(SidescanConfig::default()),
+            tracker: match kind {
+                DetectorKind::PerPing => None,
+                DetectorKind::Tracker => Some(SidescanTracker::new(TrackerConfig::default())),
+            },
+            held: [VecDeque::new(), VecDeque::new()],
+            decided: Vec::new(),
             buoys: Vec::new(),
             buoy_ratios: Vec::new(),
             rope: RopeTracker::new(RopeTrackerConfig::default()),
@@ -85,16 +115,44 @@ impl Sidescan {
     }
 
     /// Process one ping taken at `pose`; a ping the detector refuses is skipped.
+    /// With the tracker, the pings decided now (usually the one `lag_pings` before on this side)
+    /// are placed with the pose each was taken at.
     pub fn ping(&mut self, ping: &SonarPing, pose: &PoseEstimate) {
         self.pings += 1;
-        let Ok(found) = self.detector.detect(ping) else {
+        let Some(tracker) = self.tracker.as_mut() else {
+            let Ok(found) = self.detector.detect(ping) else {
+                return;
+            };
+            self.consume(&found, pose);
             return;
         };
+        self.decided.clear();
+        let Ok(seq) = tracker.push(ping, &mut self.decided) else {
+            return;
+        };
+        self.held[side_index(ping.side)].push_back((seq, *pose));
+        let decided = std::mem::take(&mut self.decided);
+        for d in &decided {
+            let held = &mut self.held[side_index(d.detections.side)];
+            while held.front().is_some_and(|h| h.0 < d.seq) {
+                held.pop_front();
+            }
+            let Some((_, at)) = held.pop_front() else {
+                continue;
+            };
+            self.consume(&d.detections, &at);
+        }
+        self.decided = decided;
+    }
+
+    /// One ping's detections, found in a ping taken at `pose`.
+    fn consume(&mut self, found: &PingDetections, pose: &PoseEstimate) {
+        let side = found.side;
         let seabed = pose.altitude_m.map(|a| a + pose.depth_m);
         if self.collect_buoys && self.buoys.len() < MAX_BUOY_POINTS {
             if let Some(d) = found.buoy {
                 // The detection's index is already the centre of the buoy's return.
-                if let Some((n, e)) = project(&d, ping.side, pose, 0.0, seabed) {
+                if let Some((n, e)) = project(&d, side, pose, 0.0, seabed) {
                     self.buoys.push([n, e]);
                     self.buoy_ratios.push(d.ratio);
                 }
@@ -102,15 +160,15 @@ impl Sidescan {
         }
         if let (Some(depth_m), Some(d)) = (self.survey_rope_depth_m, found.rope) {
             if self.survey_ropes.len() < MAX_BUOY_POINTS && d.ratio >= self.rope_min_ratio {
-                if let Some((n, e)) = project(&d, ping.side, pose, depth_m, seabed) {
+                if let Some((n, e)) = project(&d, side, pose, depth_m, seabed) {
                     self.survey_ropes.push([n, e]);
                     self.survey_rope_ratios.push(d.ratio);
                 }
             }
         }
         if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
-            if watch.side.is_none_or(|s| s == ping.side) && d.ratio >= self.rope_min_ratio {
-                if let Some((n, e)) = project(&d, ping.side, pose, watch.depth_m, seabed) {
+            if watch.side.is_none_or(|s| s == side) && d.ratio >= self.rope_min_ratio {
+                if let Some((n, e)) = project(&d, side, pose, watch.depth_m, seabed) {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
                         self.rope.push(n, e);
                         self.rope_hits += 1;
@@ -176,6 +234,11 @@ impl Sidescan {
     pub fn counts(&self) -> (u64, u64) {
         (self.pings, self.rope_hits)
     }
+}
+
+/// Port 0, starboard 1.
+fn side_index(side: Side) -> usize {
+    usize::from(side == Side::Starboard)
 }
 
 /// Perpendicular distance from `p` to the infinite line through `a` and `b`.
