@@ -22,6 +22,37 @@ pub enum DetectorKind {
     Tracker,
 }
 
+impl DetectorKind {
+    /// The least rope contrast the brain takes from this detector, on the detector's own scale.
+    pub fn rope_min_ratio(self) -> f64 {
+        match self {
+            DetectorKind::PerPing => ROPE_MIN_RATIO,
+            DetectorKind::Tracker => TRACKER_ROPE_MIN_RATIO,
+        }
+    }
+
+    /// The baseline of the line's own direction that a pass's rope fits are steadied with (see
+    /// `RopeLine::steadied`), m; 0 keeps each fit's own direction. The tracker decides each ping
+    /// 30 pings (3 m) late, so its fits end metres behind the vehicle, and a few metres' fit
+    /// extrapolated that far along a wavering rope swung the vehicle across its standoff; the
+    /// per-ping detector's fits reach the vehicle and follow the rope's waver as they should.
+    pub fn fit_steadying_m(self) -> f64 {
+        match self {
+            DetectorKind::PerPing => 0.0,
+            DetectorKind::Tracker => TRACKER_FIT_STEADYING_M,
+        }
+    }
+
+    /// The least buoy contrast the brain maps from this detector (the per-ping detector's own
+    /// threshold is enough for it).
+    pub fn buoy_min_ratio(self) -> f64 {
+        match self {
+            DetectorKind::PerPing => 0.0,
+            DetectorKind::Tracker => TRACKER_BUOY_MIN_RATIO,
+        }
+    }
+}
+
 /// Most buoy detections kept (a long mission cannot grow without bound).
 pub const MAX_BUOY_POINTS: usize = 20_000;
 
@@ -30,6 +61,20 @@ pub const MAX_BUOY_POINTS: usize = 20_000;
 /// clutter stayed below 2 (90 % of 1500 detections) and ropes were mostly above 4, and clutter
 /// at a steady range lines up into a false rope parallel to the track.
 pub const ROPE_MIN_RATIO: f64 = 3.0;
+
+/// The same for the waterfall tracker, whose ratio is the rope's 3-sample peak over its flanks:
+/// SAM's real rope stands 1.48-1.77x above them, and the track itself, not one ping's contrast,
+/// is the evidence against clutter.
+pub const TRACKER_ROPE_MIN_RATIO: f64 = 1.2;
+
+/// See [`DetectorKind::fit_steadying_m`]: a fit this long keeps half of its turn from the
+/// line's direction, m.
+pub const TRACKER_FIT_STEADYING_M: f64 = 10.0;
+
+/// Buoy blobs from the waterfall tracker need this contrast to be mapped. On the calibrated
+/// sonar's Kristineberg and commercial circuits, blobs within 3 m of a true buoy spread over
+/// 1.6-2.8 and those elsewhere (speckle, kelp) lay at 1.6-1.8 (over 90 % of them).
+pub const TRACKER_BUOY_MIN_RATIO: f64 = 1.8;
 
 /// Where rope detections are expected: the rope's line and the side of the vehicle it is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,11 +92,16 @@ pub struct RopeWatch {
 /// The sidescan pipeline's state.
 #[derive(Debug, Clone)]
 pub struct Sidescan {
+    kind: DetectorKind,
     detector: SidescanDetector,
     /// The waterfall tracker, when it runs instead of the per-ping detector.
     tracker: Option<SidescanTracker>,
-    /// Per side (port, starboard): (ping number, pose) of the pings the tracker has not decided.
-    held: [VecDeque<(u64, PoseEstimate)>; 2],
+    /// Per side (port, starboard): (ping number, pose, rope epoch) of the pings the tracker has
+    /// not decided.
+    held: [VecDeque<(u64, PoseEstimate, u64)>; 2],
+    /// Bumped each time the rope is cleared: a ping from before (the turn onto a pass) is not
+    /// this rope's, however late the tracker decides it.
+    rope_epoch: u64,
     decided: Vec<TrackedPing>,
     buoys: Vec<[f64; 2]>,
     /// Signal-change ratio of each buoy detection (same order as `buoys`).
@@ -66,6 +116,8 @@ pub struct Sidescan {
     /// Rope detections (survey and following) need at least this signal-change ratio (see
     /// [`ROPE_MIN_RATIO`]).
     pub rope_min_ratio: f64,
+    /// Buoy detections need at least this contrast (see [`DetectorKind::buoy_min_ratio`]).
+    pub buoy_min_ratio: f64,
     survey_ropes: Vec<[f64; 2]>,
     /// Signal-change ratio of each survey rope detection.
     survey_rope_ratios: Vec<f64>,
@@ -91,12 +143,14 @@ impl Sidescan {
     /// The pipeline running `kind`.
     pub fn with_detector(kind: DetectorKind) -> Self {
         Self {
+            kind,
             detector: SidescanDetector::new(SidescanConfig::default()),
             tracker: match kind {
                 DetectorKind::PerPing => None,
                 DetectorKind::Tracker => Some(SidescanTracker::new(TrackerConfig::default())),
             },
             held: [VecDeque::new(), VecDeque::new()],
+            rope_epoch: 0,
             decided: Vec::new(),
             buoys: Vec::new(),
             buoy_ratios: Vec::new(),
@@ -104,7 +158,8 @@ impl Sidescan {
             collect_buoys: false,
             rope_watch: None,
             survey_rope_depth_m: None,
-            rope_min_ratio: ROPE_MIN_RATIO,
+            rope_min_ratio: kind.rope_min_ratio(),
+            buoy_min_ratio: kind.buoy_min_ratio(),
             survey_ropes: Vec::new(),
             survey_rope_ratios: Vec::new(),
             pings: 0,
@@ -123,34 +178,35 @@ impl Sidescan {
             let Ok(found) = self.detector.detect(ping) else {
                 return;
             };
-            self.consume(&found, pose);
+            self.consume(&found, pose, true);
             return;
         };
         self.decided.clear();
         let Ok(seq) = tracker.push(ping, &mut self.decided) else {
             return;
         };
-        self.held[side_index(ping.side)].push_back((seq, *pose));
+        self.held[side_index(ping.side)].push_back((seq, *pose, self.rope_epoch));
         let decided = std::mem::take(&mut self.decided);
         for d in &decided {
             let held = &mut self.held[side_index(d.detections.side)];
             while held.front().is_some_and(|h| h.0 < d.seq) {
                 held.pop_front();
             }
-            let Some((_, at)) = held.pop_front() else {
+            let Some((_, at, epoch)) = held.pop_front() else {
                 continue;
             };
-            self.consume(&d.detections, &at);
+            self.consume(&d.detections, &at, epoch == self.rope_epoch);
         }
         self.decided = decided;
     }
 
-    /// One ping's detections, found in a ping taken at `pose`.
-    fn consume(&mut self, found: &PingDetections, pose: &PoseEstimate) {
+    /// One ping's detections, found in a ping taken at `pose`; its rope feeds the rope being
+    /// followed only if `this_rope` (the ping came after the rope was last cleared).
+    fn consume(&mut self, found: &PingDetections, pose: &PoseEstimate, this_rope: bool) {
         let side = found.side;
         let seabed = pose.altitude_m.map(|a| a + pose.depth_m);
         if self.collect_buoys && self.buoys.len() < MAX_BUOY_POINTS {
-            if let Some(d) = found.buoy {
+            if let Some(d) = found.buoy.filter(|d| d.ratio >= self.buoy_min_ratio) {
                 // The detection's index is already the centre of the buoy's return.
                 if let Some((n, e)) = project(&d, side, pose, 0.0, seabed) {
                     self.buoys.push([n, e]);
@@ -166,7 +222,7 @@ impl Sidescan {
                 }
             }
         }
-        if let (Some(watch), Some(d)) = (self.rope_watch, found.rope) {
+        if let (Some(watch), Some(d), true) = (self.rope_watch, found.rope, this_rope) {
             if watch.side.is_none_or(|s| s == side) && d.ratio >= self.rope_min_ratio {
                 if let Some((n, e)) = project(&d, side, pose, watch.depth_m, seabed) {
                     if distance_to_line(watch.start, watch.end, [n, e]) <= watch.gate_m {
@@ -182,6 +238,11 @@ impl Sidescan {
                 }
             }
         }
+    }
+
+    /// The detector this pipeline runs.
+    pub fn detector_kind(&self) -> DetectorKind {
+        self.kind
     }
 
     /// Buoy detections so far, local frame.
@@ -226,6 +287,7 @@ impl Sidescan {
 
     /// Forget the rope (a new line).
     pub fn clear_rope(&mut self) {
+        self.rope_epoch += 1;
         self.rope.clear();
         self.pass_ropes.clear();
     }

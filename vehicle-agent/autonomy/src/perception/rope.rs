@@ -90,6 +90,51 @@ impl RopeLine {
             Side::Port
         }
     }
+
+    /// The same line through the same centroid, its direction drawn towards `heading_rad` (a
+    /// line's direction known over a long baseline, such as the farm map's) by how short this
+    /// fit is: a fit spanning `baseline_m` keeps half its own turn, a shorter one less. A rope
+    /// wavers by decimetres over metres, so a few metres' fit turns by degrees from ping to
+    /// ping, and a path extrapolated along it swings the vehicle across its standoff.
+    pub fn steadied(&self, heading_rad: f64, baseline_m: f64) -> RopeLine {
+        let span = (self.end[0] - self.start[0]).hypot(self.end[1] - self.start[1]);
+        let own = self.heading_rad();
+        // The prior's orientation nearer this fit's (a line has two).
+        let mut turn = wrap(own - heading_rad);
+        if turn.abs() > std::f64::consts::FRAC_PI_2 {
+            turn = wrap(turn + std::f64::consts::PI);
+        }
+        let weight = if baseline_m > 0.0 {
+            span * span / (span * span + baseline_m * baseline_m)
+        } else {
+            1.0
+        };
+        let h = own - turn * (1.0 - weight);
+        let direction = [h.cos(), h.sin()];
+        let along = |q: [f64; 2]| {
+            let t = (q[0] - self.point[0]) * direction[0] + (q[1] - self.point[1]) * direction[1];
+            [
+                self.point[0] + t * direction[0],
+                self.point[1] + t * direction[1],
+            ]
+        };
+        RopeLine {
+            direction,
+            start: along(self.start),
+            end: along(self.end),
+            ..*self
+        }
+    }
+}
+
+/// An angle wrapped to (-pi, pi].
+fn wrap(a: f64) -> f64 {
+    let r = a.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r - std::f64::consts::TAU
+    } else {
+        r
+    }
 }
 
 /// A straight path to follow: from `start` to `end`, local frame.
@@ -372,6 +417,49 @@ mod tests {
             t.push(p[0], p[1]);
         }
         assert_eq!(t.fit(), t.fit());
+    }
+
+    /// A fit from (0, 0) along `heading` over `span` m, as the tracker would give it.
+    fn fit_along(heading: f64, span: f64) -> RopeLine {
+        let d = [heading.cos(), heading.sin()];
+        RopeLine {
+            point: [0.5 * span * d[0], 0.5 * span * d[1]],
+            direction: d,
+            start: [0.0, 0.0],
+            end: [span * d[0], span * d[1]],
+            inlier_ratio: 1.0,
+            n: 50,
+            rms_m: 0.1,
+        }
+    }
+
+    #[test]
+    fn a_short_fit_keeps_little_of_its_turn_from_the_line_and_a_long_one_most() {
+        let turn = 6f64.to_radians();
+        let short = fit_along(turn, 5.0).steadied(0.0, 10.0);
+        let long = fit_along(turn, 40.0).steadied(0.0, 10.0);
+        // 5 m against a 10 m baseline keeps a fifth of the turn; 40 m keeps 16/17.
+        assert!((short.heading_rad() - turn * 0.2).abs() < 1e-9);
+        assert!((long.heading_rad() - turn * 16.0 / 17.0).abs() < 1e-9);
+        // The centroid stays where the detections are; the ends stay on the line through it.
+        assert_eq!(short.point, fit_along(turn, 5.0).point);
+        assert!(short.signed_distance_m(short.end[0], short.end[1]).abs() < 1e-9);
+        assert!(
+            short
+                .signed_distance_m(short.start[0], short.start[1])
+                .abs()
+                < 1e-9
+        );
+    }
+
+    #[test]
+    fn steadying_keeps_the_fit_s_own_direction_of_travel() {
+        // The line's direction given the other way round (a pass against the farm heading).
+        let fit = fit_along(std::f64::consts::PI + 0.1, 5.0);
+        let steady = fit.steadied(0.0, 10.0);
+        let expected = std::f64::consts::PI + 0.1 * 0.2;
+        assert!(super::wrap(steady.heading_rad() - expected).abs() < 1e-9);
+        assert!(steady.direction[0] < 0.0);
     }
 
     #[test]

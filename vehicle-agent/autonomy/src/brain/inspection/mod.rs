@@ -13,6 +13,8 @@ mod coverage;
 mod fixes;
 mod geometry;
 mod homing;
+
+mod pass_fit;
 mod passes;
 mod survey;
 
@@ -132,6 +134,11 @@ pub struct Inspection {
     rope_held: Option<([f64; 2], [f64; 2])>,
     /// Along-track metres at which `rope_held` was last confirmed by a believable fit.
     rope_held_at_m: f64,
+    /// The direction of the line as the current pass began: the rope fits' steady reference.
+    pass_heading_rad: f64,
+    /// What the pass's line had been placed at by earlier passes when it began; it stands again
+    /// when the pass's own detections cannot place the line at its end.
+    followed_at_pass_start: Option<LineGeom>,
     /// When the run was last stepped, s (a gap means the operator paused it).
     last_step_s: Option<f64>,
     /// When the last surface fix of the run ended, s.
@@ -187,6 +194,8 @@ impl Inspection {
             circuit_lines: None,
             rope_held: None,
             rope_held_at_m: 0.0,
+            pass_heading_rad: 0.0,
+            followed_at_pass_start: None,
             last_step_s: None,
             last_fix_s: None,
             los: LosGuidance {

@@ -10,19 +10,13 @@ use hardware::pose::{wrap_angle, PoseEstimate};
 
 use super::fixes::SurfaceFix;
 use super::geometry::{dist, unit, LineGeom};
+use super::pass_fit::refit_line;
 use super::{Inspection, MissionStep, Phase, MIN_ROPE_INLIERS, MIN_ROPE_SPAN_M};
 use crate::brain::perceive::{RopeWatch, Sidescan};
 use crate::brain::steer::Steer;
-use crate::brain::survey_map::{fit_line_trimmed, Quadratic};
 
 /// The last believable rope fit is kept this far past its last confirmation, m.
 const ROPE_HOLD_M: f64 = 15.0;
-/// A pass's detections farther than this from their own line are not the rope, m.
-const PASS_FIT_TRIM_M: f64 = 1.0;
-/// Largest correction of a line's position at a pass's end for the rope's bow, m.
-const BOW_MAX_M: f64 = 3.0;
-/// A pass's detections must cover this share of the line to place it.
-const PASS_FIT_MIN_SPAN: f64 = 0.3;
 
 impl Inspection {
     /// The run-in onto a pass's track.
@@ -257,6 +251,8 @@ impl Inspection {
         self.rope_held = None;
         let pass = self.passes[p];
         let l = self.expected(pass.line);
+        self.pass_heading_rad = l.heading_rad();
+        self.followed_at_pass_start = self.followed[pass.line];
         self.coverage.begin(pass.line, pass.line_side(), &l);
         let (start, end) = if pass.forward {
             (l.start, l.end)
@@ -300,11 +296,12 @@ impl Inspection {
             return self.rope_held;
         };
         let span = (fit.end[0] - fit.start[0]).hypot(fit.end[1] - fit.start[1]);
-        let expected = self.expected(pass.line);
+        // Judged against the line as the pass began: each accepted fit moves the line, and a
+        // check against the moved line let a sunken rope's half turn it 20 degrees a fit.
         let travel = if pass.forward {
-            expected.heading_rad()
+            self.pass_heading_rad
         } else {
-            wrap_angle(expected.heading_rad() + std::f64::consts::PI)
+            wrap_angle(self.pass_heading_rad + std::f64::consts::PI)
         };
         if fit.n < MIN_ROPE_INLIERS
             || span < MIN_ROPE_SPAN_M
@@ -319,6 +316,7 @@ impl Inspection {
             Side::Port => Side::Starboard,
             Side::Starboard => Side::Port,
         };
+        let fit = fit.steadied(self.pass_heading_rad, sss.detector_kind().fit_steadying_m());
         let path = offset_path(&fit, self.plan.standoff_m, vehicle_side);
         // Remember the rope as the farm line (ends ordered along the farm heading). The ends
         // are the circuit's, put on the rope: putting the last fit's ends on each new fit
@@ -338,61 +336,24 @@ impl Inspection {
         self.rope_held
     }
 
-    /// The rope over the whole pass, fitted through every detection the pass accepted: a long
-    /// baseline that places the line's other side and the next line better than the last
-    /// few metres' fit.
+    /// The line refitted through every detection the pass accepted (see
+    /// [`refit_line`]); unchanged when they do not place it.
     fn learn_line(&mut self, p: usize, sss: &Sidescan) {
         let line = self.passes[p].line;
         let expected = self.expected(line);
-        let points = sss.pass_ropes();
-        let Some((c, d)) = fit_line_trimmed(points, PASS_FIT_TRIM_M) else {
-            return;
-        };
-        let (lo, hi) = points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-                let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
-                (lo.min(s), hi.max(s))
-            });
-        let along_heading = wrap_angle(d[1].atan2(d[0]) - expected.heading_rad()).abs();
-        let parallel = along_heading.min(std::f64::consts::PI - along_heading);
-        if points.len() < MIN_ROPE_INLIERS
-            || hi - lo < PASS_FIT_MIN_SPAN * expected.length_m()
-            || parallel > self.tuning.rope_max_angle_rad
-        {
-            return;
-        }
-        // A long rope bows (metres over 200 m) and the next pass starts where this one ended:
-        // the line keeps the whole pass's direction but goes through the rope's position at
-        // the pass's end, from a quadratic fit of the detections' offsets along it.
         let (a, b) = self.track(p);
-        let travel = unit(a, b);
-        let end_s = if d[0] * travel[0] + d[1] * travel[1] >= 0.0 {
-            hi
+        if let Some(fit) = refit_line(
+            sss.pass_ropes(),
+            &expected,
+            unit(a, b),
+            self.tuning.rope_max_angle_rad,
+        ) {
+            self.followed[line] = Some(fit);
         } else {
-            lo
-        };
-        let normal = [-d[1], d[0]];
-        let samples: Vec<(f64, f64)> = points
-            .iter()
-            .map(|q| {
-                let (dn, de) = (q[0] - c[0], q[1] - c[1]);
-                (dn * d[0] + de * d[1], dn * normal[0] + de * normal[1])
-            })
-            .filter(|(_, r)| r.abs() <= PASS_FIT_TRIM_M)
-            .collect();
-        let shift = Quadratic::fit(&samples)
-            .map_or(0.0, |q| q.at(end_s))
-            .clamp(-BOW_MAX_M, BOW_MAX_M);
-        let c = [c[0] + shift * normal[0], c[1] + shift * normal[1]];
-        let on_line = |q: [f64; 2]| {
-            let s = (q[0] - c[0]) * d[0] + (q[1] - c[1]) * d[1];
-            [c[0] + s * d[0], c[1] + s * d[1]]
-        };
-        self.followed[line] = Some(LineGeom {
-            start: on_line(expected.start),
-            end: on_line(expected.end),
-        });
+            // The rope fits along the way moved the line; without a pass-long fit to confirm
+            // them, the last local fit (a sinking rope's, say) is not the line.
+            self.followed[line] = self.followed_at_pass_start;
+        }
     }
 
     fn finish_pass(&mut self, p: usize, t_s: f64) {
