@@ -562,6 +562,17 @@ impl Store {
         Ok(())
     }
 
+    /// The kept report of visit `id`, if there is one.
+    pub fn inspection_report(&self, id: &str) -> Result<Option<serde_json::Value>, StoreError> {
+        let conn = self.lock();
+        let mut stmt = conn.prepare("SELECT report FROM inspection_reports WHERE id = ?1")?;
+        let mut rows = stmt.query_map(params![id], |r| {
+            let report: String = r.get(0)?;
+            Ok(serde_json::from_str(&report).unwrap_or(serde_json::Value::Null))
+        })?;
+        rows.next().transpose().map_err(StoreError::from)
+    }
+
     /// Every kept visit report, oldest first: its id and the report.
     pub fn inspection_reports(&self) -> Result<Vec<(String, serde_json::Value)>, StoreError> {
         let conn = self.lock();
@@ -1188,6 +1199,11 @@ mod tests {
                 ("visit-2".to_string(), serde_json::json!({"n": 2})),
             ]
         );
+        assert_eq!(
+            store.inspection_report("visit-1").expect("one"),
+            Some(serde_json::json!({"n": 3}))
+        );
+        assert_eq!(store.inspection_report("visit-9").expect("none"), None);
     }
 
     #[test]

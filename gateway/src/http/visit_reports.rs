@@ -155,11 +155,11 @@ pub(super) fn keep_report(state: &AppState, run: &FleetRun) {
 /// The report of visit `id`: the kept one, else made now from a run of this gateway.
 fn report_of(state: &AppState, id: &str) -> Result<Value, ApiError> {
     super::fleet_inspections::check_id(id)?;
-    let kept = state
+    if let Some(report) = state
         .store
-        .inspection_reports()
-        .map_err(super::lookup::store_error)?;
-    if let Some((_, report)) = kept.into_iter().find(|(k, _)| k == id) {
+        .inspection_report(id)
+        .map_err(super::lookup::store_error)?
+    {
         return Ok(report);
     }
     let run = state
