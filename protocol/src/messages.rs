@@ -413,6 +413,12 @@ pub struct InspectionPlan {
     /// content hash are unchanged by this field.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lines: Option<Vec<usize>>,
+    /// Depth of the way in to the farm and the way back, m; absent means the vehicle's own
+    /// transit depth. A fleet inspection gives vehicles whose ways cross different depths, so
+    /// they pass over and under each other. Absent in single-vehicle plans, whose JSON and
+    /// content hash are unchanged by this field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transit_depth_m: Option<f64>,
 }
 
 /// What a plan asks the vehicle to do.
@@ -742,6 +748,7 @@ mod tests {
             panic!("an inspection");
         };
         assert_eq!(ins.lines, None);
+        assert_eq!(ins.transit_depth_m, None);
         assert_eq!(serde_json::to_string(&plan).expect("json"), text);
         let mut share = plan.clone();
         if let PlanBody::Inspection(ins) = &mut share.body {
@@ -754,6 +761,25 @@ mod tests {
             share
         );
         assert_ne!(share.content_hash(), plan.content_hash());
+    }
+
+    /// A fleet inspection's transit depth is written only when given, and changes the hash.
+    #[test]
+    fn a_transit_depth_is_written_when_given_and_changes_the_hash() {
+        let text = r#"{"plan_id":"i","inspection":{"farm":{"center_lat":58.25,"center_lon":11.45,"heading_deg":6.0,"lines":4,"line_length_m":28.0,"spacing_m":10.0,"buoys_per_line":3,"rope_depth_m":2.0},"depth_m":1.5,"speed_mps":1.0,"standoff_m":3.0,"lines":[1]}}"#;
+        let plan: MissionPlan = serde_json::from_str(text).expect("plan");
+        assert_eq!(serde_json::to_string(&plan).expect("json"), text);
+        let mut deep = plan.clone();
+        if let PlanBody::Inspection(ins) = &mut deep.body {
+            ins.transit_depth_m = Some(3.0);
+        }
+        let json = serde_json::to_string(&deep).expect("json");
+        assert!(json.contains(r#""transit_depth_m":3.0"#), "{json}");
+        assert_eq!(
+            serde_json::from_str::<MissionPlan>(&json).expect("back"),
+            deep
+        );
+        assert_ne!(deep.content_hash(), plan.content_hash());
     }
 
     /// The page hashes the plan it sends; the vehicle hashes the plan it parsed. A coordinate a

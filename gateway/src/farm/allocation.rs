@@ -987,6 +987,7 @@ mod tests {
             speed_mps: 1.0,
             standoff_m: 3.0,
             lines: None,
+            transit_depth_m: None,
         };
         let plan = a.shares[0].plan(&base);
         assert_eq!(plan.lines, Some(a.shares[0].lines.clone()));

@@ -115,6 +115,7 @@ mod tests {
             speed_mps: 1.0,
             standoff_m: 3.0,
             lines: None,
+            transit_depth_m: None,
         }
     }
 

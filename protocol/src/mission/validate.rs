@@ -315,6 +315,9 @@ fn check_inspection(
     )?;
     check_depth("inspection.farm.rope_depth_m", farm.rope_depth_m, limits)?;
     check_depth("inspection.depth_m", inspection.depth_m, limits)?;
+    if let Some(transit_depth_m) = inspection.transit_depth_m {
+        check_depth("inspection.transit_depth_m", transit_depth_m, limits)?;
+    }
     check_speed("inspection.speed_mps", inspection.speed_mps, limits)?;
     check_range(
         "inspection.standoff_m",

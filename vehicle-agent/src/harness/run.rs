@@ -87,6 +87,7 @@ pub fn inspection_plan(scenario: &Scenario) -> MissionPlan {
             speed_mps: LINE_SPEED_MPS,
             standoff_m: STANDOFF_M,
             lines: None,
+            transit_depth_m: None,
         }),
     }
 }

@@ -74,6 +74,7 @@ pub fn inspection_plan(frame: &LocalFrame, plan_id: &str, farm: FarmLayout) -> M
             speed_mps: 1.0,
             standoff_m: 3.0,
             lines: None,
+            transit_depth_m: None,
         }),
     }
 }
