@@ -54,6 +54,7 @@ fn inspection(lines: usize) -> MissionPlan {
             speed_mps: 1.0,
             standoff_m: 3.0,
             lines: None,
+            transit_depth_m: None,
         }),
     }
 }
@@ -367,5 +368,85 @@ fn a_farm_fix_that_never_comes_is_waited_out_before_the_first_corner() {
     assert!(
         notes.iter().any(|n| n.starts_with("farm fix: no GPS fix")),
         "the wait is told: {notes:?}"
+    );
+}
+
+/// The depth set-points of each segment of a whole inspection flown by the ideal follower from
+/// the frame's origin (about 270 m south-west of the farm; `planner`'s start is by the farm,
+/// inside the circuit), in order: the transit before the circuit, the circuit, the way home.
+fn depths_by_segment(plan: &MissionPlan) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    use autonomy::brain::inspection::Inspection;
+    use autonomy::brain::perceive::Sidescan;
+    use autonomy::brain::preview::IdealFollower;
+    use autonomy::mission::LocalPlan;
+
+    let mut planner = planner();
+    planner.start = PoseEstimate {
+        heading_rad: 1.0,
+        ..Default::default()
+    };
+    let tuning = planner.tuning;
+    let valid =
+        protocol::mission::validate(plan, &planner.mission.limits, planner.mission.area.as_ref())
+            .expect("a valid inspection");
+    let LocalPlan::Inspection(local) = LocalPlan::new(&valid, &frame()) else {
+        panic!("an inspection plan");
+    };
+    let mut run = Inspection::new(local, tuning);
+    let mut sss = Sidescan::new();
+    let follower = IdealFollower {
+        min_turn_radius_m: tuning.min_turn_radius_m,
+    };
+    let (mut way_in, mut survey, mut way_home) = (Vec::new(), Vec::new(), Vec::new());
+    let mut pose = planner.start;
+    let mut t_s = 0.0;
+    while t_s < 7200.0 {
+        let step = run.step(t_s, &pose, &mut sss);
+        if step.complete {
+            break;
+        }
+        let depth = step.steer.setpoints().0;
+        match (run.segment(), depth) {
+            (PathSegmentKind::Transit, Some(d)) if survey.is_empty() => way_in.push(d),
+            (PathSegmentKind::Survey, Some(d)) => survey.push(d),
+            (PathSegmentKind::Return, Some(d)) => way_home.push(d),
+            _ => {}
+        }
+        pose = follower.advance(&pose, step.steer, 0.1);
+        t_s += 0.1;
+    }
+    (way_in, survey, way_home)
+}
+
+/// A fleet inspection's transit depth is flown to the farm and home, outside the circuit round
+/// the farm; the circuit keeps the survey depth, and a plan without one transits at it too.
+#[test]
+fn a_plan_with_a_transit_depth_flies_to_the_farm_and_home_at_that_depth() {
+    let survey_depth = InspectionTuning::default().survey_depth_m;
+    let mut deep = inspection(2);
+    if let PlanBody::Inspection(i) = &mut deep.body {
+        i.transit_depth_m = Some(3.0);
+    }
+    let (way_in, survey, way_home) = depths_by_segment(&deep);
+    assert!(!way_in.is_empty() && !survey.is_empty() && !way_home.is_empty());
+    assert!(way_in.iter().all(|d| *d == 3.0), "{way_in:?}");
+    assert!(survey.iter().all(|d| *d == survey_depth), "{survey:?}");
+    // Home leaves from inside the circuit, at the survey depth until it is out of it.
+    assert!(
+        way_home.iter().all(|d| *d == 3.0 || *d == survey_depth),
+        "{way_home:?}"
+    );
+    let deep_ticks = way_home.iter().filter(|d| **d == 3.0).count();
+    assert!(
+        deep_ticks * 2 > way_home.len(),
+        "{deep_ticks} of {}",
+        way_home.len()
+    );
+    assert_eq!(way_home.last(), Some(&3.0));
+
+    let (way_in, _, way_home) = depths_by_segment(&inspection(2));
+    assert!(
+        way_in.iter().chain(&way_home).all(|d| *d == survey_depth),
+        "{way_in:?} {way_home:?}"
     );
 }

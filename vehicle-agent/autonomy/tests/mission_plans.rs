@@ -198,7 +198,7 @@ fn waypoints_outside_a_polygon_area_are_rejected() {
 #[test]
 fn every_inspection_field_is_checked_by_name() {
     type Edit = fn(&mut InspectionPlan);
-    let cases: [(Edit, &str); 12] = [
+    let cases: [(Edit, &str); 15] = [
         (
             |i| i.farm.center_lat = f64::NAN,
             "inspection.farm.center_lat",
@@ -229,11 +229,50 @@ fn every_inspection_field_is_checked_by_name() {
             |i| i.standoff_m = f64::NEG_INFINITY,
             "inspection.standoff_m",
         ),
+        (
+            |i| i.transit_depth_m = Some(f64::NAN),
+            "inspection.transit_depth_m",
+        ),
+        (
+            |i| i.transit_depth_m = Some(-1.0),
+            "inspection.transit_depth_m",
+        ),
+        (
+            |i| i.transit_depth_m = Some(25.0),
+            "inspection.transit_depth_m",
+        ),
     ];
     for (change, field) in cases {
         let e = error(&edit_inspection(farm_inspection(), change));
         assert_eq!(e.field, field, "{e}");
     }
+}
+
+/// A fleet inspection's transit depth is a depth like any other: within the vehicle's limits,
+/// and carried into the local plan.
+#[test]
+fn a_transit_depth_within_the_limits_is_accepted_and_carried_into_the_local_plan() {
+    let plan = edit_inspection(farm_inspection(), |i| i.transit_depth_m = Some(3.0));
+    let valid = validate(&plan, &VehicleLimits::sam(), None).expect("valid");
+    let local = LocalPlan::new(&valid, &frame());
+    assert_eq!(
+        local.inspection().expect("inspection").transit_depth_m,
+        Some(3.0)
+    );
+    let e = error(&edit_inspection(farm_inspection(), |i| {
+        i.transit_depth_m = Some(20.5)
+    }));
+    assert_eq!(e.field, "inspection.transit_depth_m");
+    assert!(
+        matches!(e.problem, PlanProblem::ExceedsVehicleLimit { limit, .. } if limit == 20.0),
+        "{e}"
+    );
+    let valid = validate(&farm_inspection(), &VehicleLimits::sam(), None).expect("valid");
+    let local = LocalPlan::new(&valid, &frame());
+    assert_eq!(
+        local.inspection().expect("inspection").transit_depth_m,
+        None
+    );
 }
 
 #[test]

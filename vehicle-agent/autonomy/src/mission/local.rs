@@ -119,6 +119,9 @@ pub struct LocalInspection {
     /// The lines this vehicle follows (indices into `lines`, ascending, each once): every line,
     /// or its share of a fleet inspection. The circuit still maps the whole farm.
     pub assigned: Vec<usize>,
+    /// Depth of the way to the farm and the way home (the plan's `transit_depth_m`); `None`,
+    /// the inspection's own transit depth.
+    pub transit_depth_m: Option<f64>,
 }
 
 /// A validated plan converted into the local frame.
@@ -185,6 +188,7 @@ impl LocalPlan {
                     speed_mps: inspection.speed_mps,
                     standoff_m: inspection.standoff_m,
                     assigned,
+                    transit_depth_m: inspection.transit_depth_m,
                 })
             }
         }

@@ -114,7 +114,7 @@ impl Inspection {
         self.emit(Steer::Surface, phase_point("gps_fix"), 0.0, false)
     }
 
-    /// To the farm fix's point at the survey depth.
+    /// To the farm fix's point at the transit depth.
     pub(super) fn transit(
         &mut self,
         fix_at: [f64; 2],
@@ -132,7 +132,7 @@ impl Inspection {
             };
             return None;
         }
-        let steer = self.goto(pose, target, tu.survey_depth_m, speed, false);
+        let steer = self.goto(pose, target, self.transit_depth_m(pose), speed, false);
         self.emit(steer, phase_point("transit"), PROGRESS_TRANSIT, false)
     }
 

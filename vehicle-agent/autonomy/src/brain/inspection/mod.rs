@@ -52,7 +52,7 @@ enum Phase {
     GpsFix {
         since_s: Option<f64>,
     },
-    /// To the farm fix's point, at the survey depth.
+    /// To the farm fix's point, at the transit depth.
     Transit {
         fix_at: [f64; 2],
     },
