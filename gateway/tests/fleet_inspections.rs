@@ -103,6 +103,17 @@ async fn a_fleet_inspection_is_previewed_created_listed_and_read_back() {
         .collect();
     lines.sort_unstable();
     assert_eq!(lines, vec![0, 1, 2, 3], "{preview}");
+    // Both ways in end at the fix by the farm: the two are given transit depths a metre apart.
+    let depths: Vec<f64> = preview["vehicles"]
+        .as_array()
+        .expect("vehicles")
+        .iter()
+        .map(|v| v["transit_depth_m"].as_f64().expect("a transit depth"))
+        .collect();
+    assert!(
+        depths.len() == 2 && (depths[0] - depths[1]).abs() >= 1.0,
+        "{preview}"
+    );
     assert!(preview["makespan_s"].as_f64().expect("makespan") > 0.0);
     let (status, _) = get(&gw, "/api/fleet-inspections/farm").await;
     assert_eq!(status, StatusCode::NOT_FOUND, "a preview creates nothing");
@@ -189,6 +200,12 @@ async fn bad_fleet_inspections_are_refused_naming_what_is_wrong() {
             StatusCode::UNPROCESSABLE_ENTITY,
             "inspection.lines",
             "whole farm",
+        ),
+        (
+            with(&|r| r["inspection"]["transit_depth_m"] = json!(3.0)),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "inspection.transit_depth_m",
+            "leave transit_depth_m out",
         ),
         (
             with(&|r| r["inspection"]["farm"]["lines"] = json!("four")),
@@ -309,6 +326,19 @@ async fn a_started_run_sends_each_vehicle_its_share_and_a_stop_reaches_every_one
         .collect();
     given.sort_unstable();
     assert_eq!(given, vec![0, 1, 2, 3], "{shares:?}");
+    // Each plan sent carries the transit depth the run shows for its vehicle.
+    for v in created["vehicles"].as_array().expect("vehicles") {
+        let id = v["vehicle_id"].as_str().expect("id");
+        let sent = missions
+            .iter()
+            .find(|m| m.vehicle_id == id)
+            .expect("a plan sent");
+        assert_eq!(
+            sent.plan["inspection"]["transit_depth_m"], v["transit_depth_m"],
+            "{id}"
+        );
+        assert!(v["transit_depth_m"].is_f64(), "{created}");
+    }
 
     let (status, answer) = post(
         &gw,

@@ -2,6 +2,8 @@
 //! as an ordinary inspection plan (`InspectionPlan::lines`).
 //!
 //! - `offer`: a vehicle as the allocator sees it, from what it last said (pure);
+//! - `depth_separation`: different transit depths for vehicles whose ways in and out cross
+//!   (pure);
 //! - `run`: one fleet inspection as it runs, sans-IO: what to send next, what each vehicle has
 //!   flown, re-allocation of a given-up vehicle's lines (pure);
 //! - this module: the gateway's registry of them.
@@ -9,6 +11,7 @@
 //! The allocation itself is `farm::allocation`; the HTTP resource and the task that drives a
 //! started run are in `http::fleet_inspections`.
 
+pub mod depth_separation;
 pub mod offer;
 pub mod run;
 

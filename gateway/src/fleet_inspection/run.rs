@@ -94,19 +94,24 @@ pub struct VehicleRun {
     pub current: Option<(usize, Side)>,
     /// Why it was given up (its remaining lines go to the others), once it is.
     pub lost: Option<String>,
+    /// Depth of its way in to the farm and its way home, m, in every plan it is given: set
+    /// where its ways cross another vehicle's (`depth_separation`); absent, its own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transit_depth_m: Option<f64>,
     /// Wall time it was first seen offline while it had lines, s since the epoch.
     #[serde(skip)]
     offline_since_unix_s: Option<f64>,
 }
 
 impl VehicleRun {
-    fn new(vehicle_id: &str) -> Self {
+    fn new(vehicle_id: &str, transit_depth_m: Option<f64>) -> Self {
         Self {
             vehicle_id: vehicle_id.to_string(),
             assignments: Vec::new(),
             done: BTreeMap::new(),
             current: None,
             lost: None,
+            transit_depth_m,
             offline_since_unix_s: None,
         }
     }
@@ -236,14 +241,24 @@ pub struct FleetRun {
 }
 
 impl FleetRun {
-    /// A run of `plan` as `allocation` shares it.
-    pub fn new(id: &str, plan: &InspectionPlan, allocation: &Allocation) -> Self {
+    /// A run of `plan` as `allocation` shares it, each vehicle at its transit depth in
+    /// `transit_depths` (by id; a vehicle not named keeps its own).
+    pub fn new(
+        id: &str,
+        plan: &InspectionPlan,
+        allocation: &Allocation,
+        transit_depths: &[(String, Option<f64>)],
+    ) -> Self {
         let vehicles = allocation
             .shares
             .iter()
             .map(|share| {
-                let mut run = VehicleRun::new(&share.vehicle_id);
-                let plan = share_plan(id, 1, plan, &share.lines);
+                let depth = transit_depths
+                    .iter()
+                    .find(|(v, _)| *v == share.vehicle_id)
+                    .and_then(|(_, d)| *d);
+                let mut run = VehicleRun::new(&share.vehicle_id, depth);
+                let plan = share_plan(id, 1, plan, &share.lines, depth);
                 run.assignments.push(Assignment {
                     number: 1,
                     plan_id: plan.plan_id.clone(),
@@ -379,13 +394,14 @@ impl FleetRun {
             let Some(seen) = seen else { continue };
             follow(v, &seen, &mut notes);
             let vehicle_id = v.vehicle_id.clone();
+            let transit_depth_m = v.transit_depth_m;
             let Some(a) = v.active_mut() else { continue };
             match a.stage {
                 Stage::Queued if running => {
                     a.stage = Stage::Uploading;
                     actions.push(Action::Upload {
                         vehicle_id,
-                        plan: share_plan(&id, a.number, &plan, &a.lines),
+                        plan: share_plan(&id, a.number, &plan, &a.lines, transit_depth_m),
                     });
                 }
                 Stage::Loaded if running => {
@@ -550,7 +566,15 @@ impl FleetRun {
                 continue;
             };
             let number = v.assignments.len() + 1;
-            let plan = share_plan(&self.id, number, &self.plan, &share.lines);
+            // At the depth it was given at the start: it leaves from home again, and the
+            // others are on their lines or on their way home.
+            let plan = share_plan(
+                &self.id,
+                number,
+                &self.plan,
+                &share.lines,
+                v.transit_depth_m,
+            );
             v.assignments.push(Assignment {
                 number,
                 plan_id: plan.plan_id.clone(),
@@ -600,12 +624,20 @@ impl Assignment {
     }
 }
 
-/// The plan of a vehicle's `number`-th assignment: the farm's plan with its `lines`.
-pub fn share_plan(id: &str, number: usize, plan: &InspectionPlan, lines: &[usize]) -> MissionPlan {
+/// The plan of a vehicle's `number`-th assignment: the farm's plan with its `lines` and its
+/// transit depth.
+pub fn share_plan(
+    id: &str,
+    number: usize,
+    plan: &InspectionPlan,
+    lines: &[usize],
+    transit_depth_m: Option<f64>,
+) -> MissionPlan {
     MissionPlan {
         plan_id: format!("{id}/{number}"),
         body: PlanBody::Inspection(InspectionPlan {
             lines: Some(lines.to_vec()),
+            transit_depth_m,
             ..plan.clone()
         }),
     }

@@ -20,6 +20,7 @@ fn plan() -> InspectionPlan {
         speed_mps: 1.0,
         standoff_m: 3.0,
         lines: None,
+        transit_depth_m: None,
     }
 }
 
@@ -42,7 +43,7 @@ fn run(hold_b_s: f64) -> FleetRun {
         idle: vec!["c".into()],
         makespan_s: 1000.0,
     };
-    FleetRun::new("farm", &plan(), &allocation)
+    FleetRun::new("farm", &plan(), &allocation, &[])
 }
 
 /// The vehicles as they last spoke: clock, and the mission status each runs.
@@ -379,4 +380,79 @@ fn a_stop_stops_every_vehicle_holding_its_plan_and_nothing_more_is_sent() {
     assert!(sea.step(&mut run, 0.0).is_empty());
     assert_eq!(run.state, RunState::Stopped);
     assert!(run.start().is_err() && run.pause().is_err());
+}
+
+/// Two vehicles offered from two sides of the farm (their ways in cross on the way to the fix
+/// by the farm) and one whose share is alone: the plans sent carry the depths the separation
+/// gave, and the run's vehicles show them.
+#[test]
+fn the_plans_of_vehicles_whose_ways_cross_carry_their_separated_transit_depths() {
+    use crate::farm::{allocate, FleetVehicle, LineModel};
+    use crate::fleet_inspection::depth_separation::separate;
+    use crate::fleet_inspection::farm_lines;
+
+    let plan = plan();
+    let lines = farm_lines(&plan);
+    let vehicle = |id: &str, north_m: f64, east_m: f64| FleetVehicle {
+        vehicle_id: id.into(),
+        north_m,
+        east_m,
+        speed_mps: 1.0,
+        usable_energy_wh: 0.0,
+        power_w: 0.0,
+        ready_s: 0.0,
+    };
+    // South-west and south-east of the farm: their straight ways in to the fix south of the
+    // farm's first corner meet there.
+    let offers = [vehicle("a", -200.0, -100.0), vehicle("b", -200.0, 100.0)];
+    let allocation =
+        allocate(&lines, &offers, &LineModel::sam(plan.standoff_m)).expect("allocation");
+    assert_eq!(allocation.shares.len(), 2, "{allocation:?}");
+    let depths = separate(&lines, plan.standoff_m, &offers, &allocation).expect("separated");
+    let mut run = FleetRun::new("farm", &plan, &allocation, &depths);
+    let shown: Vec<Option<f64>> = run.vehicles.iter().map(|v| v.transit_depth_m).collect();
+    let (Some(da), Some(db)) = (shown[0], shown[1]) else {
+        panic!("both separated: {shown:?}");
+    };
+    assert!((da - db).abs() >= 1.0, "{shown:?}");
+    let json = serde_json::to_value(&run).expect("json");
+    assert_eq!(
+        json["vehicles"][0]["transit_depth_m"],
+        serde_json::json!(da)
+    );
+
+    run.start().expect("start");
+    let mut sea = Sea::default();
+    sea.say("a", 10.0, None);
+    sea.say("b", 10.0, None);
+    let actions = sea.step(&mut run, 0.0);
+    let mut sent = Vec::new();
+    for action in &actions {
+        if let Action::Upload { vehicle_id, plan } = action {
+            let PlanBody::Inspection(i) = &plan.body else {
+                panic!("an inspection");
+            };
+            let v = run
+                .vehicles
+                .iter()
+                .find(|v| v.vehicle_id == *vehicle_id)
+                .expect("vehicle");
+            assert_eq!(i.transit_depth_m, v.transit_depth_m, "{vehicle_id}");
+            // The hash the run follows is the plan's, depth included.
+            assert_eq!(v.assignments[0].hash, plan.content_hash());
+            sent.push(vehicle_id.clone());
+        }
+    }
+    assert_eq!(sent.len(), 2, "{actions:?}");
+
+    // A vehicle alone crosses nothing and is given no depth.
+    let alone = allocate(&lines, &offers[..1], &LineModel::sam(plan.standoff_m)).expect("one");
+    let depths = separate(&lines, plan.standoff_m, &offers[..1], &alone).expect("alone");
+    assert_eq!(depths, vec![("a".to_string(), None)]);
+    let run = FleetRun::new("farm", &plan, &alone, &depths);
+    let json = serde_json::to_value(&run).expect("json");
+    assert!(
+        json["vehicles"][0].get("transit_depth_m").is_none(),
+        "{json}"
+    );
 }

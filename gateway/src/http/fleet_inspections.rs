@@ -21,6 +21,7 @@ use super::error::ErrorBody;
 use super::fleet_runner::{drive, execute, save};
 use super::{ApiError, AppState};
 use crate::farm::{allocate, fuse, FusedFarmMap, LineModel};
+use crate::fleet_inspection::depth_separation::separate;
 use crate::fleet_inspection::run::FleetRun;
 use crate::fleet_inspection::{farm_frame, farm_lines, offer, Entry, OfferError, MAX_ID_CHARS};
 
@@ -87,6 +88,14 @@ fn plan_run(state: &AppState, request: &FleetInspectionRequest) -> Result<FleetR
             "inspection.lines: a fleet inspection shares the whole farm; leave lines out".into(),
         ));
     }
+    if request.inspection.transit_depth_m.is_some() {
+        return Err(unprocessable(
+            "inspection.transit_depth_m",
+            "inspection.transit_depth_m: a fleet inspection sets each vehicle's transit depth \
+             where its way crosses another's; leave transit_depth_m out"
+                .into(),
+        ));
+    }
     check_plan(&MissionPlan {
         plan_id: request.plan_id.clone(),
         body: PlanBody::Inspection(request.inspection.clone()),
@@ -115,10 +124,13 @@ fn plan_run(state: &AppState, request: &FleetInspectionRequest) -> Result<FleetR
     let model = LineModel::sam(request.inspection.standoff_m);
     let allocation = allocate(&lines, &offers, &model)
         .map_err(|e| unprocessable("vehicles", format!("the lines cannot be shared: {e}")))?;
+    let depths = separate(&lines, request.inspection.standoff_m, &offers, &allocation)
+        .map_err(|e| unprocessable("vehicles", format!("vehicles: {e}")))?;
     Ok(FleetRun::new(
         &request.plan_id,
         &request.inspection,
         &allocation,
+        &depths,
     ))
 }
 
