@@ -31,12 +31,12 @@ function object(o, keys) {
 const ORDER = {
   waypoint: ['lat', 'lon', 'depth_m', 'speed_mps', 'sensors', 'hold'],
   hold: ['duration_s', 'radius_m'],
-  inspection: ['farm', 'depth_m', 'speed_mps', 'standoff_m'],
+  inspection: ['farm', 'depth_m', 'speed_mps', 'standoff_m', 'lines', 'transit_depth_m'],
   farm: ['center_lat', 'center_lon', 'heading_deg', 'lines', 'line_length_m', 'spacing_m', 'buoys_per_line', 'rope_depth_m'],
 };
 
 /** Optional fields the vehicle leaves out when absent (serde `skip_serializing_if`). */
-const SKIPPED_WHEN_NULL = new Set(['hold', 'duration_s']);
+const SKIPPED_WHEN_NULL = new Set(['hold', 'duration_s', 'lines', 'transit_depth_m']);
 
 function ordered(o, keys) {
   const out = {};

@@ -37,6 +37,23 @@ test('an inspection keeps its counts as integers', () => {
     + '"depth_m":1.0,"speed_mps":1.0,"standoff_m":3.0}}');
 });
 
+test("a fleet inspection's share keeps its lines and transit depth in the vehicle's order", () => {
+  const plan = {
+    plan_id: 'fleet/1',
+    inspection: {
+      transit_depth_m: 3, lines: [1, 2], standoff_m: 3, speed_mps: 1, depth_m: 1,
+      farm: { rope_depth_m: 2, buoys_per_line: 3, spacing_m: 10, line_length_m: 28, lines: 4, heading_deg: 6, center_lon: 11.45, center_lat: 58.25 },
+    },
+  };
+  assert.equal(canonicalPlanJson(plan),
+    '{"plan_id":"fleet/1","inspection":{"farm":{"center_lat":58.25,"center_lon":11.45,"heading_deg":6.0,'
+    + '"lines":4,"line_length_m":28.0,"spacing_m":10.0,"buoys_per_line":3,"rope_depth_m":2.0},'
+    + '"depth_m":1.0,"speed_mps":1.0,"standoff_m":3.0,"lines":[1,2],"transit_depth_m":3.0}}');
+  const single = { plan_id: 'p', inspection: { ...plan.inspection, lines: null, transit_depth_m: null } };
+  assert.ok(!canonicalPlanJson(single).includes('transit_depth_m'));
+  assert.ok(!canonicalPlanJson(single).includes('"lines":null'));
+});
+
 test('the hash is the SHA-256 of the canonical JSON', async () => {
   const plan = { plan_id: 'p', waypoints: [{ lat: 1, lon: 2, depth_m: 3, speed_mps: 1, sensors: [] }] };
   const expected = createHash('sha256').update(canonicalPlanJson(plan)).digest('hex');
