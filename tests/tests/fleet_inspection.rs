@@ -8,6 +8,7 @@
 //! moved 3 m and another was lost: the second visit's report names both.
 
 use std::collections::BTreeMap;
+use std::sync::{Mutex, MutexGuard};
 use std::time::Duration;
 
 use gateway::simulated::scenario_for;
@@ -176,8 +177,22 @@ fn corridor_clashes(windows: &[(String, usize, f64, f64)]) -> Vec<String> {
     clashes
 }
 
+/// One station at a time: each runs its simulated vehicles at 40x wall time, and three at once
+/// on a 2-core machine slowed the vehicles' ticks enough to change the runs (a clean-clone CI
+/// run of 2026-12-18 failed the three-vehicle test, whose report then laid the prior rotated 5
+/// degrees on a fused map of 118 buoys; the test alone passed on every run).
+static ONE_STATION: Mutex<()> = Mutex::new(());
+
+/// Hold the machine for one station's test (a test that failed before still frees it).
+fn one_station() -> MutexGuard<'static, ()> {
+    ONE_STATION
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 #[test]
 fn three_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
+    let _station = one_station();
     share_the_commercial_farm("fleet-inspection", &VEHICLES, Corridors::Apart);
 }
 
@@ -198,6 +213,7 @@ enum Corridors {
 #[test]
 #[ignore = "six vehicles at 40x load a 2-core machine for a minute; run with --ignored"]
 fn six_vehicles_share_the_commercial_farm_and_fly_every_line_once() {
+    let _station = one_station();
     share_the_commercial_farm("fleet-inspection-six", &SIX, Corridors::Reported);
 }
 
@@ -560,6 +576,7 @@ fn visit(data: &TempDir, scenario: &str, id: &str) -> Value {
 
 #[test]
 fn a_second_visit_reports_the_buoy_moved_3_m_and_the_one_removed() {
+    let _station = one_station();
     let data = TempDir::new("fleet-visits");
     let first = visit(&data, "kristineberg", "visit-1");
     assert_eq!(first["previous_visit"], Value::Null);
@@ -643,6 +660,7 @@ fn a_second_visit_reports_the_buoy_moved_3_m_and_the_one_removed() {
 
 #[test]
 fn an_aborted_vehicles_lines_go_to_the_others_once_the_operator_confirms() {
+    let _station = one_station();
     let (_data, gw, _gateway) = station("fleet-inspection-abort");
     let created = gw.send("POST", "/api/fleet-inspections", &request("farm-b"));
     assert_eq!(created.status, 201, "{}", created.body);
