@@ -59,6 +59,31 @@ impl FarmPrior {
     }
 }
 
+/// Where the vehicle surfaces for its fix before circling a farm: from the circuit's first
+/// `corner` along `back` (the unit direction away from the first leg), at least `run_m` (the
+/// surface run before the dive by the corner) and at least `leg_m` from `home` (so the fix shows
+/// how far the dead reckoning drifted on the way). The vehicle flies to it; the shore works out
+/// the vehicle's way in from it, so both use this one solve.
+pub fn fix_before_corner(
+    home: [f64; 2],
+    corner: [f64; 2],
+    back: [f64; 2],
+    leg_m: f64,
+    run_m: f64,
+) -> [f64; 2] {
+    // |corner + s * back - home| = leg_m, the smallest s >= 0.
+    let w = [corner[0] - home[0], corner[1] - home[1]];
+    let b = w[0] * back[0] + w[1] * back[1];
+    let c = w[0] * w[0] + w[1] * w[1] - leg_m * leg_m;
+    let far_enough = if c >= 0.0 {
+        0.0
+    } else {
+        -b + (b * b - c).sqrt()
+    };
+    let s = far_enough.max(run_m.max(0.0));
+    [corner[0] + s * back[0], corner[1] + s * back[1]]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

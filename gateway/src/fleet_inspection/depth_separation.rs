@@ -33,7 +33,7 @@
 //!
 //! Pure: segments in the farm's frame (metres north, east), no I/O.
 
-use protocol::farm_layout::PriorLine;
+use protocol::farm_layout::{fix_before_corner, PriorLine};
 use thiserror::Error;
 
 use crate::farm::{Allocation, FleetVehicle};
@@ -216,19 +216,9 @@ pub fn ways_of(
     )
 }
 
-/// The fix by the farm: on the line from `corner` along `back` (away from the first leg), the
-/// surface run before the corner, and at least the calibration leg from home.
+/// The fix by the farm, as the vehicle places it (see `fix_before_corner`).
 fn farm_fix_point(home: [f64; 2], corner: [f64; 2], back: [f64; 2]) -> [f64; 2] {
-    let w = [corner[0] - home[0], corner[1] - home[1]];
-    let b = w[0] * back[0] + w[1] * back[1];
-    let c = w[0] * w[0] + w[1] * w[1] - CALIBRATION_LEG_M * CALIBRATION_LEG_M;
-    let far_enough = if c >= 0.0 {
-        0.0
-    } else {
-        -b + (b * b - c).sqrt()
-    };
-    let s = far_enough.max(FARM_FIX_RUN_M);
-    [corner[0] + s * back[0], corner[1] + s * back[1]]
+    fix_before_corner(home, corner, back, CALIBRATION_LEG_M, FARM_FIX_RUN_M)
 }
 
 /// The shortest distance between two segments, m; 0 when they cross.

@@ -128,17 +128,7 @@ pub(super) fn farm_fix_point(
         Some(&next) => unit(next, first),
         None => return first,
     };
-    // |first + s * back - home| = leg_m, the smallest s >= 0.
-    let w = [first[0] - home[0], first[1] - home[1]];
-    let b = w[0] * back[0] + w[1] * back[1];
-    let c = w[0] * w[0] + w[1] * w[1] - leg_m * leg_m;
-    let far_enough = if c >= 0.0 {
-        0.0
-    } else {
-        -b + (b * b - c).sqrt()
-    };
-    let s = far_enough.max(run_m.max(0.0));
-    [first[0] + s * back[0], first[1] + s * back[1]]
+    protocol::farm_layout::fix_before_corner(home, first, back, leg_m, run_m)
 }
 
 /// The circuit round the prior farm at `margin_m`, starting at the corner before line 0's start.
