@@ -8,6 +8,9 @@ use protocol::FarmPrior;
 use serde::{Deserialize, Serialize};
 
 use super::fusion::{FusedFarmMap, RELATIVE_NAV_STD_M};
+use line_lay::{line_corrections, BuoySlot};
+
+mod line_lay;
 
 /// A mapped buoy farther than this share of the prior's smaller spacing (between lines, between
 /// buoys of a line) from a prior buoy is not that buoy: half-way is where it would be as close to
@@ -102,6 +105,9 @@ pub fn buoy_report(
 /// How many times the prior is laid on the map before its buoys are matched.
 const PRIOR_ALIGN_ROUNDS: usize = 6;
 
+/// How many times each line is laid on its own ([`line_lay`]) after the whole prior.
+const LINE_LAY_ROUNDS: usize = 3;
+
 /// The prior laid on the visit's map: the rotation (about the prior's centre) and translation
 /// that best put the prior's buoys on the matched mapped ones. A grower's prior is metres and
 /// degrees off, and its far buoys would fall outside the gate though all are in the water.
@@ -162,13 +168,29 @@ fn against_prior(
     let centre = frame.to_local(prior.center_lat, prior.center_lon);
     let centre = Vector2::new(centre.0, centre.1);
     let mut alignment = coarse_alignment(&raw, &positions, centre);
-    let mut matches = Vec::new();
     for _ in 0..PRIOR_ALIGN_ROUNDS {
         let laid: Vec<Vector2<f64>> = raw.iter().map(|q| alignment.apply(*q)).collect();
-        matches = nearest_pairs(&laid, &positions, gate_m);
-        if let Some(fit) = Rigid::fit(&matches, &raw, &positions, centre) {
+        let pairs = nearest_pairs(&laid, &positions, gate_m);
+        if let Some(fit) = Rigid::fit(&pairs, &raw, &positions, centre) {
             alignment = fit;
         }
+    }
+    // Then each line on its own, from the buoys the whole prior matched.
+    let slots: Vec<BuoySlot> = findings
+        .iter()
+        .map(|f| BuoySlot {
+            line: f.line,
+            along: 2.0 * f.index as f64 / prior.buoys_per_line.saturating_sub(1).max(1) as f64
+                - 1.0,
+        })
+        .collect();
+    let rigid: Vec<Vector2<f64>> = raw.iter().map(|q| alignment.apply(*q)).collect();
+    let mut laid = rigid.clone();
+    let mut matches = nearest_pairs(&laid, &positions, gate_m);
+    for _ in 0..LINE_LAY_ROUNDS {
+        let corrections = line_corrections(&slots, &rigid, &positions, &matches, gate_m);
+        laid = rigid.iter().zip(&corrections).map(|(q, c)| q + c).collect();
+        matches = nearest_pairs(&laid, &positions, gate_m);
     }
     for &(f, b) in &matches {
         findings[f].found = Some(visit.buoys[b].estimate.id);
@@ -187,8 +209,11 @@ const PRIOR_ERROR_MAX_M: f64 = 25.0;
 /// ... and turned by up to this, degrees, searched in [`PRIOR_TURN_STEP_DEG`] steps.
 const PRIOR_TURN_MAX_DEG: f64 = 16.0;
 const PRIOR_TURN_STEP_DEG: f64 = 1.0;
-/// A laid prior buoy this close to a mapped one counts for the coarse alignment, m.
-const COARSE_INLIER_M: f64 = 1.5;
+/// A laid prior buoy this close to a mapped one counts for the coarse alignment, m. Not much
+/// tighter than the fused map is good (1.3-1.9 m RMS on the three-vehicle commercial runs,
+/// with lines bowed 2 m): at 1.5 m the right turn kept so few buoys that a prior shifted by a
+/// whole buoy gap along the lines (losing only the lines' ends) scored higher.
+const COARSE_INLIER_M: f64 = 3.0;
 /// The translations tried for each turn put one of this many prior buoys nearest the centre on
 /// a mapped buoy.
 const COARSE_ANCHORS: usize = 6;
@@ -213,6 +238,7 @@ fn coarse_alignment(
     for (j, p) in mapped.iter().enumerate() {
         grid.entry(cell(*p)).or_default().push(j);
     }
+    // The distance to the nearest mapped buoy within the inlier distance.
     let inlier = |q: Vector2<f64>| -> Option<f64> {
         let (cx, cy) = cell(q);
         (-1..=1)

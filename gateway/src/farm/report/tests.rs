@@ -220,3 +220,141 @@ fn a_prior_metres_and_degrees_off_is_laid_on_the_map_before_its_buoys_are_judged
         "{a:?}"
     );
 }
+
+#[test]
+fn bowed_lines_mapped_by_vehicles_with_their_own_errors_are_found_buoy_by_buoy() {
+    // The commercial farm's shape, as the sea and a fleet leave it: every line bowed 2.5 m by
+    // the current; lines 0-1, 2-4 and 5-7 mapped by three vehicles, each map turned and shifted
+    // by its own navigation error; the whole turned 2 degrees from the prior; some buoys twice
+    // in the map (a fused map's duplicates); one buoy gone.
+    let prior = FarmPrior {
+        lines: 8,
+        line_length_m: 200.0,
+        spacing_m: 8.0,
+        buoys_per_line: 11,
+        heading_deg: 35.0,
+        ..prior()
+    };
+    let heading = prior.heading_deg.to_radians();
+    let across = (-heading.sin(), heading.cos());
+    // Each vehicle's (turn in degrees, north and east shift in m).
+    let vehicle_errors = [(0.5, (0.6, 0.4)), (-0.4, (-0.5, 0.3)), (0.4, (0.3, -0.6))];
+    let vehicle_of = |line: usize| match line {
+        0..=1 => 0,
+        2..=4 => 1,
+        _ => 2,
+    };
+    let turned = |(n, e): (f64, f64), deg: f64, about: (f64, f64)| {
+        let (s, c) = deg.to_radians().sin_cos();
+        let (dn, de) = (n - about.0, e - about.1);
+        (about.0 + c * dn - s * de, about.1 + s * dn + c * de)
+    };
+    let layout = prior.layout(&frame());
+    let mut truth: Vec<(f64, f64)> = Vec::new();
+    for line in &layout {
+        let (turn, (sn, se)) = vehicle_errors[vehicle_of(line.index)];
+        let about = line.buoys_ne_m[5];
+        for (b, (n, e)) in line.buoys_ne_m.iter().enumerate() {
+            let t = b as f64 / 5.0 - 1.0;
+            let bow = 2.5 * (1.0 - t * t);
+            let bowed = (n + bow * across.0, e + bow * across.1);
+            let (n, e) = turned(bowed, turn, about);
+            truth.push(turned((n + sn, e + se), 2.0, (0.0, 0.0)));
+        }
+    }
+    truth.remove(17);
+    let duplicates: Vec<(f64, f64)> = truth
+        .iter()
+        .step_by(4)
+        .map(|(n, e)| (n + 1.2, e - 0.9))
+        .collect();
+    truth.extend(duplicates);
+    let report = buoy_report(&visit(&truth), &prior, None, &frame());
+    let missing: Vec<(usize, usize)> = report
+        .prior
+        .iter()
+        .filter(|f| f.found.is_none())
+        .map(|f| (f.line, f.index))
+        .collect();
+    assert_eq!(missing, vec![(1, 6)], "{:?}", report.prior_alignment);
+}
+
+/// A fused map kept from a three-vehicle run on the commercial farm (`testdata/fleet-maps/`),
+/// with the prior the gateway was given and the simulator's buoys.
+struct KeptRun {
+    prior: FarmPrior,
+    fused: FusedFarmMap,
+    /// (north, east) in the prior's frame, and whether the buoy is in the water.
+    truth: Vec<(Vector2<f64>, bool)>,
+}
+
+fn kept_run(json: &str) -> KeptRun {
+    #[derive(serde::Deserialize)]
+    struct TrueBuoy {
+        lat: f64,
+        lon: f64,
+        present: bool,
+    }
+    #[derive(serde::Deserialize)]
+    struct Kept {
+        prior: FarmPrior,
+        fused: FusedFarmMap,
+        truth: Vec<TrueBuoy>,
+    }
+    let kept: Kept = serde_json::from_str(json).expect("a kept run");
+    let frame = LocalFrame::new(kept.prior.center_lat, kept.prior.center_lon);
+    let truth = kept
+        .truth
+        .iter()
+        .map(|t| {
+            let (n, e) = frame.to_local(t.lat, t.lon);
+            (Vector2::new(n, e), t.present)
+        })
+        .collect();
+    KeptRun {
+        prior: kept.prior,
+        fused: kept.fused,
+        truth,
+    }
+}
+
+#[test]
+fn fleet_maps_with_a_vehicles_drifted_copies_have_every_buoy_they_hold_found() {
+    // Each vehicle circles the whole farm before its passes, and on the circuit its compass's
+    // bias puts what it sees metres off (up to 7 m at the far corner), so these maps hold a
+    // turned second copy of many buoys (110-120 buoys for 87). On map a the report once laid the
+    // prior a whole buoy gap along the lines (77 found); on map b, 84 of the prior's buoys
+    // with several real ones missing.
+    for (name, json) in [
+        (
+            "a",
+            include_str!("../../../../testdata/fleet-maps/three-vehicles-a.json"),
+        ),
+        (
+            "b",
+            include_str!("../../../../testdata/fleet-maps/three-vehicles-b.json"),
+        ),
+    ] {
+        let run = kept_run(json);
+        let frame = LocalFrame::new(run.prior.center_lat, run.prior.center_lon);
+        let mapped: Vec<Vector2<f64>> = run
+            .fused
+            .buoys
+            .iter()
+            .map(|b| {
+                let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
+                Vector2::new(n, e)
+            })
+            .collect();
+        let present: Vec<Vector2<f64>> = run.truth.iter().filter(|t| t.1).map(|t| t.0).collect();
+        // As the end-to-end test scores a map: true buoys with a mapped one within 3 m.
+        let held = nearest_pairs(&present, &mapped, 3.0).len();
+        let report = buoy_report(&run.fused, &run.prior, None, &frame);
+        assert!(
+            report.found >= held,
+            "map {name}: {} found, the map holds {held}: {:?}",
+            report.found,
+            report.prior_alignment
+        );
+    }
+}
