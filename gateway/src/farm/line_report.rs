@@ -93,16 +93,32 @@ fn line_report(line: usize, prior_length_m: f64, maps: &[FarmMap]) -> LineReport
         .filter(|l| l.is_finite() && *l > 0.0)
         .reduce(f64::max)
         .unwrap_or(prior_length_m);
-    let judged = judged_span(length_m);
-    let sides: Vec<(SideReport, Vec<[f64; 2]>)> =
-        [(Side::Port, &port), (Side::Starboard, &starboard)]
-            .into_iter()
-            .map(|(side, sources)| side_report(side, sources, judged))
-            .collect();
+    // Each side is judged along its own passes' line model: the two sides' models differ in
+    // length by a metre or two (each pass fits the line's ends anew), and a side's coverage ends
+    // where its model ends.
+    let judged_of = |sources: &[(&str, &SideCoverage)]| {
+        judged_span(
+            sources
+                .iter()
+                .map(|(_, c)| c.length_m)
+                .filter(|l| l.is_finite() && *l > 0.0)
+                .reduce(f64::max)
+                .unwrap_or(length_m),
+        )
+    };
+    let judged = [judged_of(&port), judged_of(&starboard)];
+    let sides: Vec<(SideReport, Vec<[f64; 2]>)> = [
+        (Side::Port, &port, judged[0]),
+        (Side::Starboard, &starboard, judged[1]),
+    ]
+    .into_iter()
+    .map(|(side, sources, judged)| side_report(side, sources, judged))
+    .collect();
     let rope_not_seen_m = if sides.iter().all(|(s, _)| s.passed) {
         let unseen: Vec<Vec<[f64; 2]>> = sides
             .iter()
-            .map(|(_, seen)| complement(seen, judged))
+            .zip(judged)
+            .map(|((_, seen), judged)| complement(seen, judged))
             .collect();
         intersect(&unseen[0], &unseen[1])
             .into_iter()
@@ -276,6 +292,25 @@ mod tests {
         assert_eq!(report.bow_m, Some(1.2));
         assert!(!report.sagging);
         // The starboard side saw the rope where port did not: no rope is missing.
+        assert!(report.rope_not_seen_m.is_empty());
+    }
+
+    #[test]
+    fn each_side_is_judged_along_its_own_passes_line_length() {
+        // The port pass modelled the line 102.9 m long, the starboard pass 101.5 m; starboard's
+        // coverage ends 2 m before its own model's end, which is not judged.
+        let mut port = side(0, Side::Port, &[[0.0, 102.9]], None);
+        port.length_m = 102.9;
+        let mut starboard = side(0, Side::Starboard, &[[0.0, 99.5]], None);
+        starboard.length_m = 101.5;
+        let report = &line_reports(1, 100.0, &[map("sim-3", vec![port, starboard])])[0];
+        assert_eq!(report.length_m, 102.9);
+        assert!(
+            report.sides[1].uncovered_m.is_empty(),
+            "{:?}",
+            report.sides[1]
+        );
+        assert!((report.sides[1].inspected_share - 1.0).abs() < 1e-9);
         assert!(report.rope_not_seen_m.is_empty());
     }
 
