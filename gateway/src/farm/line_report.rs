@@ -15,7 +15,8 @@ pub const END_MARGIN_M: f64 = 2.0;
 /// a distance (a bow of metres over 200 m moves it centimetres), and the sonar pinged it some
 /// fifty times there; only the detector missed. On the simulator, where the truth says every
 /// metre was passed at the standoff, the detector leaves gaps of 0.5-3.5 m, the longest a few
-/// metres from the lines' end buoys. A longer gap is listed.
+/// metres from the lines' end buoys. A longer gap is listed. So is a gap as short at either end
+/// of the judged span.
 pub const BRIDGE_M: f64 = 5.0;
 /// Uncovered stretches shorter than this are not listed, m (as the simulator's scoring).
 pub const MIN_UNCOVERED_M: f64 = 1.0;
@@ -168,7 +169,21 @@ fn side_report(
             .collect(),
         0.0,
     );
-    let bridged = merge(seen.clone(), BRIDGE_M);
+    let mut bridged = merge(seen.clone(), BRIDGE_M);
+    // So is one as short between the judged span's end and the rope seen next to it on a side
+    // that was passed: the detector's longest gaps on the simulator lie by the end buoys.
+    if sources.iter().any(|(_, c)| c.passed) {
+        if let Some(first) = bridged.first_mut() {
+            if first[0] > judged[0] && first[0] - judged[0] < BRIDGE_M {
+                first[0] = judged[0];
+            }
+        }
+        if let Some(last) = bridged.last_mut() {
+            if last[1] < judged[1] && judged[1] - last[1] < BRIDGE_M {
+                last[1] = judged[1];
+            }
+        }
+    }
     let span = (judged[1] - judged[0]).max(1e-9);
     let share = |stretches: &[[f64; 2]]| {
         let unseen: f64 = complement(stretches, judged)
@@ -293,6 +308,32 @@ mod tests {
         assert!(!report.sagging);
         // The starboard side saw the rope where port did not: no rope is missing.
         assert!(report.rope_not_seen_m.is_empty());
+    }
+
+    #[test]
+    fn a_short_gap_by_an_end_buoy_closes_on_a_passed_side_and_a_long_one_is_listed() {
+        let report = &line_reports(
+            1,
+            100.0,
+            &[map(
+                "sim-2",
+                vec![
+                    side(0, Side::Port, &[[5.5, 99.0]], None),
+                    side(0, Side::Starboard, &[[9.0, 92.0]], None),
+                ],
+            )],
+        )[0];
+        assert!(
+            report.sides[0].uncovered_m.is_empty(),
+            "{:?}",
+            report.sides[0]
+        );
+        assert_eq!(
+            report.sides[1].uncovered_m,
+            vec![[2.0, 9.0], [92.0, 98.0]],
+            "{:?}",
+            report.sides[1]
+        );
     }
 
     #[test]
