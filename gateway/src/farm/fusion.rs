@@ -6,7 +6,9 @@
 //! and its own detections), so a matched pair is fused in information form. Estimates within one
 //! vehicle's map are never merged with each other: that vehicle's clustering already decided they
 //! are different buoys. Each vehicle's map is first moved onto the others' by the offset most of
-//! its buoys agree on (their navigation errors differ by metres), the shifts averaging to zero.
+//! its buoys agree on (their navigation errors differ by metres) and turned by what those buoys
+//! then say (each vehicle's compass has its own bias, which turns its whole map about where it
+//! dived), the shifts and turns averaging to zero.
 
 use nalgebra::{Matrix2, Vector2};
 use protocol::geo::LocalFrame;
@@ -33,6 +35,18 @@ const OFFSET_INLIER_M: f64 = 1.0;
 
 /// A map is moved only when this many of its buoys agree on the offset.
 const MIN_OFFSET_INLIERS: usize = 3;
+
+/// A map is turned only when this many of its buoys, once moved, lie near another map's, and by
+/// at most [`MAX_RELATIVE_TURN_DEG`]: fewer, or all near one spot, do not fix a turn.
+const MIN_TURN_PAIRS: usize = 8;
+
+/// Two vehicles' maps are turned from each other by at most this, degrees: each compass's
+/// residual deviation is about 1.5 degrees (one sigma, the simulator's and a typical figure).
+pub const MAX_RELATIVE_TURN_DEG: f64 = 4.0;
+
+/// The turns tried between two maps are this far apart, degrees: the far end of a 200 m farm
+/// moves 0.4 m between two of them, within [`OFFSET_INLIER_M`].
+const TURN_STEP_DEG: f64 = 0.25;
 
 /// Floor on a buoy's position variance (m^2), so a vehicle that reports a near-zero covariance
 /// (few detections, or a bug) cannot claim the fused estimate alone or make the gate vanish.
@@ -78,10 +92,48 @@ pub struct FusedLine {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct MapOffset {
     pub vehicle_id: String,
-    /// Added to its buoys and lines (north, east), m.
+    /// Added to its buoys and lines (north, east), m, after the turn.
     pub shift_m: [f64; 2],
+    /// Its buoys and lines turned about the farm's centre (the frame's origin) by this,
+    /// degrees clockwise, before the shift.
+    #[serde(default)]
+    pub rotation_deg: f64,
     /// Its buoys that agreed on the offset (0: not moved).
     pub matched: usize,
+}
+
+/// How one vehicle's map is laid on the others': turned about the frame's origin, then shifted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placement {
+    angle_rad: f64,
+    shift: Vector2<f64>,
+    /// Buoys that agreed on the offset.
+    matched: usize,
+}
+
+impl Placement {
+    const NONE: Placement = Placement {
+        angle_rad: 0.0,
+        shift: Vector2::new(0.0, 0.0),
+        matched: 0,
+    };
+
+    fn apply(&self, p: Vector2<f64>) -> Vector2<f64> {
+        turned(p, self.angle_rad) + self.shift
+    }
+
+    /// A covariance in the turned map's axes.
+    fn covariance(&self, c: Matrix2<f64>) -> Matrix2<f64> {
+        let (s, k) = self.angle_rad.sin_cos();
+        let r = Matrix2::new(k, -s, s, k);
+        r * c * r.transpose()
+    }
+}
+
+/// `p` (north, east) turned clockwise by `angle_rad` about the origin.
+fn turned(p: Vector2<f64>, angle_rad: f64) -> Vector2<f64> {
+    let (s, c) = angle_rad.sin_cos();
+    Vector2::new(c * p.x - s * p.y, s * p.x + c * p.y)
 }
 
 /// The farm as the fleet mapped it on one visit.
@@ -170,18 +222,18 @@ pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
     // A vehicle's newer map supersedes its older ones; fusing both would count its detections twice.
     ordered.dedup_by(|later, first| later.vehicle_id == first.vehicle_id);
 
-    let offsets = relative_offsets(&ordered, frame);
+    let placements = relative_placements(&ordered, frame);
     let mut buoys: Vec<BuoyCluster> = Vec::new();
     // For each map, the fused buoy each of its buoy ids went to.
     let mut buoy_index: Vec<Vec<(usize, usize)>> = Vec::new();
-    for (map, (shift, _)) in ordered.iter().zip(&offsets) {
-        buoy_index.push(fuse_buoys_of(map, *shift, frame, &mut buoys));
+    for (map, placement) in ordered.iter().zip(&placements) {
+        buoy_index.push(fuse_buoys_of(map, placement, frame, &mut buoys));
     }
 
     let mut lines: Vec<LineCluster> = Vec::new();
-    for ((map, index), (shift, _)) in ordered.iter().zip(&buoy_index).zip(&offsets) {
+    for ((map, index), placement) in ordered.iter().zip(&buoy_index).zip(&placements) {
         for line in &map.lines {
-            fuse_line(map, line, *shift, index, frame, &mut lines);
+            fuse_line(map, line, placement, index, frame, &mut lines);
         }
     }
 
@@ -204,11 +256,12 @@ pub fn fuse(maps: &[FarmMap], frame: &LocalFrame) -> FusedFarmMap {
             .max(0.0),
         offsets: ordered
             .iter()
-            .zip(&offsets)
-            .map(|(m, (shift, matched))| MapOffset {
+            .zip(&placements)
+            .map(|(m, p)| MapOffset {
                 vehicle_id: m.vehicle_id.clone(),
-                shift_m: [shift.x, shift.y],
-                matched: *matched,
+                shift_m: [p.shift.x, p.shift.y],
+                rotation_deg: p.angle_rad.to_degrees(),
+                matched: p.matched,
             })
             .collect(),
         vehicles,
@@ -230,28 +283,97 @@ fn buoy_positions(map: &FarmMap, frame: &LocalFrame) -> Vec<Vector2<f64>> {
         .collect()
 }
 
-/// The shift that moves each map onto the one with the most buoys, less their mean, and how
-/// many buoys agreed on it.
-fn relative_offsets(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<(Vector2<f64>, usize)> {
+/// How each map is laid onto the one with the most buoys ([`place_onto`]), less the placements' mean, so the fleet's mean position and heading are kept.
+fn relative_placements(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<Placement> {
     let positions: Vec<Vec<Vector2<f64>>> = maps.iter().map(|m| buoy_positions(m, frame)).collect();
     let Some(reference) = (0..positions.len())
         .max_by(|&a, &b| positions[a].len().cmp(&positions[b].len()).then(b.cmp(&a)))
     else {
         return Vec::new();
     };
-    let shifts: Vec<(Vector2<f64>, usize)> = positions
+    let placements: Vec<Placement> = positions
         .iter()
         .enumerate()
         .map(|(k, p)| {
             if k == reference {
-                (Vector2::zeros(), positions[k].len())
-            } else {
-                offset_onto(p, &positions[reference])
+                return Placement {
+                    matched: positions[k].len(),
+                    ..Placement::NONE
+                };
             }
+            place_onto(p, &positions[reference])
         })
         .collect();
-    let mean = shifts.iter().map(|(s, _)| s).sum::<Vector2<f64>>() / shifts.len().max(1) as f64;
-    shifts.into_iter().map(|(s, n)| (s - mean, n)).collect()
+    let n = placements.len().max(1) as f64;
+    let mean_shift = placements.iter().map(|p| p.shift).sum::<Vector2<f64>>() / n;
+    let mean_angle = placements.iter().map(|p| p.angle_rad).sum::<f64>() / n;
+    placements
+        .into_iter()
+        .map(|p| Placement {
+            angle_rad: p.angle_rad - mean_angle,
+            shift: p.shift - mean_shift,
+            matched: p.matched,
+        })
+        .collect()
+}
+
+/// The turn (within [`MAX_RELATIVE_TURN_DEG`], in [`TURN_STEP_DEG`] steps) and shift
+/// ([`offset_onto`]) laying the most of `from`'s buoys on `onto`'s, refined by a least-squares
+/// turn over those within [`OFFSET_INLIER_M`] when at least [`MIN_TURN_PAIRS`] are. A search,
+/// not a fit from the unturned map: the far buoys of two maps turned by their compasses lie
+/// metres apart, and a fit from the pairs near at first can turn the wrong way.
+fn place_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> Placement {
+    let steps = (MAX_RELATIVE_TURN_DEG / TURN_STEP_DEG).round() as i64;
+    let mut best = Placement::NONE;
+    // Turns nearest zero first, so that a tie keeps the smaller turn.
+    let mut turns: Vec<i64> = (-steps..=steps).collect();
+    turns.sort_by_key(|k| k.abs());
+    for k in turns {
+        let angle_rad = (k as f64 * TURN_STEP_DEG).to_radians();
+        let laid: Vec<Vector2<f64>> = from.iter().map(|p| turned(*p, angle_rad)).collect();
+        let (shift, matched) = offset_onto(&laid, onto);
+        if matched > best.matched {
+            best = Placement {
+                angle_rad,
+                shift,
+                matched,
+            };
+        }
+    }
+    if best.matched == 0 {
+        return Placement::NONE;
+    }
+    let pairs: Vec<(Vector2<f64>, Vector2<f64>)> = from
+        .iter()
+        .filter_map(|p| {
+            let q = best.apply(*p);
+            onto.iter()
+                .filter(|o| (*o - q).norm() <= OFFSET_INLIER_M)
+                .min_by(|a, b| (*a - q).norm().total_cmp(&(*b - q).norm()))
+                .map(|o| (*p, *o))
+        })
+        .collect();
+    if pairs.len() < MIN_TURN_PAIRS {
+        return best;
+    }
+    let n = pairs.len() as f64;
+    let mean_from = pairs.iter().map(|(p, _)| p).sum::<Vector2<f64>>() / n;
+    let mean_onto = pairs.iter().map(|(_, o)| o).sum::<Vector2<f64>>() / n;
+    let (mut dot, mut cross) = (0.0, 0.0);
+    for (p, o) in &pairs {
+        let (a, b) = (p - mean_from, o - mean_onto);
+        dot += a.dot(&b);
+        cross += a.x * b.y - a.y * b.x;
+    }
+    let angle_rad = cross.atan2(dot);
+    if angle_rad.abs() > MAX_RELATIVE_TURN_DEG.to_radians() {
+        return best;
+    }
+    Placement {
+        angle_rad,
+        shift: mean_onto - turned(mean_from, angle_rad),
+        matched: best.matched,
+    }
 }
 
 /// The shift (at most [`MAX_RELATIVE_OFFSET_M`]) laying the most of `from` within
@@ -300,7 +422,7 @@ fn offset_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> (Vector2<f64>, u
 /// buoy of this map a cluster), start new clusters for the rest; returns (buoy id, cluster).
 fn fuse_buoys_of(
     map: &FarmMap,
-    shift: Vector2<f64>,
+    placement: &Placement,
     frame: &LocalFrame,
     clusters: &mut Vec<BuoyCluster>,
 ) -> Vec<(usize, usize)> {
@@ -309,8 +431,8 @@ fn fuse_buoys_of(
         .iter()
         .filter_map(|b| {
             let (north_m, east_m) = frame.to_local(b.lat, b.lon);
-            let position = Vector2::new(north_m, east_m) + shift;
-            let covariance = sane_covariance(b.cov_ne_m2)?;
+            let position = placement.apply(Vector2::new(north_m, east_m));
+            let covariance = placement.covariance(sane_covariance(b.cov_ne_m2)?);
             position
                 .iter()
                 .all(|v| v.is_finite())
@@ -378,14 +500,17 @@ fn fuse_buoys_of(
 fn fuse_line(
     map: &FarmMap,
     line: &LineEstimate,
-    shift: Vector2<f64>,
+    placement: &Placement,
     buoy_index: &[(usize, usize)],
     frame: &LocalFrame,
     clusters: &mut Vec<LineCluster>,
 ) {
     let (sn, se) = frame.to_local(line.start.lat, line.start.lon);
     let (en, ee) = frame.to_local(line.end.lat, line.end.lon);
-    let (mut start, mut end) = (Vector2::new(sn, se) + shift, Vector2::new(en, ee) + shift);
+    let (mut start, mut end) = (
+        placement.apply(Vector2::new(sn, se)),
+        placement.apply(Vector2::new(en, ee)),
+    );
     if !(start.iter().chain(end.iter()).all(|v| v.is_finite())) || (end - start).norm() == 0.0 {
         return;
     }
@@ -543,4 +668,4 @@ fn fused_line(id: usize, cluster: &LineCluster, frame: &LocalFrame) -> FusedLine
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -238,16 +238,16 @@ fn coarse_alignment(
     for (j, p) in mapped.iter().enumerate() {
         grid.entry(cell(*p)).or_default().push(j);
     }
-    // The distance to the nearest mapped buoy within the inlier distance.
-    let inlier = |q: Vector2<f64>| -> Option<f64> {
+    // From `q` to the nearest mapped buoy within the inlier distance.
+    let inlier = |q: Vector2<f64>| -> Option<Vector2<f64>> {
         let (cx, cy) = cell(q);
         (-1..=1)
             .flat_map(|dx| (-1..=1).map(move |dy| (cx + dx, cy + dy)))
             .filter_map(|c| grid.get(&c))
             .flatten()
-            .map(|&j| (mapped[j] - q).norm())
-            .filter(|d| *d <= COARSE_INLIER_M)
-            .reduce(f64::min)
+            .map(|&j| mapped[j] - q)
+            .filter(|d| d.norm() <= COARSE_INLIER_M)
+            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
     };
     let mut anchors: Vec<usize> = (0..prior.len()).collect();
     anchors.sort_by(|&a, &b| {
@@ -271,10 +271,15 @@ fn coarse_alignment(
                 if shift.norm() > PRIOR_ERROR_MAX_M {
                     continue;
                 }
+                // The shift one anchor gives carries that buoy's own error (metres in a fleet's
+                // map): moved by the mean of what it lays near, then judged.
+                let near: Vec<Vector2<f64>> =
+                    laid.iter().filter_map(|q| inlier(q + shift)).collect();
+                let shift = shift + near.iter().sum::<Vector2<f64>>() / near.len().max(1) as f64;
                 let (count, spread) = laid
                     .iter()
                     .filter_map(|q| inlier(q + shift))
-                    .fold((0usize, 0.0), |(n, s), d| (n + 1, s + d));
+                    .fold((0usize, 0.0), |(n, s), d| (n + 1, s + d.norm()));
                 let better = best
                     .as_ref()
                     .is_none_or(|(n, s, _)| count > *n || (count == *n && spread < *s));

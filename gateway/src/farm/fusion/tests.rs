@@ -331,3 +331,129 @@ fn two_vehicles_metres_apart_by_navigation_map_one_buoy_each_between_them() {
     let rms = rms_error_m(&estimates);
     assert!(rms < 0.3, "{rms}");
 }
+
+/// A vehicle's map of a commercial-size farm (8 lines of 200 m, 8 m apart, a buoy every 20 m,
+/// running north about the origin) turned by `turn_deg` about where it dived, the farm's south-west
+/// corner, as a compass bias turns it, then shifted by `shift`.
+fn turned_map(vehicle: &str, turn_deg: f64, shift: (f64, f64)) -> FarmMap {
+    let (s, c) = turn_deg.to_radians().sin_cos();
+    let dive = (-100.0, -28.0);
+    let buoys = (0..8)
+        .flat_map(|line| {
+            (0..11).map(move |k| (-100.0 + 20.0 * k as f64, -28.0 + 8.0 * line as f64))
+        })
+        .enumerate()
+        .map(|(id, (n, e))| {
+            let (dn, de) = (n - dive.0, e - dive.1);
+            buoy(
+                id,
+                dive.0 + c * dn - s * de + shift.0,
+                dive.1 + s * dn + c * de + shift.1,
+                0.04,
+                6,
+            )
+        })
+        .collect();
+    FarmMap {
+        vehicle_id: vehicle.into(),
+        time_unix_s: 100.0,
+        buoys,
+        lines: Vec::new(),
+        rope_fit: None,
+        coverage: Vec::new(),
+    }
+}
+
+#[test]
+fn maps_turned_by_each_vehicles_compass_are_turned_back_and_each_buoy_is_one() {
+    // Compass biases of 1.5, -1.2 and 0.5 degrees put the far buoys of one map 2-5 m from the
+    // others': with shifts alone, those would be two or three buoys each.
+    let maps = [
+        turned_map("sim-1", 1.5, (1.0, -0.5)),
+        turned_map("sim-2", -1.2, (-0.8, 0.6)),
+        turned_map("sim-3", 0.5, (0.3, 1.2)),
+    ];
+    let fused = fuse(&maps, &frame());
+    assert_eq!(fused.buoys.len(), 88, "{:?}", fused.offsets);
+    assert!(fused.buoys.iter().all(|b| b.sources.len() == 3));
+    // The turns average to zero: the fused map lies turned by the mean of the three (0.27 deg).
+    let turns: Vec<f64> = fused.offsets.iter().map(|o| o.rotation_deg).collect();
+    let expected = [-1.5 + 0.2667, 1.2 + 0.2667, -0.5 + 0.2667];
+    for (t, e) in turns.iter().zip(expected) {
+        assert!((t - e).abs() < 0.05, "{turns:?}");
+    }
+}
+
+/// Three vehicles' own maps kept from a three-vehicle run on the commercial farm
+/// (`testdata/fleet-maps/three-vehicles-c-maps.json`), with the prior and the simulator's buoys.
+pub(crate) struct KeptMaps {
+    pub prior: protocol::FarmPrior,
+    pub maps: Vec<FarmMap>,
+    /// North, east in the prior's frame, and whether the buoy is in the water.
+    pub truth: Vec<(Vector2<f64>, bool)>,
+}
+
+pub(crate) fn kept_vehicle_maps() -> KeptMaps {
+    #[derive(Deserialize)]
+    struct TrueBuoy {
+        lat: f64,
+        lon: f64,
+        present: bool,
+    }
+    #[derive(Deserialize)]
+    struct Kept {
+        prior: protocol::FarmPrior,
+        maps: Vec<FarmMap>,
+        truth: Vec<TrueBuoy>,
+    }
+    let kept: Kept = serde_json::from_str(include_str!(
+        "../../../../testdata/fleet-maps/three-vehicles-c-maps.json"
+    ))
+    .expect("kept maps");
+    let frame = LocalFrame::new(kept.prior.center_lat, kept.prior.center_lon);
+    let truth = kept
+        .truth
+        .iter()
+        .map(|t| {
+            let (n, e) = frame.to_local(t.lat, t.lon);
+            (Vector2::new(n, e), t.present)
+        })
+        .collect();
+    KeptMaps {
+        prior: kept.prior,
+        maps: kept.maps,
+        truth,
+    }
+}
+
+#[test]
+fn a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each() {
+    // On this run the vehicles' maps lay turned 1.4, -2.4 and -0.9 degrees from the truth (38,
+    // 78 and 59 buoys); moved by shifts alone they fused into 116 buoys for 87, and the fused
+    // map's shape (its turn and offset from the truth taken off) held 71 within 1 m, RMS 0.65 m.
+    let KeptMaps { prior, maps, truth } = kept_vehicle_maps();
+    let frame = LocalFrame::new(prior.center_lat, prior.center_lon);
+    let fused = fuse(&maps, &frame);
+    assert!(fused.buoys.len() <= 95, "{} buoys", fused.buoys.len());
+    let mapped: Vec<Vector2<f64>> = fused
+        .buoys
+        .iter()
+        .map(|b| {
+            let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
+            Vector2::new(n, e)
+        })
+        .collect();
+    let present: Vec<Vector2<f64>> = truth.iter().filter(|t| t.1).map(|t| t.0).collect();
+    let shape = place_onto(&mapped, &present);
+    let errors: Vec<f64> = present
+        .iter()
+        .map(|q| {
+            mapped
+                .iter()
+                .map(|p| (shape.apply(*p) - q).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let within_1_m = errors.iter().filter(|d| **d <= 1.0).count();
+    assert!(within_1_m >= 80, "{within_1_m} of 87 within 1 m");
+}

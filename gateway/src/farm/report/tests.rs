@@ -320,11 +320,10 @@ fn kept_run(json: &str) -> KeptRun {
 
 #[test]
 fn fleet_maps_with_a_vehicles_drifted_copies_have_every_buoy_they_hold_found() {
-    // Each vehicle circles the whole farm before its passes, and on the circuit its compass's
-    // bias puts what it sees metres off (up to 7 m at the far corner), so these maps hold a
-    // turned second copy of many buoys (110-120 buoys for 87). On map a the report once laid the
-    // prior a whole buoy gap along the lines (77 found); on map b, 84 of the prior's buoys
-    // with several real ones missing.
+    // Each vehicle's map is turned by its compass's bias, and fused by shifts alone these maps
+    // hold two or three buoys of many (110-120 buoys for 87). On map a the report once laid the
+    // prior a whole buoy gap along the lines (77 found); on map b, 84 of the prior's buoys with
+    // several real ones missing.
     for (name, json) in [
         (
             "a",
@@ -357,4 +356,23 @@ fn fleet_maps_with_a_vehicles_drifted_copies_have_every_buoy_they_hold_found() {
             report.prior_alignment
         );
     }
+}
+
+#[test]
+fn the_prior_is_laid_on_a_fleet_map_fused_from_turned_vehicle_maps() {
+    // The fused map of `a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each`:
+    // with each anchor buoy's own shift judged unrefined, the search laid the prior a whole buoy
+    // gap along the lines (78 found) on one such run and turned it 6 degrees on another.
+    let crate::farm::fusion::tests::KeptMaps { prior, maps, .. } =
+        crate::farm::fusion::tests::kept_vehicle_maps();
+    let frame = LocalFrame::new(prior.center_lat, prior.center_lon);
+    let report = buoy_report(&fuse(&maps, &frame), &prior, None, &frame);
+    assert!(
+        report.found >= 85,
+        "{} found: {:?}",
+        report.found,
+        report.prior_alignment
+    );
+    let a = report.prior_alignment;
+    assert!(a.shift_m[0].hypot(a.shift_m[1]) < 5.0, "{a:?}");
 }
