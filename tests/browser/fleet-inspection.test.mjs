@@ -79,7 +79,11 @@ test('a farm shared between two vehicles is flown as one fleet inspection', asyn
     const flown = run.vehicles.flatMap((v) => Object.entries(v.done).filter(([, s]) => s[0] && s[1]).map(([l]) => Number(l)));
     assert.deepEqual(flown.sort(), [0, 1], JSON.stringify(run.vehicles));
     for (const v of run.vehicles) {
-      assert.match(await page.getByTestId(`fleet-share-${v.vehicle_id}`).textContent(), /; completed; flown \d/);
+      const text = await page.getByTestId(`fleet-share-${v.vehicle_id}`).textContent();
+      assert.match(text, /; completed; flown \d/);
+      // Every way in ends at the fix by the farm, so each vehicle of a fleet keeps a depth there.
+      assert.ok(Number.isFinite(v.transit_depth_m), JSON.stringify(v));
+      assert.ok(text.includes(`; transit at ${v.transit_depth_m} m`), text);
     }
     assert.equal(await page.getByTestId('fleet-stop').isDisabled(), true, 'a completed run cannot be stopped');
     await ui.shot('fleet-completed');

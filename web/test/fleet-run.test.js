@@ -2,7 +2,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { describeVehicles } from '../model/fleet-run.js';
 
-test('each vehicle of a run is told by its lines, its stage, what it flew and why it was given up', () => {
+test('each vehicle of a run is told by its lines, its stage, what it flew, its transit depth and why it was given up', () => {
   const run = {
     vehicles: [
       {
@@ -15,13 +15,14 @@ test('each vehicle of a run is told by its lines, its stage, what it flew and wh
         vehicle_id: 'sim-2',
         assignments: [{ lines: [2, 3], stage: 'ended' }],
         done: { 2: [true, true] },
+        transit_depth_m: 3,
         lost: 'it aborted its plan',
       },
     ],
   };
   assert.deepEqual(describeVehicles(run), [
     { id: 'sim-1', text: 'sim-1: lines 0, 1, 3; flying; flown 0, 1' },
-    { id: 'sim-2', text: 'sim-2: lines 2, 3; ended; flown 2, given up: it aborted its plan' },
+    { id: 'sim-2', text: 'sim-2: lines 2, 3; ended; flown 2; transit at 3 m, given up: it aborted its plan' },
   ]);
   assert.deepEqual(describeVehicles({}), []);
 });
