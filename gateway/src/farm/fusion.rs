@@ -8,7 +8,7 @@
 //! are different buoys. Each vehicle's map is first moved onto the others' by the offset most of
 //! its buoys agree on (their navigation errors differ by metres) and turned by what those buoys
 //! then say (each vehicle's compass has its own bias, which turns its whole map about where it
-//! dived), the shifts and turns averaging to zero.
+//! dived), then laid again onto all the others as placed; the shifts and turns average to zero.
 
 use nalgebra::{Matrix2, Vector2};
 use protocol::geo::LocalFrame;
@@ -43,6 +43,11 @@ const MIN_TURN_PAIRS: usize = 8;
 /// Two vehicles' maps are turned from each other by at most this, degrees: each compass's
 /// residual deviation is about 1.5 degrees (one sigma, the simulator's and a typical figure).
 pub const MAX_RELATIVE_TURN_DEG: f64 = 4.0;
+
+/// Times every map is laid again onto all the others as placed ...
+const CONSENSUS_ROUNDS: usize = 2;
+/// ... searching turns this far either side of its last, degrees.
+const CONSENSUS_TURN_DEG: f64 = 2.5;
 
 /// The turns tried between two maps are this far apart, degrees: the far end of a 200 m farm
 /// moves 0.4 m between two of them, within [`OFFSET_INLIER_M`].
@@ -291,7 +296,7 @@ fn relative_placements(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<Placement> 
     else {
         return Vec::new();
     };
-    let placements: Vec<Placement> = positions
+    let mut placements: Vec<Placement> = positions
         .iter()
         .enumerate()
         .map(|(k, p)| {
@@ -304,6 +309,41 @@ fn relative_placements(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<Placement> 
             place_onto(p, &positions[reference])
         })
         .collect();
+    placements = centred(placements);
+    // Then each map onto all the others as placed: a map that overlaps the reference on one
+    // side only is turned by where they overlap, and every map's own stretch shows there.
+    for _ in 0..CONSENSUS_ROUNDS {
+        let placed: Vec<Vec<Vector2<f64>>> = positions
+            .iter()
+            .zip(&placements)
+            .map(|(p, placement)| p.iter().map(|q| placement.apply(*q)).collect())
+            .collect();
+        let next = (0..positions.len())
+            .map(|k| {
+                let others: Vec<Vector2<f64>> = placed
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != k)
+                    .flat_map(|(_, p)| p.iter().copied())
+                    .collect();
+                match place_near(
+                    &positions[k],
+                    &others,
+                    placements[k].angle_rad,
+                    CONSENSUS_TURN_DEG,
+                ) {
+                    p if p.matched > 0 => p,
+                    _ => placements[k],
+                }
+            })
+            .collect();
+        placements = centred(next);
+    }
+    placements
+}
+
+/// `placements` less their mean turn and shift: the fleet's mean heading and position kept.
+fn centred(placements: Vec<Placement>) -> Vec<Placement> {
     let n = placements.len().max(1) as f64;
     let mean_shift = placements.iter().map(|p| p.shift).sum::<Vector2<f64>>() / n;
     let mean_angle = placements.iter().map(|p| p.angle_rad).sum::<f64>() / n;
@@ -323,15 +363,29 @@ fn relative_placements(maps: &[&FarmMap], frame: &LocalFrame) -> Vec<Placement> 
 /// not a fit from the unturned map: the far buoys of two maps turned by their compasses lie
 /// metres apart, and a fit from the pairs near at first can turn the wrong way.
 fn place_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> Placement {
-    let steps = (MAX_RELATIVE_TURN_DEG / TURN_STEP_DEG).round() as i64;
+    place_near(from, onto, 0.0, MAX_RELATIVE_TURN_DEG)
+}
+
+/// [`place_onto`] with the turns searched within `half_range_deg` of `around_rad`.
+fn place_near(
+    from: &[Vector2<f64>],
+    onto: &[Vector2<f64>],
+    around_rad: f64,
+    half_range_deg: f64,
+) -> Placement {
+    let index = NearIndex::new(onto);
+    let steps = (half_range_deg / TURN_STEP_DEG).round() as i64;
     let mut best = Placement::NONE;
-    // Turns nearest zero first, so that a tie keeps the smaller turn.
+    // Turns nearest the middle first, so that a tie keeps the nearer turn.
     let mut turns: Vec<i64> = (-steps..=steps).collect();
     turns.sort_by_key(|k| k.abs());
     for k in turns {
-        let angle_rad = (k as f64 * TURN_STEP_DEG).to_radians();
+        let angle_rad = around_rad + (k as f64 * TURN_STEP_DEG).to_radians();
+        if angle_rad.abs() > MAX_RELATIVE_TURN_DEG.to_radians() + 1e-9 {
+            continue;
+        }
         let laid: Vec<Vector2<f64>> = from.iter().map(|p| turned(*p, angle_rad)).collect();
-        let (shift, matched) = offset_onto(&laid, onto);
+        let (shift, matched) = offset_onto(&laid, &index);
         if matched > best.matched {
             best = Placement {
                 angle_rad,
@@ -347,10 +401,7 @@ fn place_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> Placement {
         .iter()
         .filter_map(|p| {
             let q = best.apply(*p);
-            onto.iter()
-                .filter(|o| (*o - q).norm() <= OFFSET_INLIER_M)
-                .min_by(|a, b| (*a - q).norm().total_cmp(&(*b - q).norm()))
-                .map(|o| (*p, *o))
+            index.nearest_within(q).map(|d| (*p, q + d))
         })
         .collect();
     if pairs.len() < MIN_TURN_PAIRS {
@@ -376,27 +427,80 @@ fn place_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> Placement {
     }
 }
 
+/// Buoys binned in cells of [`OFFSET_INLIER_M`], for the nearest within that distance: each
+/// turn and shift tried is judged on every buoy of a map, against every other map's.
+struct NearIndex {
+    points: Vec<Vector2<f64>>,
+    /// Each point's cell and index, sorted by cell.
+    cells: Vec<((i64, i64), usize)>,
+}
+
+impl NearIndex {
+    fn new(points: &[Vector2<f64>]) -> Self {
+        let mut cells: Vec<((i64, i64), usize)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (Self::cell(*p), i))
+            .collect();
+        cells.sort_unstable();
+        Self {
+            points: points.to_vec(),
+            cells,
+        }
+    }
+
+    fn cell(p: Vector2<f64>) -> (i64, i64) {
+        (
+            (p.x / OFFSET_INLIER_M).floor() as i64,
+            (p.y / OFFSET_INLIER_M).floor() as i64,
+        )
+    }
+
+    /// The points binned in `cell`.
+    fn in_cell(&self, cell: (i64, i64)) -> impl Iterator<Item = usize> + '_ {
+        let from = self.cells.partition_point(|(c, _)| *c < cell);
+        self.cells[from..]
+            .iter()
+            .take_while(move |(c, _)| *c == cell)
+            .map(|(_, i)| *i)
+    }
+
+    /// From `q` to the nearest point within [`OFFSET_INLIER_M`].
+    fn nearest_within(&self, q: Vector2<f64>) -> Option<Vector2<f64>> {
+        let (cn, ce) = Self::cell(q);
+        (-1..=1)
+            .flat_map(|dn| (-1..=1).map(move |de| (cn + dn, ce + de)))
+            .flat_map(|c| self.in_cell(c))
+            .map(|i| self.points[i] - q)
+            .filter(|d| d.norm() <= OFFSET_INLIER_M)
+            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+    }
+}
+
 /// The shift (at most [`MAX_RELATIVE_OFFSET_M`]) laying the most of `from` within
 /// [`OFFSET_INLIER_M`] of `onto`, refined to those buoys' mean; zero when fewer than
 /// [`MIN_OFFSET_INLIERS`] agree.
-fn offset_onto(from: &[Vector2<f64>], onto: &[Vector2<f64>]) -> (Vector2<f64>, usize) {
+fn offset_onto(from: &[Vector2<f64>], onto: &NearIndex) -> (Vector2<f64>, usize) {
     let inliers = |shift: Vector2<f64>| -> Vec<Vector2<f64>> {
         from.iter()
-            .filter_map(|p| {
-                let q = p + shift;
-                onto.iter()
-                    .map(|o| o - q)
-                    .filter(|d| d.norm() <= OFFSET_INLIER_M)
-                    .min_by(|a, b| a.norm().total_cmp(&b.norm()))
-                    .map(|d| shift + d)
-            })
+            .filter_map(|p| onto.nearest_within(p + shift).map(|d| shift + d))
             .collect()
     };
     let mut best: Option<(usize, f64, Vector2<f64>)> = None;
+    // Most buoy pairs of two maps give about the same shift: each is tried once to a tenth of
+    // the inlier distance.
+    let mut tried = std::collections::HashSet::new();
     for p in from {
-        for o in onto {
+        for o in &onto.points {
             let shift = o - p;
             if shift.norm() > MAX_RELATIVE_OFFSET_M {
+                continue;
+            }
+            let key = (
+                (shift.x * 10.0 / OFFSET_INLIER_M).round() as i64,
+                (shift.y * 10.0 / OFFSET_INLIER_M).round() as i64,
+            );
+            if !tried.insert(key) {
                 continue;
             }
             let n = inliers(shift).len();

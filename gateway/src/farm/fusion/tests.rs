@@ -429,12 +429,15 @@ pub(crate) fn kept_vehicle_maps() -> KeptMaps {
 #[test]
 fn a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each() {
     // On this run the vehicles' maps lay turned 1.4, -2.4 and -0.9 degrees from the truth (38,
-    // 78 and 59 buoys); moved by shifts alone they fused into 116 buoys for 87, and the fused
-    // map's shape (its turn and offset from the truth taken off) held 71 within 1 m, RMS 0.65 m.
+    // 78 and 59 buoys). Moved by shifts alone they fused into 116 buoys for 87, 85 of them
+    // within 3 m of a true one, and the shape (turn and offset from the truth taken off) held
+    // 71 within 1 m. Each turned onto the reference alone: 92 buoys, 69 and 84, the fused map
+    // turned 1.4 degrees (sim-1 overlaps the reference on one side). Each turned onto all the
+    // others as well: 87 buoys, 87 and 87, turned 0.6 degrees (the compasses' mean).
     let KeptMaps { prior, maps, truth } = kept_vehicle_maps();
     let frame = LocalFrame::new(prior.center_lat, prior.center_lon);
     let fused = fuse(&maps, &frame);
-    assert!(fused.buoys.len() <= 95, "{} buoys", fused.buoys.len());
+    assert!(fused.buoys.len() <= 90, "{} buoys", fused.buoys.len());
     let mapped: Vec<Vector2<f64>> = fused
         .buoys
         .iter()
@@ -444,16 +447,22 @@ fn a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each() {
         })
         .collect();
     let present: Vec<Vector2<f64>> = truth.iter().filter(|t| t.1).map(|t| t.0).collect();
+    let nearest = |q: &Vector2<f64>, laid: &dyn Fn(Vector2<f64>) -> Vector2<f64>| {
+        mapped
+            .iter()
+            .map(|p| (laid(*p) - q).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let within_3_m = present.iter().filter(|q| nearest(q, &|p| p) <= 3.0).count();
+    assert!(within_3_m >= 84, "{within_3_m} of 87 within 3 m");
     let shape = place_onto(&mapped, &present);
-    let errors: Vec<f64> = present
+    let within_1_m = present
         .iter()
-        .map(|q| {
-            mapped
-                .iter()
-                .map(|p| (shape.apply(*p) - q).norm())
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    let within_1_m = errors.iter().filter(|d| **d <= 1.0).count();
-    assert!(within_1_m >= 80, "{within_1_m} of 87 within 1 m");
+        .filter(|q| nearest(q, &|p| shape.apply(p)) <= 1.0)
+        .count();
+    assert!(
+        within_1_m >= 84,
+        "{within_1_m} of 87 within 1 m of the shape"
+    );
+    assert!(shape.angle_rad.to_degrees().abs() < 1.0, "{shape:?}");
 }
