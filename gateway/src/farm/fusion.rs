@@ -15,6 +15,8 @@ use protocol::geo::LocalFrame;
 use protocol::{BuoyEstimate, FarmMap, LineEstimate, MapPoint};
 use serde::{Deserialize, Serialize};
 
+use super::plane::{turn_between, turned, NearIndex};
+
 /// Squared Mahalanobis distance under which two vehicles' buoys are taken as one: the 99.9 % point
 /// of the chi-squared distribution with two degrees of freedom.
 pub const BUOY_GATE_CHI2: f64 = 13.82;
@@ -135,12 +137,6 @@ impl Placement {
     }
 }
 
-/// `p` (north, east) turned clockwise by `angle_rad` about the origin.
-fn turned(p: Vector2<f64>, angle_rad: f64) -> Vector2<f64> {
-    let (s, c) = angle_rad.sin_cos();
-    Vector2::new(c * p.x - s * p.y, s * p.x + c * p.y)
-}
-
 /// The farm as the fleet mapped it on one visit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FusedFarmMap {
@@ -155,6 +151,19 @@ pub struct FusedFarmMap {
     /// kept, better than any one vehicle's).
     #[serde(default)]
     pub offsets: Vec<MapOffset>,
+}
+
+impl FusedFarmMap {
+    /// Each fused buoy's position (north, east) in `frame`, in the map's order.
+    pub fn buoy_positions(&self, frame: &LocalFrame) -> Vec<Vector2<f64>> {
+        self.buoys
+            .iter()
+            .map(|b| {
+                let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
+                Vector2::new(n, e)
+            })
+            .collect()
+    }
 }
 
 /// A buoy being fused: its information (inverse covariance) and information-weighted position.
@@ -373,7 +382,7 @@ fn place_near(
     around_rad: f64,
     half_range_deg: f64,
 ) -> Placement {
-    let index = NearIndex::new(onto);
+    let index = NearIndex::new(onto, OFFSET_INLIER_M);
     let steps = (half_range_deg / TURN_STEP_DEG).round() as i64;
     let mut best = Placement::NONE;
     // Turns nearest the middle first, so that a tie keeps the nearer turn.
@@ -407,16 +416,9 @@ fn place_near(
     if pairs.len() < MIN_TURN_PAIRS {
         return best;
     }
-    let n = pairs.len() as f64;
-    let mean_from = pairs.iter().map(|(p, _)| p).sum::<Vector2<f64>>() / n;
-    let mean_onto = pairs.iter().map(|(_, o)| o).sum::<Vector2<f64>>() / n;
-    let (mut dot, mut cross) = (0.0, 0.0);
-    for (p, o) in &pairs {
-        let (a, b) = (p - mean_from, o - mean_onto);
-        dot += a.dot(&b);
-        cross += a.x * b.y - a.y * b.x;
-    }
-    let angle_rad = cross.atan2(dot);
+    let Some((angle_rad, mean_from, mean_onto)) = turn_between(pairs.iter().copied()) else {
+        return best;
+    };
     if angle_rad.abs() > MAX_RELATIVE_TURN_DEG.to_radians() {
         return best;
     }
@@ -424,56 +426,6 @@ fn place_near(
         angle_rad,
         shift: mean_onto - turned(mean_from, angle_rad),
         matched: best.matched,
-    }
-}
-
-/// Buoys binned in cells of [`OFFSET_INLIER_M`], for the nearest within that distance: each
-/// turn and shift tried is judged on every buoy of a map, against every other map's.
-struct NearIndex {
-    points: Vec<Vector2<f64>>,
-    /// Each point's cell and index, sorted by cell.
-    cells: Vec<((i64, i64), usize)>,
-}
-
-impl NearIndex {
-    fn new(points: &[Vector2<f64>]) -> Self {
-        let mut cells: Vec<((i64, i64), usize)> = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (Self::cell(*p), i))
-            .collect();
-        cells.sort_unstable();
-        Self {
-            points: points.to_vec(),
-            cells,
-        }
-    }
-
-    fn cell(p: Vector2<f64>) -> (i64, i64) {
-        (
-            (p.x / OFFSET_INLIER_M).floor() as i64,
-            (p.y / OFFSET_INLIER_M).floor() as i64,
-        )
-    }
-
-    /// The points binned in `cell`.
-    fn in_cell(&self, cell: (i64, i64)) -> impl Iterator<Item = usize> + '_ {
-        let from = self.cells.partition_point(|(c, _)| *c < cell);
-        self.cells[from..]
-            .iter()
-            .take_while(move |(c, _)| *c == cell)
-            .map(|(_, i)| *i)
-    }
-
-    /// From `q` to the nearest point within [`OFFSET_INLIER_M`].
-    fn nearest_within(&self, q: Vector2<f64>) -> Option<Vector2<f64>> {
-        let (cn, ce) = Self::cell(q);
-        (-1..=1)
-            .flat_map(|dn| (-1..=1).map(move |de| (cn + dn, ce + de)))
-            .flat_map(|c| self.in_cell(c))
-            .map(|i| self.points[i] - q)
-            .filter(|d| d.norm() <= OFFSET_INLIER_M)
-            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
     }
 }
 
@@ -491,7 +443,7 @@ fn offset_onto(from: &[Vector2<f64>], onto: &NearIndex) -> (Vector2<f64>, usize)
     // the inlier distance.
     let mut tried = std::collections::HashSet::new();
     for p in from {
-        for o in &onto.points {
+        for o in onto.points() {
             let shift = o - p;
             if shift.norm() > MAX_RELATIVE_OFFSET_M {
                 continue;

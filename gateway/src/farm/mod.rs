@@ -8,6 +8,7 @@ pub mod allocation;
 pub mod fusion;
 pub mod inspection_report;
 pub mod line_report;
+mod plane;
 pub mod report;
 
 pub use allocation::{

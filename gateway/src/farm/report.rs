@@ -8,6 +8,7 @@ use protocol::FarmPrior;
 use serde::{Deserialize, Serialize};
 
 use super::fusion::{FusedFarmMap, RELATIVE_NAV_STD_M};
+use super::plane::{turn_between, turned, NearIndex};
 use line_lay::{line_corrections, BuoySlot};
 
 mod line_lay;
@@ -153,14 +154,7 @@ fn against_prior(
                 })
         })
         .collect();
-    let positions: Vec<Vector2<f64>> = visit
-        .buoys
-        .iter()
-        .map(|b| {
-            let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
-            Vector2::new(n, e)
-        })
-        .collect();
+    let positions = visit.buoy_positions(frame);
     let raw: Vec<Vector2<f64>> = findings
         .iter()
         .map(|f| Vector2::new(f.prior_north_m, f.prior_east_m))
@@ -227,28 +221,7 @@ fn coarse_alignment(
     mapped: &[Vector2<f64>],
     centre: Vector2<f64>,
 ) -> Rigid {
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
-        std::collections::HashMap::new();
-    let cell = |p: Vector2<f64>| {
-        (
-            (p.x / COARSE_INLIER_M).floor() as i64,
-            (p.y / COARSE_INLIER_M).floor() as i64,
-        )
-    };
-    for (j, p) in mapped.iter().enumerate() {
-        grid.entry(cell(*p)).or_default().push(j);
-    }
-    // From `q` to the nearest mapped buoy within the inlier distance.
-    let inlier = |q: Vector2<f64>| -> Option<Vector2<f64>> {
-        let (cx, cy) = cell(q);
-        (-1..=1)
-            .flat_map(|dx| (-1..=1).map(move |dy| (cx + dx, cy + dy)))
-            .filter_map(|c| grid.get(&c))
-            .flatten()
-            .map(|&j| mapped[j] - q)
-            .filter(|d| d.norm() <= COARSE_INLIER_M)
-            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
-    };
+    let index = NearIndex::new(mapped, COARSE_INLIER_M);
     let mut anchors: Vec<usize> = (0..prior.len()).collect();
     anchors.sort_by(|&a, &b| {
         (prior[a] - centre)
@@ -273,12 +246,14 @@ fn coarse_alignment(
                 }
                 // The shift one anchor gives carries that buoy's own error (metres in a fleet's
                 // map): moved by the mean of what it lays near, then judged.
-                let near: Vec<Vector2<f64>> =
-                    laid.iter().filter_map(|q| inlier(q + shift)).collect();
+                let near: Vec<Vector2<f64>> = laid
+                    .iter()
+                    .filter_map(|q| index.nearest_within(q + shift))
+                    .collect();
                 let shift = shift + near.iter().sum::<Vector2<f64>>() / near.len().max(1) as f64;
                 let (count, spread) = laid
                     .iter()
-                    .filter_map(|q| inlier(q + shift))
+                    .filter_map(|q| index.nearest_within(q + shift))
                     .fold((0usize, 0.0), |(n, s), d| (n + 1, s + d.norm()));
                 let better = best
                     .as_ref()
@@ -310,10 +285,7 @@ impl Rigid {
     }
 
     fn apply(&self, q: Vector2<f64>) -> Vector2<f64> {
-        let (s, c) = self.angle_rad.sin_cos();
-        let d = q - self.centre;
-        // North/east axes: a clockwise turn takes north towards east.
-        self.centre + Vector2::new(c * d.x - s * d.y, s * d.x + c * d.y) + self.shift
+        self.centre + turned(q - self.centre, self.angle_rad) + self.shift
     }
 
     /// The least-squares turn and shift taking the matched prior buoys onto the mapped ones;
@@ -327,20 +299,9 @@ impl Rigid {
         if pairs.len() < 2 {
             return None;
         }
-        let n = pairs.len() as f64;
-        let mean_q = pairs.iter().map(|&(f, _)| prior[f]).sum::<Vector2<f64>>() / n;
-        let mean_p = pairs.iter().map(|&(_, b)| mapped[b]).sum::<Vector2<f64>>() / n;
-        let (mut dot, mut cross) = (0.0, 0.0);
-        for &(f, b) in pairs {
-            let (q, p) = (prior[f] - mean_q, mapped[b] - mean_p);
-            dot += q.x * p.x + q.y * p.y;
-            cross += q.x * p.y - q.y * p.x;
-        }
-        let angle_rad = if pairs.len() >= 3 {
-            cross.atan2(dot)
-        } else {
-            0.0
-        };
+        let (turn, mean_q, mean_p) =
+            turn_between(pairs.iter().map(|&(f, b)| (prior[f], mapped[b])))?;
+        let angle_rad = if pairs.len() >= 3 { turn } else { 0.0 };
         let turned = Rigid {
             centre,
             angle_rad,

@@ -384,16 +384,18 @@ fn maps_turned_by_each_vehicles_compass_are_turned_back_and_each_buoy_is_one() {
     }
 }
 
-/// Three vehicles' own maps kept from a three-vehicle run on the commercial farm
-/// (`testdata/fleet-maps/three-vehicles-c-maps.json`), with the prior and the simulator's buoys.
-pub(crate) struct KeptMaps {
+/// A visit kept from a three-vehicle run on the commercial farm (`testdata/fleet-maps/`): the
+/// prior the gateway was given, the fused map or the vehicles' own maps, and the simulator's
+/// buoys.
+pub(crate) struct KeptRun {
     pub prior: protocol::FarmPrior,
+    pub fused: Option<FusedFarmMap>,
     pub maps: Vec<FarmMap>,
     /// North, east in the prior's frame, and whether the buoy is in the water.
     pub truth: Vec<(Vector2<f64>, bool)>,
 }
 
-pub(crate) fn kept_vehicle_maps() -> KeptMaps {
+pub(crate) fn kept_run(json: &str) -> KeptRun {
     #[derive(Deserialize)]
     struct TrueBuoy {
         lat: f64,
@@ -403,13 +405,13 @@ pub(crate) fn kept_vehicle_maps() -> KeptMaps {
     #[derive(Deserialize)]
     struct Kept {
         prior: protocol::FarmPrior,
+        #[serde(default)]
+        fused: Option<FusedFarmMap>,
+        #[serde(default)]
         maps: Vec<FarmMap>,
         truth: Vec<TrueBuoy>,
     }
-    let kept: Kept = serde_json::from_str(include_str!(
-        "../../../../testdata/fleet-maps/three-vehicles-c-maps.json"
-    ))
-    .expect("kept maps");
+    let kept: Kept = serde_json::from_str(json).expect("a kept run");
     let frame = LocalFrame::new(kept.prior.center_lat, kept.prior.center_lon);
     let truth = kept
         .truth
@@ -419,11 +421,19 @@ pub(crate) fn kept_vehicle_maps() -> KeptMaps {
             (Vector2::new(n, e), t.present)
         })
         .collect();
-    KeptMaps {
+    KeptRun {
         prior: kept.prior,
+        fused: kept.fused,
         maps: kept.maps,
         truth,
     }
+}
+
+/// The three vehicles' own maps of run c.
+pub(crate) fn kept_vehicle_maps() -> KeptRun {
+    kept_run(include_str!(
+        "../../../../testdata/fleet-maps/three-vehicles-c-maps.json"
+    ))
 }
 
 #[test]
@@ -434,18 +444,13 @@ fn a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each() {
     // 71 within 1 m. Each turned onto the reference alone: 92 buoys, 69 and 84, the fused map
     // turned 1.4 degrees (sim-1 overlaps the reference on one side). Each turned onto all the
     // others as well: 87 buoys, 87 and 87, turned 0.6 degrees (the compasses' mean).
-    let KeptMaps { prior, maps, truth } = kept_vehicle_maps();
+    let KeptRun {
+        prior, maps, truth, ..
+    } = kept_vehicle_maps();
     let frame = LocalFrame::new(prior.center_lat, prior.center_lon);
     let fused = fuse(&maps, &frame);
     assert!(fused.buoys.len() <= 90, "{} buoys", fused.buoys.len());
-    let mapped: Vec<Vector2<f64>> = fused
-        .buoys
-        .iter()
-        .map(|b| {
-            let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
-            Vector2::new(n, e)
-        })
-        .collect();
+    let mapped = fused.buoy_positions(&frame);
     let present: Vec<Vector2<f64>> = truth.iter().filter(|t| t.1).map(|t| t.0).collect();
     let nearest = |q: &Vector2<f64>, laid: &dyn Fn(Vector2<f64>) -> Vector2<f64>| {
         mapped

@@ -1,4 +1,5 @@
 use super::*;
+use crate::farm::fusion::tests::{kept_run, kept_vehicle_maps, KeptRun};
 use crate::farm::fusion::{fuse, RELATIVE_NAV_STD_M};
 use protocol::{BuoyEstimate, FarmMap};
 
@@ -49,6 +50,19 @@ fn visit(positions: &[(f64, f64)]) -> FusedFarmMap {
         coverage: Vec::new(),
     };
     fuse(&[map], &frame())
+}
+
+/// The commercial farm's shape about the same centre: 8 lines of 200 m, 8 m apart, 11 buoys
+/// each, heading 35 degrees.
+fn commercial_prior() -> FarmPrior {
+    FarmPrior {
+        lines: 8,
+        line_length_m: 200.0,
+        spacing_m: 8.0,
+        buoys_per_line: 11,
+        heading_deg: 35.0,
+        ..prior()
+    }
 }
 
 fn prior_positions() -> Vec<(f64, f64)> {
@@ -182,15 +196,7 @@ fn a_map_shifted_whole_by_navigation_reports_the_shift_and_only_the_buoy_that_mo
 
 #[test]
 fn a_prior_metres_and_degrees_off_is_laid_on_the_map_before_its_buoys_are_judged() {
-    // The commercial farm's shape: 8 lines of 200 m, 8 m apart, 11 buoys each.
-    let prior = FarmPrior {
-        lines: 8,
-        line_length_m: 200.0,
-        spacing_m: 8.0,
-        buoys_per_line: 11,
-        heading_deg: 35.0,
-        ..prior()
-    };
+    let prior = commercial_prior();
     let (turn, shift) = (2.5f64.to_radians(), (-3.0, 2.0));
     let (s, c) = turn.sin_cos();
     let mut truth: Vec<(f64, f64)> = prior
@@ -227,14 +233,7 @@ fn bowed_lines_mapped_by_vehicles_with_their_own_errors_are_found_buoy_by_buoy()
     // the current; lines 0-1, 2-4 and 5-7 mapped by three vehicles, each map turned and shifted
     // by its own navigation error; the whole turned 2 degrees from the prior; some buoys twice
     // in the map (a fused map's duplicates); one buoy gone.
-    let prior = FarmPrior {
-        lines: 8,
-        line_length_m: 200.0,
-        spacing_m: 8.0,
-        buoys_per_line: 11,
-        heading_deg: 35.0,
-        ..prior()
-    };
+    let prior = commercial_prior();
     let heading = prior.heading_deg.to_radians();
     let across = (-heading.sin(), heading.cos());
     // Each vehicle's (turn in degrees, north and east shift in m).
@@ -279,45 +278,6 @@ fn bowed_lines_mapped_by_vehicles_with_their_own_errors_are_found_buoy_by_buoy()
     assert_eq!(missing, vec![(1, 6)], "{:?}", report.prior_alignment);
 }
 
-/// A fused map kept from a three-vehicle run on the commercial farm (`testdata/fleet-maps/`),
-/// with the prior the gateway was given and the simulator's buoys.
-struct KeptRun {
-    prior: FarmPrior,
-    fused: FusedFarmMap,
-    /// (north, east) in the prior's frame, and whether the buoy is in the water.
-    truth: Vec<(Vector2<f64>, bool)>,
-}
-
-fn kept_run(json: &str) -> KeptRun {
-    #[derive(serde::Deserialize)]
-    struct TrueBuoy {
-        lat: f64,
-        lon: f64,
-        present: bool,
-    }
-    #[derive(serde::Deserialize)]
-    struct Kept {
-        prior: FarmPrior,
-        fused: FusedFarmMap,
-        truth: Vec<TrueBuoy>,
-    }
-    let kept: Kept = serde_json::from_str(json).expect("a kept run");
-    let frame = LocalFrame::new(kept.prior.center_lat, kept.prior.center_lon);
-    let truth = kept
-        .truth
-        .iter()
-        .map(|t| {
-            let (n, e) = frame.to_local(t.lat, t.lon);
-            (Vector2::new(n, e), t.present)
-        })
-        .collect();
-    KeptRun {
-        prior: kept.prior,
-        fused: kept.fused,
-        truth,
-    }
-}
-
 #[test]
 fn fleet_maps_with_a_vehicles_drifted_copies_have_every_buoy_they_hold_found() {
     // Each vehicle's map is turned by its compass's bias, and fused by shifts alone these maps
@@ -335,20 +295,13 @@ fn fleet_maps_with_a_vehicles_drifted_copies_have_every_buoy_they_hold_found() {
         ),
     ] {
         let run = kept_run(json);
+        let fused = run.fused.expect("a fused map");
         let frame = LocalFrame::new(run.prior.center_lat, run.prior.center_lon);
-        let mapped: Vec<Vector2<f64>> = run
-            .fused
-            .buoys
-            .iter()
-            .map(|b| {
-                let (n, e) = frame.to_local(b.estimate.lat, b.estimate.lon);
-                Vector2::new(n, e)
-            })
-            .collect();
+        let mapped = fused.buoy_positions(&frame);
         let present: Vec<Vector2<f64>> = run.truth.iter().filter(|t| t.1).map(|t| t.0).collect();
         // As the end-to-end test scores a map: true buoys with a mapped one within 3 m.
         let held = nearest_pairs(&present, &mapped, 3.0).len();
-        let report = buoy_report(&run.fused, &run.prior, None, &frame);
+        let report = buoy_report(&fused, &run.prior, None, &frame);
         assert!(
             report.found >= held,
             "map {name}: {} found, the map holds {held}: {:?}",
@@ -363,8 +316,7 @@ fn the_prior_is_laid_on_a_fleet_map_fused_from_turned_vehicle_maps() {
     // The fused map of `a_fleet_runs_maps_turned_by_their_compasses_fuse_into_one_buoy_each`:
     // with each anchor buoy's own shift judged unrefined, the search laid the prior a whole buoy
     // gap along the lines (78 found) on one such run and turned it 6 degrees on another.
-    let crate::farm::fusion::tests::KeptMaps { prior, maps, .. } =
-        crate::farm::fusion::tests::kept_vehicle_maps();
+    let KeptRun { prior, maps, .. } = kept_vehicle_maps();
     let frame = LocalFrame::new(prior.center_lat, prior.center_lon);
     let report = buoy_report(&fuse(&maps, &frame), &prior, None, &frame);
     assert!(
