@@ -299,32 +299,41 @@ fn the_preview_is_the_same_every_time() {
     assert_eq!(a, b);
 }
 
+/// What a hand-stepped flight of inspection `plan` needs: the inspection as `planner` would run
+/// it, a sidescan pipeline fed no pings, and the ideal follower of its steering.
+fn inspection_flight(
+    planner: &Planner,
+    plan: &MissionPlan,
+) -> (
+    autonomy::brain::inspection::Inspection,
+    autonomy::brain::perceive::Sidescan,
+    autonomy::brain::preview::IdealFollower,
+) {
+    use autonomy::mission::LocalPlan;
+
+    let valid =
+        protocol::mission::validate(plan, &planner.mission.limits, planner.mission.area.as_ref())
+            .expect("a valid inspection");
+    let LocalPlan::Inspection(local) = LocalPlan::new(&valid, &frame()) else {
+        panic!("an inspection plan");
+    };
+    (
+        autonomy::brain::inspection::Inspection::new(local, planner.tuning),
+        autonomy::brain::perceive::Sidescan::new(),
+        autonomy::brain::preview::IdealFollower {
+            min_turn_radius_m: planner.tuning.min_turn_radius_m,
+        },
+    )
+}
+
 /// GPS gone once the vehicle left home: the fix by the farm is waited out shuttling at the
 /// surface between the fix's point and the circuit's first corner, never run on past the first
 /// leg (the circuit would then skip that leg and map the farm from its far side only).
 #[test]
 fn a_farm_fix_that_never_comes_is_waited_out_before_the_first_corner() {
-    use autonomy::brain::inspection::Inspection;
-    use autonomy::brain::perceive::Sidescan;
-    use autonomy::brain::preview::IdealFollower;
-    use autonomy::mission::LocalPlan;
-
     let planner = planner();
     let tuning = planner.tuning;
-    let valid = protocol::mission::validate(
-        &inspection(2),
-        &planner.mission.limits,
-        planner.mission.area.as_ref(),
-    )
-    .expect("a valid inspection");
-    let LocalPlan::Inspection(plan) = LocalPlan::new(&valid, &frame()) else {
-        panic!("an inspection plan");
-    };
-    let mut run = Inspection::new(plan, tuning);
-    let mut sss = Sidescan::new();
-    let follower = IdealFollower {
-        min_turn_radius_m: tuning.min_turn_radius_m,
-    };
+    let (mut run, mut sss, follower) = inspection_flight(&planner, &inspection(2));
     // Dead reckoning only from the dive on: 30 m (1 sigma) is no fix.
     let lost = [[900.0, 0.0], [0.0, 900.0]];
     let mut pose = planner.start;
@@ -375,28 +384,12 @@ fn a_farm_fix_that_never_comes_is_waited_out_before_the_first_corner() {
 /// the frame's origin (about 270 m south-west of the farm; `planner`'s start is by the farm,
 /// inside the circuit), in order: the transit before the circuit, the circuit, the way home.
 fn depths_by_segment(plan: &MissionPlan) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    use autonomy::brain::inspection::Inspection;
-    use autonomy::brain::perceive::Sidescan;
-    use autonomy::brain::preview::IdealFollower;
-    use autonomy::mission::LocalPlan;
-
     let mut planner = planner();
     planner.start = PoseEstimate {
         heading_rad: 1.0,
         ..Default::default()
     };
-    let tuning = planner.tuning;
-    let valid =
-        protocol::mission::validate(plan, &planner.mission.limits, planner.mission.area.as_ref())
-            .expect("a valid inspection");
-    let LocalPlan::Inspection(local) = LocalPlan::new(&valid, &frame()) else {
-        panic!("an inspection plan");
-    };
-    let mut run = Inspection::new(local, tuning);
-    let mut sss = Sidescan::new();
-    let follower = IdealFollower {
-        min_turn_radius_m: tuning.min_turn_radius_m,
-    };
+    let (mut run, mut sss, follower) = inspection_flight(&planner, plan);
     let (mut way_in, mut survey, mut way_home) = (Vec::new(), Vec::new(), Vec::new());
     let mut pose = planner.start;
     let mut t_s = 0.0;
