@@ -1,7 +1,7 @@
 //! The waterfall tracker on board (`AutonomyConfig::sidescan_detector = Tracker`) flying the
 //! inspection against the calibrated sonar, the simulated pings made to look like SAM's real
 //! ones. Not yet the default (see README "Perception on real sidescan"); this holds what it
-//! does today on Kristineberg so that a change which loses it shows.
+//! does today on Kristineberg and the commercial farm so that a change which loses it shows.
 
 use autonomy::brain::DetectorKind;
 use sim::scenario::SonarModel;
@@ -12,7 +12,11 @@ use vehicle_agent::harness::{run_mission, Outcome, Report, RunOptions};
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
 fn run(seed: u64) -> Report {
-    let mut scenario = Scenario::builtin("kristineberg").expect("built-in");
+    run_on("kristineberg", seed)
+}
+
+fn run_on(farm: &str, seed: u64) -> Report {
+    let mut scenario = Scenario::builtin(farm).expect("built-in");
     scenario.sonar.model = SonarModel::Calibrated;
     let mut config = default_config(&scenario);
     config.sidescan_detector = DetectorKind::Tracker;
@@ -60,4 +64,52 @@ fn the_tracker_on_the_calibrated_sonar_inspects_kristineberg_and_maps_its_buoys(
     for r in &reports {
         assert!(r.xtrack_rms_m.is_some_and(|x| x < 0.45), "{summary}");
     }
+}
+
+#[test]
+fn the_tracker_on_the_calibrated_sonar_inspects_most_of_the_commercial_farm() {
+    // The three runs side by side: each is a whole commercial inspection.
+    let reports: Vec<Report> = std::thread::scope(|scope| {
+        let runs: Vec<_> = [1, 2, 3]
+            .map(|s| scope.spawn(move || run_on("commercial", s)))
+            .into_iter()
+            .collect();
+        runs.into_iter()
+            .map(|r| r.join().expect("a run panicked"))
+            .collect()
+    });
+    let summary: Vec<String> = reports
+        .iter()
+        .map(|r| {
+            let short: Vec<String> = r
+                .lines
+                .iter()
+                .filter(|l| l.inspected_fraction < vehicle_agent::harness::INSPECTED_FRACTION)
+                .map(|l| {
+                    format!(
+                        "line {} port {:.2} starboard {:.2}",
+                        l.id, l.port_fraction, l.starboard_fraction
+                    )
+                })
+                .collect();
+            format!(
+                "seed {}: {:?}, lines {}/{} ({}), xtrack {:?}",
+                r.seed,
+                r.outcome,
+                r.lines_inspected,
+                r.lines_total,
+                short.join(", "),
+                r.xtrack_rms_m
+            )
+        })
+        .collect();
+    let summary = summary.join("\n");
+    for r in &reports {
+        assert_eq!(r.outcome, Outcome::Completed, "{summary}");
+    }
+    // Measured 2026-12-18 (seeds 1-10: 70 of 80 lines): seeds 1-3 inspect 5, 6 and 7 of 8.
+    // Before the survey map took a rope seen in stretches for a whole one, and before a pass
+    // took its rope from either side until it held a fit, they inspected 5, 4 and 3.
+    let lines: usize = reports.iter().map(|r| r.lines_inspected).sum();
+    assert!(lines >= 18, "{lines} of 24 lines\n{summary}");
 }

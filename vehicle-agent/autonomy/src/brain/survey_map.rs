@@ -23,8 +23,9 @@ pub const MIN_ROPE_POINTS: usize = 15;
 /// ... spread over at least this much of its length, m.
 pub const MIN_ROPE_SPAN_M: f64 = 5.0;
 /// Widest gap inside one rope's detections, as a share of the line's length and at least
-/// `MIN_MAX_GAP_M` (detections thin out where kelp hides the rope).
-const MAX_GAP_FRACTION: f64 = 0.05;
+/// `MIN_MAX_GAP_M` (detections thin out where kelp hides the rope, and the waterfall tracker on
+/// the calibrated sonar leaves gaps of 10-24 m along a 200 m rope seen from the circuit).
+const MAX_GAP_FRACTION: f64 = 0.1;
 const MIN_MAX_GAP_M: f64 = 3.0;
 /// Margin added beyond ends that were seen, m (the last detections are not the rope's end).
 const END_MARGIN_M: f64 = 1.0;
@@ -547,6 +548,40 @@ mod tests {
             let farm = lines_from_ropes(&points, &p).unwrap();
             let error = (farm.heading_rad - heading).to_degrees();
             assert!(error.abs() < 0.3, "seed {seed}: heading off by {error} deg");
+        }
+    }
+
+    #[test]
+    fn a_rope_seen_with_gaps_a_tenth_of_its_length_still_shows_the_lines_ends() {
+        // The waterfall tracker on the calibrated sonar sees an outer rope from the circuit in
+        // stretches, with gaps of 10-24 m along a 200 m rope (commercial seeds 1-10). Taking
+        // such a rope for a partly seen one made every line 350 m long (the prior's length
+        // and a quarter of it at each unseen end), and each pass ran 150 m past the rope.
+        let p = PriorShape {
+            lines: 8,
+            line_length_m: 200.0,
+            ..prior()
+        };
+        let frame = Frame::new(p.center, p.heading_rad);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let gaps = [(30.0, 48.0), (95.0, 112.0), (150.0, 168.0)];
+        let mut points = Vec::new();
+        for k in [0usize, 7] {
+            let across = (k as f64 - 3.5) * p.spacing_m;
+            for _ in 0..600 {
+                let s: f64 = rng.random_range(0.0..200.0);
+                if gaps.iter().any(|(a, b)| (*a..*b).contains(&s)) {
+                    continue;
+                }
+                points.push(frame.point(s - 100.0, across + rng.random_range(-0.2..0.2)));
+            }
+        }
+        let farm = lines_from_ropes(&points, &p).unwrap();
+        for line in &farm.lines {
+            let (from, _) = frame.coords(line.start);
+            let (to, _) = frame.coords(line.end);
+            assert!((from + 101.0).abs() < 1.0, "start {from}");
+            assert!((to - 101.0).abs() < 1.0, "end {to}");
         }
     }
 

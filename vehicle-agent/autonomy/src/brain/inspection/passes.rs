@@ -76,6 +76,12 @@ impl Inspection {
         }
         let rope = self.rope_track(pass, sss, on_track.along_m);
         let now_on_rope = rope.is_some();
+        // Until a rope fit is held, the rope is taken from either side: a line model metres off
+        // can put the vehicle over the rope or past it, where the rope shows on the other side.
+        // Once held, only the side facing the rope (the neighbour's rope lies on the other).
+        if let Some(watch) = sss.rope_watch.as_mut() {
+            watch.side = now_on_rope.then(|| self.passes[pass].rope_side());
+        }
         if now_on_rope != on_rope {
             self.phase = Phase::Follow {
                 pass,
@@ -269,7 +275,7 @@ impl Inspection {
         sss.rope_watch = Some(RopeWatch {
             start,
             end,
-            side: Some(pass.rope_side()),
+            side: None,
             depth_m: self.plan.rope_depth_m,
             gate_m,
         });
