@@ -77,6 +77,10 @@ fn fly(base: &Scenario, plan: &InspectionPlan, n: usize) -> anyhow::Result<Vec<F
                 .frame()
                 .to_geo(scenario.vehicle.start_n_m, scenario.vehicle.start_e_m);
             let (north_m, east_m) = frame.to_local(lat, lon);
+            // What the simulated vehicle's profile says of its inspection.
+            let inspection = vehicle_agent::harness::run::default_config(&scenario)
+                .inspection
+                .geometry();
             FleetVehicle {
                 vehicle_id: gateway::simulated::vehicle_id(k),
                 north_m,
@@ -84,7 +88,8 @@ fn fly(base: &Scenario, plan: &InspectionPlan, n: usize) -> anyhow::Result<Vec<F
                 speed_mps: plan.speed_mps,
                 usable_energy_wh: 0.0,
                 power_w: 0.0,
-                ready_s: ready_s(&lines, north_m, east_m, plan.speed_mps),
+                ready_s: ready_s(&lines, north_m, east_m, plan.speed_mps, &inspection),
+                inspection,
             }
         })
         .collect();

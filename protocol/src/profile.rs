@@ -46,6 +46,30 @@ impl EnergyFigures {
     }
 }
 
+/// How a vehicle's inspection reaches and rounds the farm, from its own tuning. A shore that
+/// plans a fleet's ways in and out (where each vehicle fixes by the farm, dives and circles it)
+/// reads it here instead of restating the vehicle's tuning.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct InspectionGeometry {
+    /// The circuit's distance outside the farm's outer lines and ends, m.
+    pub survey_margin_m: f64,
+    /// The fix by the farm is at least this far from where the vehicle set off, m.
+    pub calibration_leg_m: f64,
+    /// The fix by the farm is this far before the circuit's first corner, m.
+    pub farm_fix_run_m: f64,
+}
+
+impl InspectionGeometry {
+    /// SAM's on-board inspection as tuned by default (`autonomy`'s `InspectionTuning` takes
+    /// its figures from here); what a shore assumes of a vehicle whose profile does not say.
+    pub const SAM: Self = Self {
+        survey_margin_m: 12.0,
+        calibration_leg_m: 40.0,
+        farm_fix_run_m: 30.0,
+    };
+}
+
 /// A vehicle's description of itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -56,6 +80,9 @@ pub struct VehicleProfile {
     pub limits: VehicleLimits,
     /// `None` for a vehicle that models no energy.
     pub energy: Option<EnergyFigures>,
+    /// `None` for a vehicle that flies no inspection (or an agent from before this field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inspection: Option<InspectionGeometry>,
 }
 
 impl Message for VehicleProfile {
@@ -97,10 +124,34 @@ mod tests {
                 drag_linear_n_per_mps: 0.3,
                 propulsion_efficiency: 0.35,
             }),
+            inspection: Some(InspectionGeometry::SAM),
         };
         let json = serde_json::to_value(&profile).expect("json");
         assert_eq!(json["origin"]["lat"], 58.2);
         assert_eq!(json["limits"]["max_depth_m"], 20.0);
+        assert_eq!(json["inspection"]["survey_margin_m"], 12.0);
         assert_eq!(decode::<VehicleProfile>(&encode(&profile)), Ok(profile));
+    }
+
+    #[test]
+    fn a_profile_without_the_inspection_geometry_still_decodes() {
+        // An agent from before the field: its profile has no `inspection` at all.
+        let profile = VehicleProfile {
+            vehicle_id: "v".into(),
+            origin: LocalFrame::new(58.2, 11.4),
+            limits: VehicleLimits::sam(),
+            energy: None,
+            inspection: Some(InspectionGeometry::SAM),
+        };
+        let mut wire: serde_json::Value =
+            serde_json::from_slice(&encode(&profile)).expect("json on the wire");
+        wire.as_object_mut()
+            .expect("an object")
+            .remove("inspection")
+            .expect("the field was sent");
+        let older = serde_json::to_vec(&wire).expect("json");
+        let decoded = decode::<VehicleProfile>(&older).expect("an older profile decodes");
+        assert_eq!(decoded.inspection, None);
+        assert_eq!(decoded.vehicle_id, "v");
     }
 }

@@ -273,8 +273,9 @@ impl Onboard for KinematicVehicle {
             vehicle_id: self.id.clone(),
             origin: self.frame,
             limits: self.manager.config().limits.clone(),
-            // A point with no battery model.
+            // A point with no battery model, flying waypoint plans only.
             energy: None,
+            inspection: None,
         }
     }
 }

@@ -125,6 +125,7 @@ impl Onboard for SimulatedVehicle {
             origin: self.autonomy.frame(),
             limits: cfg.limits.clone(),
             energy: Some(self.energy()),
+            inspection: Some(cfg.inspection.geometry()),
         }
     }
     fn sonar_frame(&mut self) -> Option<SonarFrame> {

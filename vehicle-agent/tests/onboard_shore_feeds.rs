@@ -192,6 +192,13 @@ fn the_profile_is_the_vehicles_own_configuration() {
     let energy = p.energy.expect("the simulated hardware has a battery");
     assert_eq!(energy.battery_capacity_wh, sim::world::BATTERY_CAPACITY_WH);
     assert_eq!(energy.sensor_power_w["sidescan"], sim::world::SONAR_POWER_W);
+    // The inspection's own tuning, which the shore's fleet planning reads from here.
+    let tuning = autonomy::brain::InspectionTuning::default();
+    let geometry = p.inspection.expect("the full stack flies inspections");
+    assert_eq!(geometry.survey_margin_m, tuning.survey_margin_m);
+    assert_eq!(geometry.calibration_leg_m, tuning.calibration_leg_m);
+    assert_eq!(geometry.farm_fix_run_m, tuning.farm_fix_run_m);
+    assert_eq!(geometry, protocol::InspectionGeometry::SAM);
 }
 
 #[test]

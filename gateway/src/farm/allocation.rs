@@ -30,7 +30,7 @@
 use std::f64::consts::PI;
 
 use protocol::farm_layout::PriorLine;
-use protocol::InspectionPlan;
+use protocol::{InspectionGeometry, InspectionPlan};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -56,6 +56,9 @@ pub struct FleetVehicle {
     pub power_w: f64,
     /// Time before it can leave for its first line (fixes, its circuit), s; spent at `power_w`.
     pub ready_s: f64,
+    /// How its inspection reaches and rounds the farm (its profile's; SAM's when it does not
+    /// say), for its way in and out.
+    pub inspection: InspectionGeometry,
 }
 
 /// How the lines are flown, shared by every vehicle.
@@ -797,6 +800,7 @@ mod tests {
             usable_energy_wh: 500.0,
             power_w: 60.0,
             ready_s: 0.0,
+            inspection: InspectionGeometry::SAM,
         }
     }
 
@@ -1044,6 +1048,7 @@ mod tests {
                     usable_energy_wh: energy,
                     power_w: power,
                     ready_s: ready,
+                    inspection: InspectionGeometry::SAM,
                 })
                 .collect();
             match allocate(&lines, &vehicles, &model()) {

@@ -34,11 +34,10 @@
 //! Pure: segments in the farm's frame (metres north, east), no I/O.
 
 use protocol::farm_layout::{fix_before_corner, PriorLine};
+use protocol::InspectionGeometry;
 use thiserror::Error;
 
 use crate::farm::{Allocation, FleetVehicle};
-
-use super::offer::SURVEY_MARGIN_M;
 
 /// Two ways this close, or crossing, make their vehicles cross, m: SAM is 1.5 m long and its
 /// navigation a metre or two off after a transit by dead reckoning.
@@ -50,11 +49,6 @@ pub const FIRST_TRANSIT_DEPTH_M: f64 = 2.0;
 pub const TRANSIT_DEPTH_STEP_M: f64 = 1.0;
 /// The deepest transit level, m (7 levels from 2 m): see the module doc for why it is safe.
 pub const MAX_TRANSIT_DEPTH_M: f64 = 8.0;
-/// The inspection's `calibration_leg_m`: the fix by the farm is at least this far from home, m.
-pub const CALIBRATION_LEG_M: f64 = 40.0;
-/// The inspection's `farm_fix_run_m`: the fix by the farm is this far before the circuit's
-/// first corner at least, m.
-pub const FARM_FIX_RUN_M: f64 = 30.0;
 
 /// A straight stretch of a vehicle's way, (north, east) m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,8 +88,13 @@ pub fn separate(
         .iter()
         .filter_map(|share| {
             let home = offers.iter().find(|o| o.vehicle_id == share.vehicle_id)?;
-            let (way_in, way_out) =
-                ways_of(lines, standoff_m, [home.north_m, home.east_m], &share.lines);
+            let (way_in, way_out) = ways_of(
+                lines,
+                standoff_m,
+                [home.north_m, home.east_m],
+                &share.lines,
+                &home.inspection,
+            );
             Some(Ways {
                 vehicle_id: share.vehicle_id.clone(),
                 way_in,
@@ -154,6 +153,7 @@ pub fn ways_of(
     standoff_m: f64,
     home: [f64; 2],
     share: &[usize],
+    inspection: &InspectionGeometry,
 ) -> (Segment, Segment) {
     let Some(first) = lines.first() else {
         let stay = Segment {
@@ -173,8 +173,15 @@ pub fn ways_of(
         ]
     };
     // The circuit starts (and ends) at the corner before line 0's start, outside it to port.
-    let corner = at(start, -SURVEY_MARGIN_M, -SURVEY_MARGIN_M);
-    let fix = farm_fix_point(home, corner, [-along[0], -along[1]]);
+    let margin = inspection.survey_margin_m;
+    let corner = at(start, -margin, -margin);
+    let fix = fix_before_corner(
+        home,
+        corner,
+        [-along[0], -along[1]],
+        inspection.calibration_leg_m,
+        inspection.farm_fix_run_m,
+    );
     let way_in = Segment {
         from: home,
         to: fix,
@@ -214,11 +221,6 @@ pub fn ways_of(
             to: home,
         },
     )
-}
-
-/// The fix by the farm, as the vehicle places it (see `fix_before_corner`).
-fn farm_fix_point(home: [f64; 2], corner: [f64; 2], back: [f64; 2]) -> [f64; 2] {
-    fix_before_corner(home, corner, back, CALIBRATION_LEG_M, FARM_FIX_RUN_M)
 }
 
 /// The shortest distance between two segments, m; 0 when they cross.
@@ -401,7 +403,7 @@ mod tests {
             })
             .collect();
         let home = [-200.0, 100.0];
-        let (way_in, way_out) = ways_of(&lines, 3.0, home, &[1, 2]);
+        let (way_in, way_out) = ways_of(&lines, 3.0, home, &[1, 2], &InspectionGeometry::SAM);
         assert_eq!(way_in.from, home);
         // 30 m south of the corner at (-12, -12).
         let fix = way_in.to;
@@ -417,5 +419,19 @@ mod tests {
             "{end:?}"
         );
         assert_eq!(way_out.to, home);
+
+        // A vehicle tuned to circle 20 m out and fix 50 m before the corner says so in its
+        // profile, and its way in ends where it will fix.
+        let wide = InspectionGeometry {
+            survey_margin_m: 20.0,
+            calibration_leg_m: 40.0,
+            farm_fix_run_m: 50.0,
+        };
+        let (way_in, _) = ways_of(&lines, 3.0, home, &[1, 2], &wide);
+        let fix = way_in.to;
+        assert!(
+            (fix[0] - -70.0).abs() < 1e-9 && (fix[1] - -20.0).abs() < 1e-9,
+            "{fix:?}"
+        );
     }
 }

@@ -4,7 +4,7 @@
 
 use protocol::farm_layout::PriorLine;
 use protocol::geo::LocalFrame;
-use protocol::{InspectionPlan, VehicleProfile};
+use protocol::{InspectionGeometry, InspectionPlan, VehicleProfile};
 use thiserror::Error;
 
 use crate::farm::FleetVehicle;
@@ -15,9 +15,6 @@ pub const RESERVE_FRACTION: f64 = 0.2;
 /// A first GPS fix at the surface before the vehicle dives, s (the inspection waits 20 s for a
 /// good one; a margin for the receiver).
 pub const FIX_S: f64 = 30.0;
-/// Distance the on-board survey keeps outside the farm's outer lines and ends, m (the
-/// inspection's `survey_margin_m`).
-pub const SURVEY_MARGIN_M: f64 = 12.0;
 
 /// Why a vehicle cannot be offered; each names the vehicle.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -43,9 +40,16 @@ pub fn farm_lines(plan: &InspectionPlan) -> Vec<PriorLine> {
 }
 
 /// Time a vehicle at `(north_m, east_m)` needs before its first line when its plan starts:
-/// its fix, the transit to the farm and one circuit around it (the on-board inspection finds
-/// and maps the whole farm before its lines), at `speed_mps`.
-pub fn ready_s(lines: &[PriorLine], north_m: f64, east_m: f64, speed_mps: f64) -> f64 {
+/// its fix, the transit to the farm and one circuit around it, `inspection`'s margin outside
+/// the farm (the on-board inspection finds and maps the whole farm before its lines), at
+/// `speed_mps`.
+pub fn ready_s(
+    lines: &[PriorLine],
+    north_m: f64,
+    east_m: f64,
+    speed_mps: f64,
+    inspection: &InspectionGeometry,
+) -> f64 {
     let Some(first) = lines.first() else {
         return FIX_S;
     };
@@ -54,7 +58,7 @@ pub fn ready_s(lines: &[PriorLine], north_m: f64, east_m: f64, speed_mps: f64) -
         (first.end_ne_m.0 - first.start_ne_m.0).hypot(first.end_ne_m.1 - first.start_ne_m.1);
     let width_m =
         (last.start_ne_m.0 - first.start_ne_m.0).hypot(last.start_ne_m.1 - first.start_ne_m.1);
-    let circuit_m = 2.0 * (length_m + width_m) + 8.0 * SURVEY_MARGIN_M;
+    let circuit_m = 2.0 * (length_m + width_m) + 8.0 * inspection.survey_margin_m;
     let transit_m = (first.start_ne_m.0 - north_m).hypot(first.start_ne_m.1 - east_m);
     FIX_S + (transit_m + circuit_m) / speed_mps.max(0.1)
 }
@@ -75,6 +79,9 @@ pub fn offer(
     };
     let (north_m, east_m) = farm_frame(plan).to_local(lat, lon);
     let speed_mps = plan.speed_mps;
+    let inspection = profile
+        .and_then(|p| p.inspection)
+        .unwrap_or(InspectionGeometry::SAM);
     let (usable_energy_wh, power_w) = match profile.and_then(|p| p.energy.as_ref()) {
         Some(energy) => {
             let charge = view.battery_fraction.unwrap_or(1.0).clamp(0.0, 1.0);
@@ -90,7 +97,8 @@ pub fn offer(
         speed_mps,
         usable_energy_wh,
         power_w,
-        ready_s: ready_s(lines, north_m, east_m, speed_mps),
+        ready_s: ready_s(lines, north_m, east_m, speed_mps, &inspection),
+        inspection,
     })
 }
 
@@ -125,13 +133,14 @@ mod tests {
         let lines = farm_lines(&plan);
         let start = lines[0].start_ne_m;
         // At line 0's start: the fix and a circuit of 2 (100 + 20) m + 8 margins.
-        let at_start = ready_s(&lines, start.0, start.1, 1.0);
+        let sam = InspectionGeometry::SAM;
+        let at_start = ready_s(&lines, start.0, start.1, 1.0, &sam);
         assert!(
             (at_start - (FIX_S + 240.0 + 96.0)).abs() < 1e-6,
             "{at_start}"
         );
         // 50 m away at half the speed: twice the moving time, the fix as before.
-        let away = ready_s(&lines, start.0 - 50.0, start.1, 0.5);
+        let away = ready_s(&lines, start.0 - 50.0, start.1, 0.5, &sam);
         assert!(
             (away - (FIX_S + 2.0 * (50.0 + 336.0))).abs() < 1e-6,
             "{away}"

@@ -401,6 +401,7 @@ fn the_plans_of_vehicles_whose_ways_cross_carry_their_separated_transit_depths()
         usable_energy_wh: 0.0,
         power_w: 0.0,
         ready_s: 0.0,
+        inspection: protocol::InspectionGeometry::SAM,
     };
     // South-west and south-east of the farm: their straight ways in to the fix south of the
     // farm's first corner meet there.

@@ -182,8 +182,8 @@ fn propose_reallocation(state: &AppState, id: &str) {
                         .map_or(0, |s| s.iter().filter(|d| **d).count())
                 })
                 .sum::<usize>();
-            o.ready_s =
-                sides as f64 * pass_s + ready_s(&all_lines, o.north_m, o.east_m, o.speed_mps);
+            o.ready_s = sides as f64 * pass_s
+                + ready_s(&all_lines, o.north_m, o.east_m, o.speed_mps, &o.inspection);
             Some(o)
         })
         .collect();

@@ -117,15 +117,26 @@ pub struct InspectionTuning {
     pub lookahead_m: f64,
 }
 
+impl InspectionTuning {
+    /// What the vehicle's profile tells a shore of how it reaches and rounds the farm.
+    pub fn geometry(&self) -> protocol::InspectionGeometry {
+        protocol::InspectionGeometry {
+            survey_margin_m: self.survey_margin_m,
+            calibration_leg_m: self.calibration_leg_m,
+            farm_fix_run_m: self.farm_fix_run_m,
+        }
+    }
+}
+
 impl Default for InspectionTuning {
     fn default() -> Self {
         Self {
-            survey_margin_m: 12.0,
+            survey_margin_m: protocol::InspectionGeometry::SAM.survey_margin_m,
             survey_depth_m: 1.0,
             lead_in_m: 40.0,
             overrun_m: 25.0,
-            calibration_leg_m: 40.0,
-            farm_fix_run_m: 30.0,
+            calibration_leg_m: protocol::InspectionGeometry::SAM.calibration_leg_m,
+            farm_fix_run_m: protocol::InspectionGeometry::SAM.farm_fix_run_m,
             line_fix_every_s: None,
             min_turn_radius_m: 6.0,
             rope_gate_m: 6.0,
