@@ -107,9 +107,9 @@ fn the_tracker_on_the_calibrated_sonar_inspects_most_of_the_commercial_farm() {
     for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{summary}");
     }
-    // Measured 2026-12-18 (seeds 1-10: 70 of 80 lines): seeds 1-3 inspect 5, 6 and 7 of 8.
+    // Measured 2026-12-18 (seeds 1-10: 76 of 80 lines): seeds 1-3 inspect 8, 8 and 7 of 8.
     // Before the survey map took a rope seen in stretches for a whole one, and before a pass
     // took its rope from either side until it held a fit, they inspected 5, 4 and 3.
     let lines: usize = reports.iter().map(|r| r.lines_inspected).sum();
-    assert!(lines >= 18, "{lines} of 24 lines\n{summary}");
+    assert!(lines >= 22, "{lines} of 24 lines\n{summary}");
 }

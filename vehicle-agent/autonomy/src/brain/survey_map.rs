@@ -24,8 +24,9 @@ pub const MIN_ROPE_POINTS: usize = 15;
 pub const MIN_ROPE_SPAN_M: f64 = 5.0;
 /// Widest gap inside one rope's detections, as a share of the line's length and at least
 /// `MIN_MAX_GAP_M` (detections thin out where kelp hides the rope, and the waterfall tracker on
-/// the calibrated sonar leaves gaps of 10-24 m along a 200 m rope seen from the circuit).
-const MAX_GAP_FRACTION: f64 = 0.1;
+/// the calibrated sonar leaves gaps of 10-24 m along a 200 m rope seen from the circuit; with a
+/// tenth, 20 m, two seeds in ten still made every line 350 m long).
+const MAX_GAP_FRACTION: f64 = 0.15;
 const MIN_MAX_GAP_M: f64 = 3.0;
 /// Margin added beyond ends that were seen, m (the last detections are not the rope's end).
 const END_MARGIN_M: f64 = 1.0;
@@ -552,7 +553,7 @@ mod tests {
     }
 
     #[test]
-    fn a_rope_seen_with_gaps_a_tenth_of_its_length_still_shows_the_lines_ends() {
+    fn a_rope_seen_in_stretches_with_gaps_of_24_m_still_shows_the_lines_ends() {
         // The waterfall tracker on the calibrated sonar sees an outer rope from the circuit in
         // stretches, with gaps of 10-24 m along a 200 m rope (commercial seeds 1-10). Taking
         // such a rope for a partly seen one made every line 350 m long (the prior's length
@@ -564,7 +565,7 @@ mod tests {
         };
         let frame = Frame::new(p.center, p.heading_rad);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let gaps = [(30.0, 48.0), (95.0, 112.0), (150.0, 168.0)];
+        let gaps = [(30.0, 52.0), (95.0, 119.0), (150.0, 173.0)];
         let mut points = Vec::new();
         for k in [0usize, 7] {
             let across = (k as f64 - 3.5) * p.spacing_m;
