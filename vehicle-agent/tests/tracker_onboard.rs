@@ -11,10 +11,7 @@ use vehicle_agent::harness::{run_mission, Outcome, Report, RunOptions};
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
-fn run(seed: u64) -> Report {
-    run_on("kristineberg", seed)
-}
-
+/// One whole inspection of `farm` with the tracker on the calibrated sonar.
 fn run_on(farm: &str, seed: u64) -> Report {
     let mut scenario = Scenario::builtin(farm).expect("built-in");
     scenario.sonar.model = SonarModel::Calibrated;
@@ -30,27 +27,58 @@ fn run_on(farm: &str, seed: u64) -> Report {
     )
 }
 
-#[test]
-fn the_tracker_on_the_calibrated_sonar_inspects_kristineberg_and_maps_its_buoys() {
-    let reports: Vec<Report> = SEEDS.iter().map(|&s| run(s)).collect();
-    let lines: usize = reports.iter().map(|r| r.lines_inspected).sum();
-    let total: usize = reports.iter().map(|r| r.lines_total).sum();
-    let summary: Vec<String> = reports
+/// The runs of `farm` on `seeds`, side by side (each is a whole inspection), in seed order.
+fn runs(farm: &str, seeds: &[u64]) -> Vec<Report> {
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = seeds
+            .iter()
+            .map(|&s| scope.spawn(move || run_on(farm, s)))
+            .collect();
+        runs.into_iter()
+            .map(|r| r.join().expect("a run panicked"))
+            .collect()
+    })
+}
+
+/// Each run in a line: outcome, lines, the sides of the lines left short, cross-track and the
+/// buoy map's shape, for the assertions' messages.
+fn summary(reports: &[Report]) -> String {
+    reports
         .iter()
         .map(|r| {
+            let short: Vec<String> = r
+                .lines
+                .iter()
+                .filter(|l| l.inspected_fraction < vehicle_agent::harness::INSPECTED_FRACTION)
+                .map(|l| {
+                    format!(
+                        "line {} port {:.2} starboard {:.2}",
+                        l.id, l.port_fraction, l.starboard_fraction
+                    )
+                })
+                .collect();
             format!(
-                "seed {}: {:?}, lines {}/{}, xtrack {:?}, buoys shape {} rmse {:?}",
+                "seed {}: {:?}, lines {}/{} ({}), xtrack {:?}, buoys shape {} rmse {:?}",
                 r.seed,
                 r.outcome,
                 r.lines_inspected,
                 r.lines_total,
+                short.join(", "),
                 r.xtrack_rms_m,
                 r.buoys_mapped_aligned,
                 r.buoy_rmse_aligned_m
             )
         })
-        .collect();
-    let summary = summary.join("\n");
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn the_tracker_on_the_calibrated_sonar_inspects_kristineberg_and_maps_its_buoys() {
+    let reports = runs("kristineberg", &SEEDS);
+    let lines: usize = reports.iter().map(|r| r.lines_inspected).sum();
+    let total: usize = reports.iter().map(|r| r.lines_total).sum();
+    let summary = summary(&reports);
     for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{summary}");
         // The buoy map's shape (its common offset taken off): the tracker's buoy blobs, gated by
@@ -68,42 +96,8 @@ fn the_tracker_on_the_calibrated_sonar_inspects_kristineberg_and_maps_its_buoys(
 
 #[test]
 fn the_tracker_on_the_calibrated_sonar_inspects_most_of_the_commercial_farm() {
-    // The three runs side by side: each is a whole commercial inspection.
-    let reports: Vec<Report> = std::thread::scope(|scope| {
-        let runs: Vec<_> = [1, 2, 3]
-            .map(|s| scope.spawn(move || run_on("commercial", s)))
-            .into_iter()
-            .collect();
-        runs.into_iter()
-            .map(|r| r.join().expect("a run panicked"))
-            .collect()
-    });
-    let summary: Vec<String> = reports
-        .iter()
-        .map(|r| {
-            let short: Vec<String> = r
-                .lines
-                .iter()
-                .filter(|l| l.inspected_fraction < vehicle_agent::harness::INSPECTED_FRACTION)
-                .map(|l| {
-                    format!(
-                        "line {} port {:.2} starboard {:.2}",
-                        l.id, l.port_fraction, l.starboard_fraction
-                    )
-                })
-                .collect();
-            format!(
-                "seed {}: {:?}, lines {}/{} ({}), xtrack {:?}",
-                r.seed,
-                r.outcome,
-                r.lines_inspected,
-                r.lines_total,
-                short.join(", "),
-                r.xtrack_rms_m
-            )
-        })
-        .collect();
-    let summary = summary.join("\n");
+    let reports = runs("commercial", &[1, 2, 3]);
+    let summary = summary(&reports);
     for r in &reports {
         assert_eq!(r.outcome, Outcome::Completed, "{summary}");
     }

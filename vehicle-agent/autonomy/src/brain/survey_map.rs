@@ -557,7 +557,8 @@ mod tests {
         // The waterfall tracker on the calibrated sonar sees an outer rope from the circuit in
         // stretches, with gaps of 10-24 m along a 200 m rope (commercial seeds 1-10). Taking
         // such a rope for a partly seen one made every line 350 m long (the prior's length
-        // and a quarter of it at each unseen end), and each pass ran 150 m past the rope.
+        // and a quarter of it at each unseen end), and each pass ran 75 m past each end of its
+        // rope.
         let p = PriorShape {
             lines: 8,
             line_length_m: 200.0,
