@@ -327,7 +327,7 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
         let _ = shutdown.wait_for(|stop| *stop).await;
     });
     let signal = tokio::spawn(async move {
-        let _ = tokio::signal::ctrl_c().await;
+        interrupted().await;
         let _ = stop_tx.send(true);
     });
     server.await.context("HTTP server")?;
@@ -342,6 +342,19 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     audit_feed.abort();
     let _ = session.close().await;
     Ok(())
+}
+
+/// Resolves on Ctrl-C (SIGINT), saying so in the log. If the handler cannot be installed it
+/// never resolves: a station that cannot hear Ctrl-C keeps serving (stop it with SIGTERM), rather
+/// than stopping at once and silently.
+async fn interrupted() {
+    match tokio::signal::ctrl_c().await {
+        Ok(()) => tracing::warn!("interrupted (Ctrl-C): stopping the shore station"),
+        Err(e) => {
+            tracing::error!("cannot listen for Ctrl-C ({e}): stop the station with SIGTERM");
+            std::future::pending::<()>().await;
+        }
+    }
 }
 
 /// The page's address on `local` with the operator token in its fragment (`#token=`), which the

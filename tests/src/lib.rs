@@ -62,6 +62,10 @@ pub fn free_port() -> u16 {
 pub struct ChildGuard {
     pub child: Child,
     pub name: String,
+    /// Whether [`ChildGuard::kill`] ended it (then its end is no news).
+    killed: bool,
+    /// Where its output goes, when not to the test's: shown if it ends on its own.
+    log: Option<PathBuf>,
 }
 
 impl ChildGuard {
@@ -73,21 +77,81 @@ impl ChildGuard {
             .stdin(Stdio::null())
             .spawn()
             .unwrap_or_else(|e| panic!("starting {}: {e}", program.display()));
+        Self::new(name, child)
+    }
+
+    /// Guard `child`, started by the caller (to send its output elsewhere, say).
+    pub fn new(name: &str, child: Child) -> Self {
         Self {
             child,
             name: name.to_string(),
+            killed: false,
+            log: None,
         }
+    }
+
+    /// Start `program` with `args`, its standard output and error written to `log`, whose last
+    /// lines are shown if it ends before the test does or the test fails (a panic message or
+    /// warning that the test's own failure would not show). Its log filter is `warn`, or
+    /// `$KELPIE_TEST_CHILD_LOG` (say `info`) when chasing a failure.
+    pub fn spawn_logged(name: &str, program: PathBuf, args: &[String], log: PathBuf) -> Self {
+        let file = std::fs::File::create(&log)
+            .unwrap_or_else(|e| panic!("creating {}: {e}", log.display()));
+        let out = file
+            .try_clone()
+            .unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+        let filter = std::env::var("KELPIE_TEST_CHILD_LOG").unwrap_or_else(|_| "warn".into());
+        let child = Command::new(&program)
+            .args(args)
+            .env("RUST_LOG", filter)
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(file)
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {}: {e}", program.display()));
+        let mut guard = Self::new(name, child);
+        guard.log = Some(log);
+        guard
     }
 
     /// Kill it now (SIGKILL) and reap it.
     pub fn kill(&mut self) {
+        self.killed = true;
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
 }
 
 impl Drop for ChildGuard {
+    /// Kill the process. First say so when it had already ended on its own, with how (its exit
+    /// code or the signal that ended it), which a failing test's "connection refused" cannot; and
+    /// when it ended so or the test is failing, show the last of its logged output.
     fn drop(&mut self) {
+        let ended = if self.killed {
+            None
+        } else {
+            self.child.try_wait().ok().flatten()
+        };
+        if let Some(status) = ended {
+            use std::os::unix::process::ExitStatusExt;
+            match status.signal() {
+                Some(signal) => {
+                    eprintln!("{} ended before the test did: signal {signal}", self.name)
+                }
+                None => eprintln!("{} ended before the test did: {status}", self.name),
+            }
+        }
+        if ended.is_some() || std::thread::panicking() {
+            if let Some(text) = self
+                .log
+                .as_ref()
+                .and_then(|p| std::fs::read_to_string(p).ok())
+            {
+                let lines: Vec<&str> = text.lines().collect();
+                let tail = &lines[lines.len().saturating_sub(40)..];
+                eprintln!("{}'s last output:\n{}", self.name, tail.join("\n"));
+            }
+        }
         self.kill();
     }
 }
@@ -286,7 +350,13 @@ impl GatewayPorts {
             args.push(endpoint.clone());
         }
         args.extend(extra.iter().map(|s| s.to_string()));
-        let gateway = ChildGuard::spawn("gateway", binary("gateway"), &args);
+        let gateway = ChildGuard::spawn_logged(
+            "gateway",
+            binary("gateway"),
+            &args,
+            self.data_dir
+                .join(format!("gateway-{}.stderr", self.http_port)),
+        );
         let up = wait_for(Duration::from_secs(20), || {
             http(self.http_port, "GET", "/api/vehicles", None, None).ok()
         });

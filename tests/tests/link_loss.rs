@@ -153,10 +153,7 @@ fn a_vehicle_flies_on_through_60_s_without_its_gateway_and_the_shore_gets_every_
         .stderr(log)
         .spawn()
         .expect("starting vehicle-agent");
-    let _vehicle = ChildGuard {
-        child,
-        name: ID.into(),
-    };
+    let _vehicle = ChildGuard::new(ID, child);
     assert!(gw.wait_online(ID, Duration::from_secs(30)), "{ID} online");
 
     let scenario = Scenario::builtin("kristineberg").expect("built-in scenario");

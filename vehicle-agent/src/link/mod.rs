@@ -105,7 +105,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let onboard = onboard(args.kind(), &args.id, &scenario, args.seed);
         let (stop_tx, stop_rx) = watch::channel(false);
         tokio::spawn(async move {
-            let _ = tokio::signal::ctrl_c().await;
+            interrupted().await;
             let _ = stop_tx.send(true);
         });
         tracing::info!(
@@ -120,6 +120,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let _ = session.close().await;
         result
     })
+}
+
+/// Resolves on Ctrl-C (SIGINT), saying so in the log. If the handler cannot be installed it
+/// never resolves: a vehicle that cannot hear Ctrl-C keeps running (stop it with SIGTERM), rather
+/// than stopping at once and silently.
+async fn interrupted() {
+    match tokio::signal::ctrl_c().await {
+        Ok(()) => tracing::warn!("interrupted (Ctrl-C): stopping the vehicle"),
+        Err(e) => {
+            tracing::error!("cannot listen for Ctrl-C ({e}): stop the vehicle with SIGTERM");
+            std::future::pending::<()>().await;
+        }
+    }
 }
 
 fn env_filter() -> tracing_subscriber::EnvFilter {
