@@ -313,6 +313,7 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
                 .collect(),
         ),
     };
+    let background = http::background(state.clone());
     let app = http::router(state, &args.web_dir);
     // The token in the fragment signs the page in; a fragment never reaches a server or a log.
     println!(
@@ -340,6 +341,7 @@ pub async fn run(args: Args) -> anyhow::Result<()> {
     }
     watcher.abort();
     audit_feed.abort();
+    background.abort();
     let _ = session.close().await;
     Ok(())
 }

@@ -237,4 +237,52 @@ fn an_inspection_sent_through_the_gateway_runs_every_phase_and_maps_the_farm() {
             "{id}: {geo}"
         );
     }
+
+    // Each vehicle flew the farm alone: the station keeps a report of each visit, as it does
+    // of a fleet inspection's, and lists them.
+    let plan_id = inspection_plan(&scenario).plan_id;
+    let listed = wait_for(Duration::from_secs(60), || {
+        let r = gw.send("GET", "/api/inspection-reports", "");
+        let list = r.json();
+        (list.as_array()?.len() == ids.len()).then_some(list)
+    })
+    .unwrap_or_else(|| {
+        panic!(
+            "two solo visits kept: {}",
+            gw.send("GET", "/api/inspection-reports", "").body
+        )
+    });
+    eprintln!("kept visits: {listed}");
+    for id in ids {
+        let report_id = format!("{id}-{plan_id}-r1");
+        let summary = listed
+            .as_array()
+            .and_then(|l| l.iter().find(|r| r["id"] == report_id.as_str()))
+            .unwrap_or_else(|| panic!("{report_id} listed: {listed:#}"));
+        assert_eq!(summary["vehicles"], json!([id]), "{summary:#}");
+        assert_eq!(summary["state"], "completed", "{summary:#}");
+        assert_eq!(summary["lines"], 2, "{summary:#}");
+        let report = gw
+            .send(
+                "GET",
+                &format!("/api/fleet-inspections/{report_id}/report"),
+                "",
+            )
+            .json();
+        assert_eq!(report["kept"], true, "{report:#}");
+        assert_eq!(
+            report["vehicles"][0]["plans"][0]["plan_id"],
+            plan_id.as_str(),
+            "{report:#}"
+        );
+        assert_eq!(report["vehicles"][0]["plans"][0]["lines"], json!([0, 1]));
+        let inspected = report["lines_inspected"].as_u64().expect("lines_inspected");
+        let found = report["buoys"]["found"].as_u64().expect("buoys found");
+        eprintln!("{report_id}: {inspected} lines inspected, {found} of 6 prior buoys found");
+        assert_eq!(inspected, 2, "{:#}", report["lines"]);
+        assert!(found >= MIN_BUOYS_MATCHED as u64, "{:#}", report["buoys"]);
+    }
+    // The later of the two visits is compared with the earlier: the same farm.
+    let newest = &listed[0];
+    assert_eq!(newest["previous_visit"], listed[1]["id"], "{listed:#}");
 }

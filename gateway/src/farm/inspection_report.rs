@@ -36,18 +36,19 @@ pub struct VehicleVisit {
     /// Its first plan's acceptance and its last map of the visit, s since the epoch.
     pub from_unix_s: Option<f64>,
     pub to_unix_s: Option<f64>,
-    /// Why the fleet inspection gave it up, if it did.
+    /// Why the fleet inspection gave it up, or that its solo mission aborted.
     pub lost: Option<String>,
 }
 
 /// The report of one visit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct InspectionReport {
-    /// The visit: the fleet inspection's id.
+    /// The visit: the fleet inspection's id, or `{vehicle}-{plan}-r{revision}` for an
+    /// inspection one vehicle flew alone.
     pub id: String,
     pub made_unix_s: f64,
-    /// The fleet inspection's state when the report was made (`completed`, `stopped`, or
-    /// `running` for a report made while it flies).
+    /// The visit's state when the report was made (`completed`, `stopped`, `aborted` for a
+    /// solo inspection's, or `running` for a fleet inspection's report made while it flies).
     pub state: String,
     /// Kept in the store (the visit has ended); else made afresh on each request.
     pub kept: bool,
@@ -106,7 +107,9 @@ pub fn inspection_report(input: VisitInput<'_>) -> InspectionReport {
             .flat_map(|l| &l.sides)
             .flat_map(|s| &s.uncovered_m)
             .map(|s| s[1] - s[0])
-            .sum(),
+            // An empty sum is -0.0; the report says 0.
+            .sum::<f64>()
+            + 0.0,
         lines,
         buoys,
         map: input.fused,

@@ -18,6 +18,7 @@ pub mod openapi;
 pub mod origin;
 mod preview;
 mod routes;
+mod solo_visits;
 mod sonar;
 mod tiles;
 mod vehicle_feeds;
@@ -64,6 +65,12 @@ pub struct AppState {
     /// Vehicle seconds per wall second of the gateway's own `--sim` vehicles, by id: their
     /// stamps follow the wall clock while their clocks run faster (none for vehicles at sea).
     pub sim_clock_rates: Arc<std::collections::BTreeMap<String, f64>>,
+}
+
+/// What the station does on its own beside answering requests: keeping the report of each
+/// inspection a vehicle flew alone once it ends ([`solo_visits`]). Runs until aborted.
+pub fn background(state: AppState) -> tokio::task::JoinHandle<()> {
+    tokio::spawn(solo_visits::watch(state))
 }
 
 /// The whole HTTP application.

@@ -1,14 +1,14 @@
-//! The report of each visit (a fleet inspection): made from the store's farm maps of the run's
-//! plans and its mission records, compared with the previous kept visit of the same farm; kept
-//! in the store when the run ends and served from there after, made afresh while it flies.
+//! The report of each visit: a fleet inspection's, or an inspection one vehicle flew alone
+//! ([`super::solo_visits`]). Made from the store's farm maps of the visit's plans and its mission
+//! records, compared with the previous kept visit of the same farm; kept in the store when the
+//! visit ends and served from there after (a fleet inspection's made afresh while it flies).
 //! `GET /api/fleet-inspections/{id}/report` (JSON), `.../report.geojson`, and
 //! `GET /api/inspection-reports` (the kept visits). The printable page is `web/report.html`.
-
 use axum::extract::{Path, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use protocol::FarmMap;
+use protocol::{FarmMap, FarmPrior, InspectionPlan};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -90,23 +90,62 @@ fn vehicles_of(
     Ok(out)
 }
 
-/// The newest kept report of another visit to `run`'s farm, as (id, fused map).
+/// The newest kept report of another visit than `id` to `farm`, as (id, fused map).
 fn previous_visit(
     state: &AppState,
-    run: &FleetRun,
+    id: &str,
+    farm: &FarmPrior,
 ) -> Result<Option<(String, FusedFarmMap)>, StoreError> {
     let kept = state.store.inspection_reports()?;
     Ok(kept
         .into_iter()
         .rev()
-        .filter(|(id, _)| *id != run.id)
+        .filter(|(kept_id, _)| kept_id != id)
         .filter_map(|(id, v)| {
             serde_json::from_value::<InspectionReport>(v)
                 .ok()
                 .map(|r| (id, r))
         })
-        .find(|(_, r)| same_farm(&run.plan.farm, &r.farm))
+        .find(|(_, r)| same_farm(farm, &r.farm))
         .map(|(id, r)| (id, r.map)))
+}
+
+/// What a visit's report is made from, whoever flew it (a fleet inspection, or one vehicle's
+/// own inspection plan).
+pub(super) struct Visit<'a> {
+    pub id: &'a str,
+    /// The plan of the whole farm.
+    pub plan: &'a InspectionPlan,
+    /// The visit's state in words (`completed`, `stopped`, `aborted`, `running`).
+    pub state: &'a str,
+    /// Whether the report is the one kept (the visit has ended).
+    pub kept: bool,
+    pub vehicles: Vec<VehicleVisit>,
+    /// Every farm map of the visit.
+    pub maps: Vec<FarmMap>,
+    /// Each vehicle's newest map of the visit: the ones fused.
+    pub newest: Vec<FarmMap>,
+}
+
+/// The report of `visit`, compared with the store's previous kept visit of its farm.
+pub(super) fn report_of_visit(
+    state: &AppState,
+    visit: Visit<'_>,
+) -> Result<InspectionReport, StoreError> {
+    let frame = farm_frame(visit.plan);
+    let previous = previous_visit(state, visit.id, &visit.plan.farm)?;
+    Ok(inspection_report(VisitInput {
+        id: visit.id,
+        made_unix_s: unix_now_s(),
+        state: visit.state,
+        kept: visit.kept,
+        farm: &visit.plan.farm,
+        frame: &frame,
+        vehicles: visit.vehicles,
+        maps: &visit.maps,
+        fused: fuse(&visit.newest, &frame),
+        previous: previous.as_ref().map(|(id, map)| (id.as_str(), map)),
+    }))
 }
 
 /// The report of `run` as the store has its visit now.
@@ -115,35 +154,37 @@ pub(super) fn make_report(
     run: &FleetRun,
     kept: bool,
 ) -> Result<InspectionReport, StoreError> {
-    let frame = farm_frame(&run.plan);
     let (all, newest) = visit_maps(state, run)?;
-    let previous = previous_visit(state, run)?;
     let run_state = serde_json::to_value(run.state)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_default();
-    Ok(inspection_report(VisitInput {
-        id: &run.id,
-        made_unix_s: unix_now_s(),
-        state: &run_state,
-        kept,
-        farm: &run.plan.farm,
-        frame: &frame,
-        vehicles: vehicles_of(state, run, &all)?,
-        maps: &all,
-        fused: fuse(&newest, &frame),
-        previous: previous.as_ref().map(|(id, map)| (id.as_str(), map)),
-    }))
+    let vehicles = vehicles_of(state, run, &all)?;
+    report_of_visit(
+        state,
+        Visit {
+            id: &run.id,
+            plan: &run.plan,
+            state: &run_state,
+            kept,
+            vehicles,
+            maps: all,
+            newest,
+        },
+    )
+}
+
+/// Keep `report` in the store as its visit's (replacing any kept before).
+pub(super) fn keep(state: &AppState, report: &InspectionReport) -> Result<(), StoreError> {
+    let json = serde_json::to_value(report).unwrap_or(Value::Null);
+    state
+        .store
+        .save_inspection_report(&report.id, report.made_unix_s, &json)
 }
 
 /// Make and keep the report of `run`, whose visit has ended (logged when the store fails).
 pub(super) fn keep_report(state: &AppState, run: &FleetRun) {
-    let kept = make_report(state, run, true).and_then(|report| {
-        let json = serde_json::to_value(&report).unwrap_or(Value::Null);
-        state
-            .store
-            .save_inspection_report(&run.id, report.made_unix_s, &json)
-    });
+    let kept = make_report(state, run, true).and_then(|report| keep(state, &report));
     if let Err(e) = kept {
         tracing::error!(
             "could not keep the report of fleet inspection {}: {e}",
@@ -178,10 +219,11 @@ fn report_of(state: &AppState, id: &str) -> Result<Value, ApiError> {
 
 /// The visit's inspection report: per line and side the share inspected and each uncovered
 /// stretch, each buoy against the prior and the previous visit (moved by how much, removed,
-/// new), ropes not seen or sagging, and who flew which plans when. Kept once the fleet
-/// inspection ends; made afresh while it flies (`kept: false`).
+/// new), ropes not seen or sagging, and who flew which plans when. Kept once the visit ends (a
+/// fleet inspection, or an inspection a vehicle flew alone); a fleet inspection's is made afresh
+/// while it flies (`kept: false`).
 #[utoipa::path(get, path = "/fleet-inspections/{id}/report", tag = "inspection reports",
-    params(("id" = String, Path, description = "Fleet inspection id")),
+    params(("id" = String, Path, description = "The visit: a fleet inspection's id, or a solo inspection's report id ({vehicle}-{plan}-r{revision})")),
     responses(
         (status = 200, description = "The report", body = InspectionReport),
         (status = 400, description = "Not a valid id", body = ErrorBody),
@@ -198,7 +240,7 @@ pub async fn get_report(
 /// The report as GeoJSON: buoys (`kind` `buoy`, `status` seen/moved/new/removed), prior buoys
 /// not found (`prior_buoy`), the lines, uncovered stretches and stretches of rope not seen.
 #[utoipa::path(get, path = "/fleet-inspections/{id}/report.geojson", tag = "inspection reports",
-    params(("id" = String, Path, description = "Fleet inspection id")),
+    params(("id" = String, Path, description = "The visit: a fleet inspection's id, or a solo inspection's report id ({vehicle}-{plan}-r{revision})")),
     responses(
         (status = 200, description = "A GeoJSON FeatureCollection", content_type = "application/geo+json"),
         (status = 400, description = "Not a valid id", body = ErrorBody),
