@@ -9,7 +9,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use gateway::pki;
 use kelpie_tests::{admit_vehicle, GatewayPorts, TempDir};
+use vehicle_agent::link::{client_config, Credentials};
 use zenoh::qos::CongestionControl;
 
 /// How long both ends publish, s: thousands of records each way, interleaved.
@@ -54,24 +56,25 @@ impl Receipt {
     }
 }
 
-fn tls_config(
-    mode: &str,
-    endpoints: (&str, &str),
-    ca: &std::path::Path,
-    cert: &std::path::Path,
-    key: &std::path::Path,
-) -> zenoh::Config {
-    let s = |p: &std::path::Path| format!("\"{}\"", p.display());
+/// The shore end: a router listening on `endpoint` with the gateway's certificate from
+/// `pki_dir`, mutual TLS, no access control (the fleet's rules would refuse puts to a vehicle;
+/// the link, not the rules, is under test here).
+fn shore_router(endpoint: &str, pki_dir: &std::path::Path) -> zenoh::Config {
+    let file = |name: &str| format!("\"{}\"", pki_dir.join(name).display());
     let mut c = zenoh::Config::default();
     for (k, v) in [
-        ("mode", format!("\"{mode}\"")),
-        (endpoints.0, format!("[\"{}\"]", endpoints.1)),
+        ("mode", "\"router\"".to_string()),
+        ("listen/endpoints", format!("[\"{endpoint}\"]")),
         ("scouting/multicast/enabled", "false".into()),
-        ("transport/link/tls/root_ca_certificate", s(ca)),
-        ("transport/link/tls/listen_certificate", s(cert)),
-        ("transport/link/tls/listen_private_key", s(key)),
-        ("transport/link/tls/connect_certificate", s(cert)),
-        ("transport/link/tls/connect_private_key", s(key)),
+        ("transport/link/tls/root_ca_certificate", file(pki::CA_CERT)),
+        (
+            "transport/link/tls/listen_certificate",
+            file(pki::GATEWAY_CERT),
+        ),
+        (
+            "transport/link/tls/listen_private_key",
+            file(pki::GATEWAY_KEY),
+        ),
         ("transport/link/tls/enable_mtls", "true".into()),
     ] {
         c.insert_json5(k, &v).expect(k);
@@ -84,22 +87,11 @@ fn a_tls_link_carries_heavy_traffic_both_ways_at_once_intact() {
     let data = TempDir::new("zenoh-tls-duplex");
     let gw = GatewayPorts::new(&data.0, "shore");
     gw.ensure_pki();
-    let pki = data.0.join("pki");
-    let vehicle = admit_vehicle(&data.0, "sam-1");
-    let shore = tls_config(
-        "router",
-        ("listen/endpoints", &gw.zenoh_endpoint),
-        &pki.join("ca.pem"),
-        &pki.join("gateway.pem"),
-        &pki.join("gateway.key"),
-    );
-    let sam = tls_config(
-        "client",
-        ("connect/endpoints", &gw.zenoh_endpoint),
-        &vehicle.join("ca.pem"),
-        &vehicle.join("vehicle.pem"),
-        &vehicle.join("vehicle.key"),
-    );
+    let shore = shore_router(&gw.zenoh_endpoint, &data.0.join(pki::PKI_DIR));
+    // The vehicle end exactly as `vehicle-agent run` configures it.
+    let credentials =
+        Credentials::from_dir(&admit_vehicle(&data.0, "sam-1")).expect("sam-1's bundle");
+    let sam = client_config(&gw.zenoh_endpoint, &credentials).expect("vehicle config");
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
