@@ -127,6 +127,9 @@ pub struct Sidescan {
     rope_log: Vec<[f64; 2]>,
     /// Accepted rope detections since the rope was last cleared (one pass), bounded.
     pass_ropes: Vec<[f64; 2]>,
+    /// Where the vehicle was (north, east) when it took the ping of each of `pass_ropes`: the
+    /// tracker decides a ping `lag_pings` later, when the vehicle has moved on.
+    pass_rope_origins: Vec<[f64; 2]>,
 }
 
 impl Default for Sidescan {
@@ -166,6 +169,7 @@ impl Sidescan {
             rope_hits: 0,
             rope_log: Vec::new(),
             pass_ropes: Vec::new(),
+            pass_rope_origins: Vec::new(),
         }
     }
 
@@ -233,6 +237,7 @@ impl Sidescan {
                         }
                         if self.pass_ropes.len() < MAX_BUOY_POINTS {
                             self.pass_ropes.push([n, e]);
+                            self.pass_rope_origins.push([pose.north_m, pose.east_m]);
                         }
                     }
                 }
@@ -285,11 +290,17 @@ impl Sidescan {
         &self.pass_ropes
     }
 
+    /// Where the vehicle was when it took the ping of each of [`Self::pass_ropes`], same order.
+    pub fn pass_rope_origins(&self) -> &[[f64; 2]] {
+        &self.pass_rope_origins
+    }
+
     /// Forget the rope (a new line).
     pub fn clear_rope(&mut self) {
         self.rope_epoch += 1;
         self.rope.clear();
         self.pass_ropes.clear();
+        self.pass_rope_origins.clear();
     }
 
     /// Pings processed and rope detections accepted, for reports.
@@ -311,4 +322,73 @@ pub fn distance_to_line(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
         return (p[0] - a[0]).hypot(p[1] - a[1]);
     }
     ((p[0] - a[0]) * de - (p[1] - a[1]) * dn).abs() / len
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A port ping like SAM's: speckled water, the ring-down, a faint rope (1.6x) 3 m out at
+    /// sample 60 of 1000 over 50 m, the seabed from sample 250.
+    fn port_ping(rng: &mut ChaCha8Rng) -> SonarPing {
+        let samples = (0..1000)
+            .map(|j| {
+                let mut v = 44.0 * (1.0 + 0.33 * (rng.random::<f64>() - 0.5));
+                v *= 1.0 + 3.5 * (-(j as f64) / 6.0).exp();
+                if (59..=61).contains(&j) {
+                    v *= 1.6;
+                }
+                if j >= 250 {
+                    v *= 1.5;
+                }
+                v as f32
+            })
+            .collect();
+        SonarPing {
+            side: Side::Port,
+            range_m: 50.0,
+            samples,
+        }
+    }
+
+    #[test]
+    fn the_trackers_late_ropes_carry_where_the_vehicle_took_their_ping() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut sss = Sidescan::with_detector(DetectorKind::Tracker);
+        // Heading north at 0.1 m a ping, the rope 3 m to port (west), level with the sonar.
+        sss.rope_watch = Some(RopeWatch {
+            start: [0.0, -3.0],
+            end: [100.0, -3.0],
+            side: Some(Side::Port),
+            depth_m: 1.0,
+            gate_m: 2.0,
+        });
+        let mut pose = PoseEstimate {
+            depth_m: 1.0,
+            ..PoseEstimate::default()
+        };
+        for t in 0..200 {
+            pose.north_m = 0.1 * t as f64;
+            sss.ping(&port_ping(&mut rng), &pose);
+        }
+        let (ropes, origins) = (sss.pass_ropes(), sss.pass_rope_origins());
+        assert!(ropes.len() >= 150, "{} ropes of 170 decided", ropes.len());
+        assert_eq!(ropes.len(), origins.len());
+        for (rope, from) in ropes.iter().zip(origins) {
+            // Abeam of the ping that saw it, 3 m to port.
+            assert!((rope[0] - from[0]).abs() < 1e-9, "{rope:?} from {from:?}");
+            assert!(
+                (from[1] - rope[1] - 3.0).abs() < 0.1,
+                "{rope:?} from {from:?}"
+            );
+        }
+        // The last decided ping is the tracker's lag behind the vehicle.
+        let last = origins.last().expect("a rope");
+        let lag = crate::perception::TrackerConfig::default().lag_pings;
+        assert!(pose.north_m - last[0] >= 0.1 * (lag - 1) as f64 - 1e-9);
+        sss.clear_rope();
+        assert!(sss.pass_rope_origins().is_empty());
+    }
 }

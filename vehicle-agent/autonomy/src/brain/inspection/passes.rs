@@ -59,7 +59,7 @@ impl Inspection {
             pose.east_m,
         );
         self.along_m[pass] = on_track.along_m.clamp(0.0, len);
-        self.note_coverage(pass, pose, sss);
+        self.note_coverage(pass, sss);
         if on_track.along_m >= len + tu.overrun_m {
             sss.rope_watch = None;
             let line = self.passes[pass].line;
@@ -161,17 +161,19 @@ impl Inspection {
     }
 
     /// The rope detections the pass accepted since the last tick, into the line side's
-    /// coverage (placed on the line the pass steers by).
-    fn note_coverage(&mut self, p: usize, pose: &PoseEstimate, sss: &Sidescan) {
+    /// coverage (placed on the line the pass steers by), each judged from where the vehicle
+    /// took its ping, not where it is now (the tracker decides pings late).
+    fn note_coverage(&mut self, p: usize, sss: &Sidescan) {
         let pass = self.passes[p];
         let geom = self.expected(pass.line);
         let ropes = sss.pass_ropes();
-        for &rope in ropes.get(self.covered_upto..).unwrap_or(&[]) {
+        let origins = sss.pass_rope_origins();
+        for (&rope, &from) in ropes.iter().zip(origins).skip(self.covered_upto) {
             self.coverage.see(
                 pass.line,
                 pass.line_side(),
                 &geom,
-                [pose.north_m, pose.east_m],
+                from,
                 rope,
                 self.plan.standoff_m,
             );
