@@ -2,17 +2,22 @@
 //! allocator shares the farm's lines among N simulated vehicles started as `gateway --sim N`
 //! starts them, then each vehicle's share is flown by the full on-board stack in the simulator
 //! (in vehicle time, deterministic: vehicle k has seed k). The makespan is when the last
-//! vehicle ends its lines (its hold-back included), not counting the way home.
+//! vehicle ends its lines (its hold-back included), not counting the way home. The vehicles'
+//! farm maps are then fused as the gateway fuses a visit's, and the fused map and each vehicle's
+//! own are scored against the simulator's buoys.
 //!
 //! `cargo run --release -p gateway --example fleet_makespan -- [SCENARIO] [N...]`
 //! (default: commercial 1 2 3 6).
 
-use gateway::farm::{allocate, FleetVehicle, LineModel};
+use gateway::farm::{allocate, fuse, FleetVehicle, LineModel};
 use gateway::fleet_inspection::offer::ready_s;
 use gateway::fleet_inspection::{farm_frame, farm_lines};
 use gateway::simulated::scenario_for;
-use protocol::{InspectionPlan, PlanBody};
-use vehicle_agent::harness::{inspection_plan, run_mission, RunOptions, INSPECTED_FRACTION};
+use protocol::{BuoyEstimate, FarmMap, InspectionPlan, PlanBody};
+use vehicle_agent::harness::{
+    inspection_plan, run_mission, score_buoy_estimates, RunOptions, BUOY_MATCH_M,
+    INSPECTED_FRACTION,
+};
 use vehicle_agent::simulated::Scenario;
 
 /// One vehicle's flight of its share.
@@ -23,6 +28,9 @@ struct Flown {
     lines_done_s: f64,
     inspected: usize,
     completed: bool,
+    /// Its farm map at the end, and how many true buoys it holds within [`BUOY_MATCH_M`].
+    farm_map: Option<FarmMap>,
+    matched: usize,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -37,8 +45,8 @@ fn main() -> anyhow::Result<()> {
         anyhow::bail!("the scenario's plan is not an inspection");
     };
     let lines = farm_lines(&plan);
-    println!("| vehicles | makespan, s of vehicle time | x one vehicle's | 1/N | lines per vehicle | lines inspected |");
-    println!("|---|---|---|---|---|---|");
+    println!("| vehicles | makespan, s of vehicle time | x one vehicle's | 1/N | lines per vehicle | lines inspected | fused buoys, within {BUOY_MATCH_M} m of a true one | best vehicle's own |");
+    println!("|---|---|---|---|---|---|---|---|");
     let mut single = None;
     for n in fleets {
         let flown = fly(&base, &plan, n)?;
@@ -50,8 +58,31 @@ fn main() -> anyhow::Result<()> {
             .collect();
         let inspected: usize = flown.iter().map(|f| f.inspected).sum();
         let all_completed = flown.iter().all(|f| f.completed);
+        let maps: Vec<FarmMap> = flown.iter().filter_map(|f| f.farm_map.clone()).collect();
+        let fused = fuse(&maps, &farm_frame(&plan));
+        let estimates: Vec<BuoyEstimate> = fused.buoys.iter().map(|b| b.estimate.clone()).collect();
+        // The simulated vehicles share one sea: sim-1's world holds the farm they all mapped.
+        let (present, matched, _) = score_buoy_estimates(&scenario_for(&base, 1), 1, &estimates);
+        let best_single = flown.iter().map(|f| f.matched).max().unwrap_or(0);
+        for o in &fused.offsets {
+            eprintln!(
+                "{n} vehicles, {} laid on the others by ({:.2}, {:.2}) m turned {:.2} deg, {} buoys agreeing",
+                o.vehicle_id, o.shift_m[0], o.shift_m[1], o.rotation_deg, o.matched
+            );
+        }
+        for f in &flown {
+            if let Some(map) = &f.farm_map {
+                eprintln!(
+                    "{n} vehicles, {}: {} buoys in its map, {} true ones within {BUOY_MATCH_M} m, {} pairs of its own buoys within {BUOY_MATCH_M} m of each other",
+                    f.vehicle_id,
+                    map.buoys.len(),
+                    f.matched,
+                    close_pairs(&map.buoys, BUOY_MATCH_M)
+                );
+            }
+        }
         println!(
-            "| {n} | {makespan:.0} | {:.2} | {:.2} | {} | {inspected}/{}{} |",
+            "| {n} | {makespan:.0} | {:.2} | {:.2} | {} | {inspected}/{}{} | {} ({matched} of {present}) | {best_single} |",
             makespan / single_s,
             1.0 / n as f64,
             shares.join(", "),
@@ -60,7 +91,8 @@ fn main() -> anyhow::Result<()> {
                 ""
             } else {
                 " (not all completed)"
-            }
+            },
+            fused.buoys.len(),
         );
     }
     Ok(())
@@ -140,6 +172,12 @@ fn fly(base: &Scenario, plan: &InspectionPlan, n: usize) -> anyhow::Result<Vec<F
                 })
                 .count(),
             completed: report.mission_complete,
+            matched: report.buoys_mapped,
+            // Named as the gateway names the vehicle (the harness's own name is the same for all).
+            farm_map: report.farm_map.map(|m| FarmMap {
+                vehicle_id: share.vehicle_id.clone(),
+                ..m
+            }),
         });
     }
     Ok(flown)
@@ -148,4 +186,22 @@ fn fly(base: &Scenario, plan: &InspectionPlan, n: usize) -> anyhow::Result<Vec<F
 /// The vehicle clock at the mission's start: its first event's stamp (the plan's acceptance).
 fn report_start_s(report: &vehicle_agent::harness::Report) -> f64 {
     report.events.first().map_or(0.0, |e| e.time_unix_s)
+}
+
+/// Pairs of `buoys` (by latitude and longitude) closer than `within_m` to each other.
+fn close_pairs(buoys: &[BuoyEstimate], within_m: f64) -> usize {
+    let frame = protocol::geo::LocalFrame::new(
+        buoys.first().map_or(0.0, |b| b.lat),
+        buoys.first().map_or(0.0, |b| b.lon),
+    );
+    let at: Vec<(f64, f64)> = buoys.iter().map(|b| frame.to_local(b.lat, b.lon)).collect();
+    let mut pairs = 0;
+    for (i, a) in at.iter().enumerate() {
+        for b in &at[i + 1..] {
+            if (a.0 - b.0).hypot(a.1 - b.1) < within_m {
+                pairs += 1;
+            }
+        }
+    }
+    pairs
 }

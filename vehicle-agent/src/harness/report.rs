@@ -90,6 +90,10 @@ pub struct Report {
     /// coverage, which the shore's report is made from), beside the truth-scored `lines`.
     #[serde(default)]
     pub coverage: Vec<protocol::SideCoverage>,
+    /// The vehicle's farm map at the end (buoys with their covariances, lines), as it would
+    /// publish it: what the shore fuses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub farm_map: Option<protocol::FarmMap>,
 }
 
 /// One scripted command or plan and the vehicle's answer.

@@ -429,7 +429,8 @@ pub fn run_mission(scenario: &Scenario, seed: u64, options: RunOptions) -> Repor
         events,
         link_down_s,
         max_depth_m,
-        coverage: map.map(|m| m.coverage).unwrap_or_default(),
+        coverage: map.as_ref().map(|m| m.coverage.clone()).unwrap_or_default(),
+        farm_map: map,
     }
 }
 
