@@ -73,11 +73,10 @@ fn main() -> anyhow::Result<()> {
         for f in &flown {
             if let Some(map) = &f.farm_map {
                 eprintln!(
-                    "{n} vehicles, {}: {} buoys in its map, {} true ones within {BUOY_MATCH_M} m, {} pairs of its own buoys within {BUOY_MATCH_M} m of each other",
+                    "{n} vehicles, {}: {} buoys in its map, {} true ones within {BUOY_MATCH_M} m",
                     f.vehicle_id,
                     map.buoys.len(),
                     f.matched,
-                    close_pairs(&map.buoys, BUOY_MATCH_M)
                 );
             }
         }
@@ -186,22 +185,4 @@ fn fly(base: &Scenario, plan: &InspectionPlan, n: usize) -> anyhow::Result<Vec<F
 /// The vehicle clock at the mission's start: its first event's stamp (the plan's acceptance).
 fn report_start_s(report: &vehicle_agent::harness::Report) -> f64 {
     report.events.first().map_or(0.0, |e| e.time_unix_s)
-}
-
-/// Pairs of `buoys` (by latitude and longitude) closer than `within_m` to each other.
-fn close_pairs(buoys: &[BuoyEstimate], within_m: f64) -> usize {
-    let frame = protocol::geo::LocalFrame::new(
-        buoys.first().map_or(0.0, |b| b.lat),
-        buoys.first().map_or(0.0, |b| b.lon),
-    );
-    let at: Vec<(f64, f64)> = buoys.iter().map(|b| frame.to_local(b.lat, b.lon)).collect();
-    let mut pairs = 0;
-    for (i, a) in at.iter().enumerate() {
-        for b in &at[i + 1..] {
-            if (a.0 - b.0).hypot(a.1 - b.1) < within_m {
-                pairs += 1;
-            }
-        }
-    }
-    pairs
 }

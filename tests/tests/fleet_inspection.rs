@@ -17,7 +17,7 @@ use protocol::{BuoyEstimate, FarmMap};
 use serde_json::{json, Value};
 use sim::evaluate::{score_buoys, BUOY_MATCH_M};
 use sim::{Scenario, SimWorld};
-use vehicle_agent::harness::inspection_plan;
+use vehicle_agent::harness::{inspection_plan, score_buoy_estimates};
 
 /// The vehicles' clocks run this much faster than the wall clock.
 const TIME_SCALE: &str = "40";
@@ -346,20 +346,11 @@ fn share_the_commercial_farm(label: &str, vehicles: &[&str], corridors: Corridor
         eprintln!("{id}: {matched}/{present} buoys within {BUOY_MATCH_M} m, rmse {rmse:?}");
         best_single = best_single.max(matched);
     }
-    // The gateway's simulated vehicles share one sea (`scenario_for` gives them one farm seed),
-    // so sim-1's world holds the farm they all mapped.
-    let world = SimWorld::new(&scenario_for(&scenario, 1), 1);
-    let frame = world.frame();
     let buoys: Vec<BuoyEstimate> = fused["buoys"]
         .as_array()
         .expect("buoys")
         .iter()
-        .map(|b| {
-            let mut estimate: BuoyEstimate =
-                serde_json::from_value(b["estimate"].clone()).expect("a buoy estimate");
-            (estimate.north_m, estimate.east_m) = frame.to_local(estimate.lat, estimate.lon);
-            estimate
-        })
+        .map(|b| serde_json::from_value(b["estimate"].clone()).expect("a buoy estimate"))
         .collect();
     let two_sourced = fused["buoys"]
         .as_array()
@@ -367,15 +358,9 @@ fn share_the_commercial_farm(label: &str, vehicles: &[&str], corridors: Corridor
         .iter()
         .filter(|b| b["sources"].as_array().is_some_and(|s| s.len() > 1))
         .count();
-    let fused_map = FarmMap {
-        vehicle_id: "fleet".into(),
-        time_unix_s: 0.0,
-        buoys,
-        lines: Vec::new(),
-        rope_fit: None,
-        coverage: Vec::new(),
-    };
-    let (present, matched, rmse) = score_buoys(world.truth(), Some(&fused_map));
+    // The gateway's simulated vehicles share one sea (`scenario_for` gives them one farm seed),
+    // so sim-1's world holds the farm they all mapped.
+    let (present, matched, rmse) = score_buoy_estimates(&scenario_for(&scenario, 1), 1, &buoys);
     eprintln!(
         "fused: {matched}/{present} buoys within {BUOY_MATCH_M} m, rmse {rmse:?}, \
          {two_sourced} seen by more than one vehicle"
